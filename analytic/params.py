@@ -1,0 +1,126 @@
+"""Vehicle parameters shared by the reduced model and the MuJoCo contact model.
+
+Symbols and default values are those of the seed report (D. Fisher 2014, after Lin & Shih
+2013), in SI units. Frames and sign conventions are those of ``shared/PHYSICS.md``:
+{R} has X_R to the right (width 2a), Y_R forward (length 2b), Z_R up; wheel 1 is
+front-right at (a, b), 2 front-left (-a, b), 3 rear-left (-a, -b), 4 rear-right (a, -b).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from analytic.errors import ParameterError, check_positive, check_range
+
+NUM_WHEELS = 4
+WHEEL_NAMES = ("front_right", "front_left", "rear_left", "rear_right")
+"""Wheel names in the seed's numbering 1..4."""
+
+
+@dataclasses.dataclass(frozen=True)
+class VehicleParams:
+    """Physical description of the vehicle, one object for both models.
+
+    Attributes:
+      m_b: Chassis (platform) mass [kg].
+      I_b: Chassis yaw inertia about the vertical axis through its centre of mass [kg m^2].
+      m_w: Mass of one whole wheel assembly, hub plus rollers [kg].
+      I_w: Spin inertia of one wheel assembly about its axle [kg m^2].
+      I_wz: Inertia of one wheel assembly about the vertical axis through its centre
+        [kg m^2]; the seed omits it (PHYSICS.md erratum 2). Default I_w / 2, a disc.
+      r: Wheel radius [m].
+      a: Half the track: wheel-centre to wheel-centre width is 2a [m].
+      b: Half the wheelbase: wheel-centre to wheel-centre length is 2b [m].
+      com_x: Position of the chassis centre of mass relative to G along X_R [m].
+      com_y: Position of the chassis centre of mass relative to G along Y_R [m].
+      f: Coulomb friction force f_i >= 0 at each wheel, in wheel order 1..4 [N]; it acts
+        as a wheel-axle friction torque r f_i against the wheel's spin.
+      n_rollers: Number of passive rollers per wheel.
+      gamma: Angle between each roller's axis and the wheel axle [rad] (pi/4 for mecanum).
+      rho_mid: Roller radius at its middle (the thickest section) [m].
+      m_roller: Mass of one roller [kg]; part of m_w, not in addition to it.
+    """
+
+    m_b: float = 9.072
+    I_b: float = 2.36
+    m_w: float = 0.59
+    I_w: float = 0.001286
+    I_wz: float = 0.000643
+    r: float = 0.06602
+    a: float = 0.237
+    b: float = 0.25
+    com_x: float = 0.0
+    com_y: float = 0.0
+    f: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
+    n_rollers: int = 12
+    gamma: float = math.pi / 4
+    rho_mid: float = 0.018
+    m_roller: float = 0.015
+
+    def __post_init__(self) -> None:
+        for name, unit in (
+            ("m_b", "kg"),
+            ("I_b", "kg m^2"),
+            ("m_w", "kg"),
+            ("I_w", "kg m^2"),
+            ("I_wz", "kg m^2"),
+            ("r", "m"),
+            ("a", "m"),
+            ("b", "m"),
+            ("rho_mid", "m"),
+            ("m_roller", "kg"),
+        ):
+            check_positive(name, getattr(self, name), unit)
+        check_range("com_x", self.com_x, -self.a, self.a, low_open=True, high_open=True, unit="m")
+        check_range("com_y", self.com_y, -self.b, self.b, low_open=True, high_open=True, unit="m")
+        f = tuple(self.f)
+        if len(f) != NUM_WHEELS:
+            raise ParameterError("f", self.f, f"needs {NUM_WHEELS} wheel friction forces [N]")
+        for i, fi in enumerate(f):
+            check_range(f"f[{i}]", float(fi), 0.0, math.inf, high_open=True, unit="N")
+        object.__setattr__(self, "f", tuple(float(fi) for fi in f))
+        if isinstance(self.n_rollers, bool) or not isinstance(self.n_rollers, int) \
+                or self.n_rollers < 3:
+            raise ParameterError("n_rollers", self.n_rollers, "must be an integer >= 3")
+        check_range("gamma", self.gamma, 0.0, math.pi / 2, low_open=True, unit="rad")
+        check_range("rho_mid", self.rho_mid, 0.0, self.r, low_open=True, high_open=True, unit="m")
+        rollers = self.n_rollers * self.m_roller
+        if rollers >= self.m_w:
+            raise ParameterError(
+                "m_roller",
+                self.m_roller,
+                f"n_rollers * m_roller must be < m_w = {self.m_w:g} kg "
+                f"(so the hub keeps a positive mass); at most {self.m_w / self.n_rollers:g} kg",
+            )
+
+    @property
+    def l(self) -> float:  # noqa: E743 - the seed's symbol
+        """Distance from G to each wheel centre, l = sqrt(a^2 + b^2) [m]."""
+        return math.hypot(self.a, self.b)
+
+    @property
+    def alpha(self) -> float:
+        """Angle of G->wheel 1 against X_R, alpha = atan(b / a) [rad]."""
+        return math.atan2(self.b, self.a)
+
+    @property
+    def k(self) -> float:
+        """Yaw lever of Eq. (1), k = l sin(pi/4 + alpha) = (a + b) / sqrt(2) [m]."""
+        return (self.a + self.b) / math.sqrt(2.0)
+
+    @property
+    def d_seed(self) -> tuple[float, float]:
+        """The seed's (d_1, d_2): the printed m13, m23 and C put the centre of mass at
+        G - d_1 X_R - d_2 Y_R (PHYSICS.md erratum 5), so d_1 = -com_x, d_2 = -com_y."""
+        return (-self.com_x, -self.com_y)
+
+    @property
+    def wheel_positions(self) -> tuple[tuple[float, float], ...]:
+        """Wheel-centre (x, y) in {R}, wheels 1..4 [m]."""
+        a, b = self.a, self.b
+        return ((a, b), (-a, b), (-a, -b), (a, -b))
+
+    def replace(self, **changes: object) -> VehicleParams:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)  # type: ignore[arg-type]

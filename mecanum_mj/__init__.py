@@ -1,0 +1,1 @@
+"""MuJoCo contact-physics replica of a four-mecanum-wheeled vehicle base."""
