@@ -38,7 +38,10 @@ class VehicleParams:
         as a wheel-axle friction torque r f_i against the wheel's spin.
       n_rollers: Number of passive rollers per wheel.
       gamma: Angle between each roller's axis and the wheel axle [rad] (pi/4 for mecanum).
-      rho_mid: Roller radius at its middle (the thickest section) [m].
+      rho_mid: Roller radius at its middle (the thickest section) [m]. Exact-profile
+        rollers covering psi in [-pi/n, pi/n] only fit without interpenetrating their
+        neighbours up to about 0.0107 m at n = 12 on this wheel (0.0125 at n = 10, 0.0151
+        at n = 8; ``mecanum_mj.geometry.check_roller_fit``), hence 0.010.
       m_roller: Mass of one roller [kg]; part of m_w, not in addition to it.
     """
 
@@ -55,7 +58,7 @@ class VehicleParams:
     f: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
     n_rollers: int = 12
     gamma: float = math.pi / 4
-    rho_mid: float = 0.018
+    rho_mid: float = 0.010
     m_roller: float = 0.015
 
     def __post_init__(self) -> None:

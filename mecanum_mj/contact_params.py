@@ -1,0 +1,153 @@
+"""Numerics and build options of the MuJoCo contact model (not the vehicle's physics).
+
+The vehicle itself (masses, inertias, wheel and roller geometry) is
+``analytic.VehicleParams``, shared with the reduced model. :class:`ContactParams` holds
+what only the contact model has: the roller collision shape, contact softness, the
+integrator and solver, roller phasing, and the sizes of purely visual parts.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+from analytic.errors import ParameterError, check_positive, check_range
+
+COLLISION_OPTIONS = ("ellipsoid_fit", "ellipsoid", "mesh", "sphere")
+"""Roller collision shapes (``geometry.collision_shape`` documents each):
+
+- ``ellipsoid_fit``: an ellipsoid of revolution whose two semi-axes minimise the wheel
+  envelope's worst radius error against the exact profile (one contact per roller).
+- ``ellipsoid``: an ellipsoid matching the exact profile's radius and curvature at the
+  roller's middle (the prototype's choice).
+- ``mesh``: the exact-profile mesh itself (MuJoCo collides its convex hull; up to three
+  contacts per roller at different radii).
+- ``sphere``: a sphere of the roller's mid radius at the roller centre.
+"""
+PHASE_MODES = ("in_phase", "random")
+INTEGRATORS = ("euler", "implicit", "implicitfast", "rk4")
+SOLVERS = ("newton", "cg", "pgs")
+JACOBIANS = ("sparse", "dense", "auto")
+CONES = ("pyramidal", "elliptic")
+
+
+def _check_choice(name: str, value: object, options: tuple[str, ...]) -> None:
+    if value not in options:
+        raise ParameterError(name, value, f"must be one of {', '.join(map(repr, options))}")
+
+
+@dataclasses.dataclass(frozen=True)
+class ContactParams:
+    """Numerics of the contact model, validated on construction.
+
+    Attributes:
+      collision: Roller collision shape, one of :data:`COLLISION_OPTIONS`.
+      friction: Sliding friction coefficient roller-floor (MuJoCo takes the larger of the
+        two geoms'; the floor's is set to the same value).
+      timeconst: Contact time constant of ``solref`` [s]; MuJoCo needs it >= 2 timesteps.
+      dampratio: Contact damping ratio of ``solref`` (1 = critical). It is the contact
+        model's rolling resistance (see the models README for the measurement).
+      solimp: MuJoCo ``solimp`` (dmin, dmax, width [m], midpoint, power).
+      timestep: Integration step [s].
+      integrator: One of :data:`INTEGRATORS`.
+      solver: One of :data:`SOLVERS`.
+      jacobian: Constraint Jacobian layout, one of :data:`JACOBIANS`.
+      cone: Friction cone, one of :data:`CONES`.
+      iterations: Solver iteration cap.
+      tolerance: Solver tolerance.
+      roller_phase: ``"in_phase"``: on every wheel a roller sits at the bottom at phi = 0;
+        ``"random"``: each wheel's roller ring gets a random offset from ``seed``.
+      seed: Seed of the random roller phases.
+      chassis_size: Full size of the (visual) chassis box along X_R, Y_R, Z [m].
+      hub_radius: Radius of the visual hub disc [m]; must clear the rollers.
+      hub_width: Axial width of the visual hub disc [m].
+      roller_damping: Viscous damping of each roller hinge [N m s/rad]; 0 = free rollers.
+      roller_sections: Angular resolution of the revolved roller mesh (multiple of 4).
+      profile_samples: Samples of the exact profile over half a roller.
+      settle_time: Zero-torque settling before t = 0 in ``simulate_contact`` [s].
+      ghost: Whether the builder adds the visual-only ghost vehicle (mocap body).
+    """
+
+    collision: str = "ellipsoid_fit"
+    friction: float = 1.0
+    timeconst: float = 0.02
+    dampratio: float = 1.0
+    solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
+    timestep: float = 0.002
+    integrator: str = "implicitfast"
+    solver: str = "newton"
+    jacobian: str = "sparse"
+    cone: str = "pyramidal"
+    iterations: int = 50
+    tolerance: float = 1e-10
+    roller_phase: str = "in_phase"
+    seed: int = 0
+    chassis_size: tuple[float, float, float] = (0.4, 0.6, 0.08)
+    hub_radius: float = 0.026
+    hub_width: float = 0.03
+    roller_damping: float = 0.0
+    roller_sections: int = 32
+    profile_samples: int = 12
+    settle_time: float = 0.3
+    ghost: bool = False
+
+    def __post_init__(self) -> None:
+        _check_choice("collision", self.collision, COLLISION_OPTIONS)
+        _check_choice("roller_phase", self.roller_phase, PHASE_MODES)
+        _check_choice("integrator", self.integrator, INTEGRATORS)
+        _check_choice("solver", self.solver, SOLVERS)
+        _check_choice("jacobian", self.jacobian, JACOBIANS)
+        _check_choice("cone", self.cone, CONES)
+        for name, unit in (
+            ("friction", ""),
+            ("timeconst", "s"),
+            ("dampratio", ""),
+            ("timestep", "s"),
+            ("tolerance", ""),
+            ("hub_radius", "m"),
+            ("hub_width", "m"),
+        ):
+            check_positive(name, getattr(self, name), unit)
+        check_range("timestep", self.timestep, 0.0, 0.01, low_open=True, unit="s")
+        check_range(
+            "timeconst", self.timeconst, 2.0 * self.timestep, math.inf, high_open=True, unit="s"
+        )
+        check_range("roller_damping", self.roller_damping, 0.0, math.inf, high_open=True,
+                    unit="N m s/rad")
+        check_range("settle_time", self.settle_time, 0.0, 10.0, unit="s")
+        size = tuple(float(v) for v in self.chassis_size)
+        if len(size) != 3:
+            raise ParameterError("chassis_size", self.chassis_size, "needs 3 sizes (x, y, z) [m]")
+        for i, v in enumerate(size):
+            check_positive(f"chassis_size[{i}]", v, "m")
+        object.__setattr__(self, "chassis_size", size)
+        imp = tuple(float(v) for v in self.solimp)
+        if len(imp) != 5:
+            raise ParameterError("solimp", self.solimp, "needs 5 values (dmin, dmax, width, "
+                                 "midpoint, power)")
+        check_range("solimp[0]", imp[0], 0.0, 1.0, low_open=True, high_open=True)
+        check_range("solimp[1]", imp[1], imp[0], 1.0, high_open=True)
+        check_positive("solimp[2]", imp[2], "m")
+        check_range("solimp[3]", imp[3], 0.0, 1.0, low_open=True, high_open=True)
+        check_range("solimp[4]", imp[4], 1.0, math.inf, high_open=True)
+        object.__setattr__(self, "solimp", imp)
+        for name, low in (("iterations", 1), ("roller_sections", 8), ("profile_samples", 2)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < low:
+                raise ParameterError(name, value, f"must be an integer >= {low}")
+        if self.roller_sections % 4:
+            raise ParameterError("roller_sections", self.roller_sections,
+                                 "must be a multiple of 4 (keeps the mesh inertia symmetric)")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
+            raise ParameterError("seed", self.seed, "must be an integer >= 0")
+        if not isinstance(self.ghost, bool):
+            raise ParameterError("ghost", self.ghost, "must be True or False")
+
+    @property
+    def solref(self) -> tuple[float, float]:
+        """MuJoCo ``solref`` = (timeconst [s], dampratio)."""
+        return (self.timeconst, self.dampratio)
+
+    def replace(self, **changes: object) -> ContactParams:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)  # type: ignore[arg-type]

@@ -1,0 +1,405 @@
+"""Mecanum wheel geometry: the exact roller profile, meshes, mass properties, collision
+shapes and the wheel's rolling envelope.
+
+Wheel frame {W} (every wheel alike): origin at the wheel centre, x along the outward axle
+(the hinge axis, so a positive angle is clockwise looking outward), z up, y = z x x.
+Roller k sits at wheel angle beta_k = phase + 2 pi k / n: its centre is
+Rx(beta_k) (0, 0, -e), e = r - rho_mid, and its axis is Rx(beta_k) u_b with
+u_b = (cos gamma, s sin gamma, 0) the axis of the roller at the bottom; the handedness
+s = -1 on wheels 1 and 3 and +1 on wheels 2 and 4 gives the ground-contact axes of
+PHYSICS.md ((1,-1)/sqrt2 on wheels 1, 3 and (1,1)/sqrt2 on wheels 2, 4 in {R}).
+
+Exact profile (Gfrerrer 2008, PHYSICS.md), parametrised by the roller's angle psi from
+the bottom at which a profile point touches the floor:
+  sigma(psi) = r sin(psi) sin(gamma) + e tan(psi) cos^2(gamma) / sin(gamma)   (axial)
+  rho(psi)   = sqrt((r cos(psi) - e)^2 + cos^2(gamma) (r sin(psi) - e tan(psi))^2).
+Each roller covers psi in [-pi/n, pi/n], so its half-length is sigma(pi/n).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+
+import numpy as np
+import numpy.typing as npt
+import scipy.optimize
+import trimesh
+
+from analytic.errors import ParameterError
+from analytic.params import NUM_WHEELS, VehicleParams
+from mecanum_mj.contact_params import ContactParams
+
+HANDEDNESS = (-1, 1, -1, 1)
+"""Roller handedness s per wheel 1..4 (see the module docstring)."""
+
+
+def profile(params: VehicleParams, psi: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Exact roller profile at the contact parameter ``psi``.
+
+    Args:
+      params: Vehicle (uses r, rho_mid, gamma).
+      psi: Roller angle from the bottom at which the profile point touches the floor,
+        any shape [rad], |psi| < pi/2.
+
+    Returns:
+      (sigma, rho): axial position along the roller axis from its centre and the roller
+      radius there, both the shape of ``psi`` [m] (Gfrerrer's formulas, module docstring).
+    """
+    psi = np.asarray(psi, dtype=float)
+    r, g = params.r, params.gamma
+    e = r - params.rho_mid
+    sigma = r * np.sin(psi) * math.sin(g) + e * np.tan(psi) * math.cos(g) ** 2 / math.sin(g)
+    rho = np.sqrt((r * np.cos(psi) - e) ** 2
+                  + math.cos(g) ** 2 * (r * np.sin(psi) - e * np.tan(psi)) ** 2)
+    return sigma, rho
+
+
+def axis_offset(params: VehicleParams) -> float:
+    """Distance e = r - rho_mid of each roller axis from the wheel axle [m]."""
+    return params.r - params.rho_mid
+
+
+def roller_half_length(params: VehicleParams) -> float:
+    """Half-length sigma(pi/n) of a roller, from covering psi in [-pi/n, pi/n] [m]."""
+    return float(profile(params, math.pi / params.n_rollers)[0])
+
+
+def _axis_bottom(params: VehicleParams, s: int) -> np.ndarray:
+    return np.array([math.cos(params.gamma), s * math.sin(params.gamma), 0.0])
+
+
+def _rot_x(angle: npt.ArrayLike) -> np.ndarray:
+    """Rotation matrices about x, shape (..., 3, 3)."""
+    angle = np.asarray(angle, dtype=float)
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.zeros((*angle.shape, 3, 3))
+    out[..., 0, 0] = 1.0
+    out[..., 1, 1] = c
+    out[..., 1, 2] = -s
+    out[..., 2, 1] = s
+    out[..., 2, 2] = c
+    return out
+
+
+def roller_alignment(params: VehicleParams, s: int) -> np.ndarray:
+    """Rotation (3, 3) from a roller's own frame (axis = local z) to {W} at the bottom."""
+    u = _axis_bottom(params, s)
+    z = np.array([0.0, 0.0, 1.0])
+    return np.column_stack([z, np.cross(u, z), u])
+
+
+def roller_frames(params: VehicleParams, s: int, phase: float) -> tuple[np.ndarray, np.ndarray]:
+    """Poses of a wheel's rollers in {W} at wheel angle 0.
+
+    Args:
+      params: Vehicle.
+      s: Handedness, -1 or +1 (:data:`HANDEDNESS`).
+      phase: Wheel angle of roller 0 from the bottom [rad].
+
+    Returns:
+      (centres (n, 3) [m], rotations (n, 3, 3)) of the rollers' own frames.
+    """
+    n = params.n_rollers
+    beta = phase + 2.0 * math.pi * np.arange(n) / n
+    rx = _rot_x(beta)
+    centres = rx @ np.array([0.0, 0.0, -axis_offset(params)])
+    return centres, rx @ roller_alignment(params, s)
+
+
+def roller_phases(params: VehicleParams, contact: ContactParams) -> tuple[float, ...]:
+    """Phase of each wheel's roller ring, wheels 1..4 [rad].
+
+    ``in_phase``: 0 on every wheel (a roller at the bottom at phi = 0); ``random``:
+    uniform in [0, 2 pi / n) from ``contact.seed``.
+    """
+    if contact.roller_phase == "in_phase":
+        return (0.0,) * NUM_WHEELS
+    rng = np.random.default_rng(contact.seed)
+    pitch = 2.0 * math.pi / params.n_rollers
+    return tuple(float(v) for v in rng.uniform(0.0, pitch, NUM_WHEELS))
+
+
+# ----------------------------------------------------------------------------- validation
+
+
+def _overlap_depth(params: VehicleParams, samples: int = 24) -> float:
+    """How deep neighbouring exact-profile rollers interpenetrate (> 0: overlap) [m]."""
+    sig, rho = _profile_polyline(params, samples)
+    ang = np.linspace(0.0, 2.0 * math.pi, 48, endpoint=False)
+    # surface points of roller 1 in its own frame
+    pts = np.stack([np.outer(rho, np.cos(ang)), np.outer(rho, np.sin(ang)),
+                    np.repeat(sig[:, None], ang.size, axis=1)], axis=-1).reshape(-1, 3)
+    centres, rots = roller_frames(params, 1, 0.0)
+    world = pts @ rots[1].T + centres[1]
+    local = (world - centres[0]) @ rots[0]
+    half = sig[-1]
+    radial = np.hypot(local[:, 0], local[:, 1])
+    inside = np.abs(local[:, 2]) < half
+    if not np.any(inside):
+        return -math.inf
+    allowed = np.interp(np.abs(local[inside, 2]), sig[sig >= 0], rho[sig >= 0])
+    return float(np.max(allowed - radial[inside]))
+
+
+def _profile_polyline(params: VehicleParams, samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """Profile from -L to L, (2 samples + 1,) each: axial position and radius [m]."""
+    psi = np.linspace(-math.pi / params.n_rollers, math.pi / params.n_rollers, 2 * samples + 1)
+    return profile(params, psi)
+
+
+def check_roller_fit(params: VehicleParams) -> None:
+    """Raise :class:`ParameterError` unless the rollers fit the wheel without overlapping.
+
+    Checks that the profile is a proper solid over psi in [-pi/n, pi/n] (tan(psi) finite,
+    radius positive and largest in the middle) and that neighbouring rollers do not
+    interpenetrate; the message gives the largest mid radius that fits.
+    """
+    n = params.n_rollers
+    if math.pi / n >= math.pi / 2 - 1e-6:
+        raise ParameterError("n_rollers", n, "must be >= 3 (each roller covers psi in "
+                                             "[-pi/n, pi/n] with |psi| < pi/2)")
+    psi = np.linspace(0.0, math.pi / n, 64)
+    sigma, rho = profile(params, psi)
+    if np.any(np.diff(sigma) <= 0) or np.any(rho <= 0) or np.any(np.diff(rho) > 1e-12):
+        raise ParameterError("rho_mid", params.rho_mid,
+                             f"gives no convex roller for n_rollers={n}, gamma="
+                             f"{params.gamma:g}; try a smaller rho_mid or more rollers")
+    if _overlap_depth(params) > 0.0:
+        raise ParameterError("rho_mid", params.rho_mid,
+                             f"neighbouring rollers overlap for n_rollers={n}: must be "
+                             f"<= {_max_rho_mid(params):.6g} m (or use fewer rollers)")
+
+
+def _max_rho_mid(params: VehicleParams) -> float:
+    """Largest rho_mid (for the other parameters fixed) whose rollers do not overlap [m]."""
+    lo, hi = 1e-4 * params.r, params.rho_mid
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if _overlap_depth(params.replace(rho_mid=mid)) > 0.0:
+            hi = mid
+        else:
+            lo = mid
+    return lo
+
+
+# ----------------------------------------------------------------------------- meshes
+
+
+def roller_mesh(params: VehicleParams, contact: ContactParams) -> trimesh.Trimesh:
+    """Watertight exact-profile roller, axis along local z, centred at the origin [m]."""
+    check_roller_fit(params)
+    sig, rho = _profile_polyline(params, contact.profile_samples)
+    line = np.column_stack([np.concatenate([[0.0], rho, [0.0]]),
+                            np.concatenate([[sig[0]], sig, [sig[-1]]])])
+    mesh = trimesh.creation.revolve(line, sections=contact.roller_sections)
+    mesh.merge_vertices()
+    mesh.fix_normals()
+    if not mesh.is_watertight or not mesh.is_volume:
+        raise ParameterError("profile_samples", contact.profile_samples,
+                             "gave a roller mesh that is not a closed volume")
+    return mesh
+
+
+def hub_mesh(params: VehicleParams, contact: ContactParams) -> trimesh.Trimesh:
+    """Visual hub disc, axis along local x, centred at the origin [m]."""
+    clearance = axis_offset(params) - params.rho_mid
+    if contact.hub_radius >= clearance:
+        raise ParameterError("hub_radius", contact.hub_radius,
+                             f"must be < {clearance:.6g} m (r - 2 rho_mid) to clear the rollers")
+    mesh = trimesh.creation.cylinder(radius=contact.hub_radius, height=contact.hub_width,
+                                     sections=contact.roller_sections)
+    mesh.apply_transform(trimesh.transformations.rotation_matrix(math.pi / 2, [0, 1, 0]))
+    return mesh
+
+
+# ----------------------------------------------------------------------------- mass properties
+
+
+@dataclasses.dataclass(frozen=True)
+class WheelMass:
+    """Mass properties of one wheel assembly split into hub and rollers, in {W}.
+
+    Attributes:
+      roller_mass: Mass of one roller [kg].
+      roller_axial: One roller's inertia about its own axis, A [kg m^2].
+      roller_transverse: One roller's inertia about a transverse axis through its
+        centre, T [kg m^2].
+      ring_spin: All rollers' inertia about the axle (x) [kg m^2].
+      ring_perp: All rollers' inertia about a perpendicular axis through the wheel centre
+        (y or z; equal for n >= 3) [kg m^2].
+      hub_mass: m_w - n m_roller [kg].
+      hub_inertia: Hub body inertia (x, y, z) [kg m^2].
+      armature: Spin inertia carried as hinge armature [kg m^2] (see :func:`wheel_mass`).
+    """
+
+    roller_mass: float
+    roller_axial: float
+    roller_transverse: float
+    ring_spin: float
+    ring_perp: float
+    hub_mass: float
+    hub_inertia: tuple[float, float, float]
+    armature: float
+
+
+def roller_inertia(params: VehicleParams, contact: ContactParams) -> tuple[float, float]:
+    """(A, T): one roller's axial and transverse inertia from its mesh at mass m_roller."""
+    mesh = roller_mesh(params, contact)
+    inertia = mesh.moment_inertia * (params.m_roller / mesh.mass)
+    return float(inertia[2, 2]), float(0.5 * (inertia[0, 0] + inertia[1, 1]))
+
+
+def wheel_mass(params: VehicleParams, contact: ContactParams) -> WheelMass:
+    """Split the reduced model's wheel (m_w, I_w, I_wz) into rollers and hub.
+
+    The rollers get their mesh inertia at mass m_roller; the ring of n rollers about the
+    wheel centre is I_ring = sum_k [R_k diag(T, T, A) R_k^T + m (|c_k|^2 1 - c_k c_k^T)].
+    The hub takes the remainder, m_w - n m, I_w - I_ring,xx, I_wz - I_ring,yy. A disc
+    wheel (I_wz = I_w / 2) is the flat limit of the triangle inequality, and rollers of
+    non-zero length are thicker than flat (at gamma = 45 deg the ring exceeds it by n T),
+    so the remainder hub would be flatter than flat. The hub is therefore made exactly
+    flat (I_hub,xx = 2 I_hub,yy) and the rest of the spin inertia becomes hinge armature
+    (a rotor inertia: spin only). Totals stay exactly m_w, I_w, I_wz.
+
+    Raises:
+      ParameterError: the rollers are heavier than the wheel's inertia allows.
+    """
+    a_ax, t_tr = roller_inertia(params, contact)
+    centres, rots = roller_frames(params, 1, 0.0)
+    m = params.m_roller
+    own = rots @ np.diag([t_tr, t_tr, a_ax]) @ np.swapaxes(rots, -1, -2)
+    shift = m * (np.einsum("ki,ki->k", centres, centres)[:, None, None] * np.eye(3)
+                 - np.einsum("ki,kj->kij", centres, centres))
+    ring = np.sum(own + shift, axis=0)
+    ring_spin = float(ring[0, 0])
+    ring_perp = float(0.5 * (ring[1, 1] + ring[2, 2]))
+    hub_spin = params.I_w - ring_spin
+    hub_perp = params.I_wz - ring_perp
+    if hub_spin <= 0 or hub_perp <= 0:
+        limit = m * min(params.I_w / ring_spin, params.I_wz / ring_perp)
+        raise ParameterError("m_roller", m, f"rollers too heavy for I_w={params.I_w:g}, "
+                             f"I_wz={params.I_wz:g} kg m^2: must be < {limit:.6g} kg")
+    flat = 2.0 * hub_perp * (1.0 - 1e-9)
+    hub_x = min(hub_spin, flat)
+    return WheelMass(
+        roller_mass=m,
+        roller_axial=a_ax,
+        roller_transverse=t_tr,
+        ring_spin=ring_spin,
+        ring_perp=ring_perp,
+        hub_mass=params.m_w - params.n_rollers * m,
+        hub_inertia=(hub_x, hub_perp, hub_perp),
+        armature=hub_spin - hub_x,
+    )
+
+
+# ----------------------------------------------------------------------------- collision
+
+
+@dataclasses.dataclass(frozen=True)
+class CollisionShape:
+    """A roller's collision geom in the roller's own frame (axis = local z).
+
+    Attributes:
+      kind: MuJoCo geom type name: ``"ellipsoid"``, ``"mesh"`` or ``"sphere"``.
+      size: MuJoCo size: ellipsoid semi-axes (a, a, c), sphere (radius, 0, 0), mesh zeros [m].
+    """
+
+    kind: str
+    size: tuple[float, float, float]
+
+
+def curvature_ellipsoid(params: VehicleParams) -> tuple[float, float]:
+    """Ellipsoid semi-axes (a, c) matching the exact profile at the roller's middle.
+
+    The wheel envelope of an ellipsoid roller (radial semi-axis a, axial c) is
+    rho_env(psi) = e cos(psi) + sqrt(a^2 + (c^2 - a^2) sin^2(gamma) sin^2(psi));
+    a = rho_mid and c^2 = a^2 + a e / sin^2(gamma) make it r to second order in psi.
+    """
+    a = params.rho_mid
+    e = axis_offset(params)
+    return a, math.sqrt(a * a + a * e / math.sin(params.gamma) ** 2)
+
+
+def ellipsoid_envelope(params: VehicleParams, a: float, c: float, psi: npt.ArrayLike
+                       ) -> np.ndarray:
+    """Depth of one ellipsoid roller's lowest point below the axle at roller angle psi [m]."""
+    psi = np.asarray(psi, dtype=float)
+    e = axis_offset(params)
+    w3 = math.sin(params.gamma) * np.sin(psi)
+    return e * np.cos(psi) + np.sqrt(a * a + (c * c - a * a) * w3 * w3)
+
+
+@functools.lru_cache(maxsize=64)
+def fitted_ellipsoid(params: VehicleParams) -> tuple[float, float]:
+    """Ellipsoid semi-axes (a, c) minimising max |rho_env(psi) - r| over |psi| <= pi/n.
+
+    Minimax (Chebyshev) fit of :func:`ellipsoid_envelope` to the wheel radius, started
+    from :func:`curvature_ellipsoid`; the error of the curvature match grows like psi^4,
+    and the minimax fit spreads it evenly over the roller, about a quarter the ripple.
+    """
+    psi = np.linspace(0.0, math.pi / params.n_rollers, 401)
+
+    def worst(x: np.ndarray) -> float:
+        return float(np.max(np.abs(ellipsoid_envelope(params, x[0], x[1], psi) - params.r)))
+
+    a0, c0 = curvature_ellipsoid(params)
+    res = scipy.optimize.minimize(worst, np.array([a0, c0]), method="Nelder-Mead",
+                                  options={"xatol": 1e-12, "fatol": 1e-13, "maxiter": 4000})
+    return float(res.x[0]), float(res.x[1])
+
+
+def collision_shape(params: VehicleParams, contact: ContactParams) -> CollisionShape:
+    """The roller collision geom selected by ``contact.collision``."""
+    if contact.collision == "ellipsoid_fit":
+        a, c = fitted_ellipsoid(params)
+        return CollisionShape("ellipsoid", (a, a, c))
+    if contact.collision == "ellipsoid":
+        a, c = curvature_ellipsoid(params)
+        return CollisionShape("ellipsoid", (a, a, c))
+    if contact.collision == "sphere":
+        return CollisionShape("sphere", (params.rho_mid, 0.0, 0.0))
+    return CollisionShape("mesh", (0.0, 0.0, 0.0))
+
+
+def envelope(params: VehicleParams, contact: ContactParams, wheel_angle: npt.ArrayLike,
+             *, s: int = 1, phase: float = 0.0) -> np.ndarray:
+    """Lowest point of a wheel's collision shape below its axle, vs wheel angle.
+
+    Args:
+      params: Vehicle.
+      contact: Contact numerics (collision option).
+      wheel_angle: Wheel angles phi, shape (T,) [rad].
+      s: Roller handedness (the envelope does not depend on it).
+      phase: Roller ring phase [rad].
+
+    Returns:
+      Depth below the axle, shape (T,) [m]; r for a perfect wheel. The radius ripple is
+      its max minus min.
+    """
+    phi = np.atleast_1d(np.asarray(wheel_angle, dtype=float))
+    centres, rots = roller_frames(params, s, phase)
+    shape = collision_shape(params, contact)
+    rx = _rot_x(phi)  # (T, 3, 3)
+    cz = np.einsum("tj,kj->tk", rx[:, 2, :], centres)  # z of roller centres (T, n)
+    axis_z = np.einsum("tj,kj->tk", rx[:, 2, :], rots[:, :, 2])
+    if shape.kind == "ellipsoid":
+        a, _, c = shape.size
+        depth = -cz + np.sqrt(a * a + (c * c - a * a) * axis_z**2)
+    elif shape.kind == "sphere":
+        depth = -cz + shape.size[0]
+    else:
+        hull = roller_mesh(params, contact).convex_hull.vertices  # (V, 3)
+        local = np.einsum("kij,vj->kvi", rots, hull)  # (n, V, 3) roller verts in {W}
+        z = np.einsum("tj,kvj->tkv", rx[:, 2, :], local)
+        depth = -cz - np.min(z, axis=-1)
+    return np.asarray(np.max(depth, axis=-1))
+
+
+def ripple(params: VehicleParams, contact: ContactParams, samples: int = 2001) -> float:
+    """Radius ripple of the wheel envelope, max minus min over one roller pitch [m]."""
+    phi = np.linspace(0.0, 2.0 * math.pi / params.n_rollers, samples)
+    env = envelope(params, contact, phi)
+    return float(np.max(env) - np.min(env))

@@ -1,0 +1,666 @@
+"""One MCAP file per run, laid out for Foxglove: frames, meshes, poses and plottable signals.
+
+Channels (``t`` is simulated time; log times are ``round(t * 1e9)`` ns):
+
+- ``/tf`` (``foxglove.FrameTransforms``): ``world -> <model>/chassis`` for every model and
+  ``<model>/chassis -> <model>/wheel_<name>`` for the four wheels. The chassis frame sits at
+  G: at height r above the floor and turned by theta about Z for a planar model, or at the
+  full 3-D pose of the contact model. A wheel frame is the wheel frame {W} of
+  :mod:`mecanum_mj.geometry` (x along the outward axle, z up) at the wheel centre
+  (+-a, +-b, 0), turned by phi_i about its x axis, so positive phi is clockwise looking
+  outward (PHYSICS.md). The outward axle is +X_R on wheels 1 and 4, where
+  q_i = (cos(phi_i / 2), sin(phi_i / 2), 0, 0) (w, x, y, z), and -X_R on wheels 2 and 3,
+  where {W} is also turned half a turn about Z: q_i = q_z(pi) q_x(phi_i)
+  = (0, 0, sin(phi_i / 2), cos(phi_i / 2)).
+- ``/scene`` (``foxglove.SceneUpdate``): the meshes, written once at the first step, one
+  entity per model and frame, ``frame_locked`` and with zero lifetime so they follow their
+  frames and stay until replaced; the player's backfill of the latest message per topic
+  brings them back after a seek. The contact model (the reference) is drawn solid, every
+  other model as a translucent ghost.
+- ``/<model>/pose`` (``foxglove.PoseInFrame``): the chassis pose in ``world``.
+- ``/<model>/state`` (JSON, ``jsonschema``): pose, inertial and robot-frame velocities,
+  wheel angles, speeds and torques.
+- ``/torques`` (JSON): the reference model's applied wheel torques.
+- ``/errors`` (JSON): for each other model, pose errors against the reference.
+- any image topic (``foxglove.CompressedImage``) through :meth:`McapRunWriter.add_image`.
+
+Metadata records (all str -> str): ``params`` (the :class:`VehicleParams` fields),
+``scenario`` (what the caller gives), ``versions`` (package versions) and, at the end,
+``run`` (``status`` ``complete`` or ``interrupted``, step count, last time).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.metadata
+import json
+import math
+import os
+import re
+import struct
+import types
+from collections.abc import Mapping, Sequence
+from typing import IO, Any
+
+import numpy as np
+import numpy.typing as npt
+import trimesh
+from foxglove_schemas_protobuf.CompressedImage_pb2 import CompressedImage
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
+from mcap.writer import CompressionType, IndexType, Writer
+from mcap_protobuf.schema import build_file_descriptor_set
+
+from analytic.errors import ParameterError, SimulationError
+from analytic.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
+from mecanum_mj.tracks import Track, resample
+
+WORLD_FRAME = "world"
+CHASSIS = "chassis"
+WHEEL_FRAMES = tuple(f"wheel_{name}" for name in WHEEL_NAMES)
+"""Frame suffixes of the four wheels, in the seed's order 1..4."""
+FRAME_SUFFIXES = (CHASSIS, *WHEEL_FRAMES)
+
+_OUTWARD_SIGN = (1.0, -1.0, -1.0, 1.0)
+"""Sign of X_R along each wheel's outward axis: +X_R for wheels 1 and 4, -X_R for 2 and 3."""
+
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+_IMAGE_MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "jpeg": b"\xff\xd8\xff"}
+_SOLID = {CHASSIS: (0.55, 0.58, 0.62, 1.0), "wheel": (0.18, 0.18, 0.2, 1.0)}
+_GHOSTS = ((0.15, 0.45, 0.95), (0.95, 0.45, 0.1), (0.2, 0.75, 0.3), (0.75, 0.25, 0.75))
+_GHOST_ALPHA = 0.3
+_VERSIONED = ("mecanum-mj", "mujoco", "numpy", "mcap", "mcap-protobuf-support",
+              "foxglove-schemas-protobuf", "trimesh")
+
+_STATE_FIELDS: tuple[tuple[str, str], ...] = (
+    ("x", "x of G in {I} [m]"),
+    ("y", "y of G in {I} [m]"),
+    ("theta", "Yaw of {R} in {I}, counter-clockwise from above, continuous [rad]"),
+    ("xdot", "Velocity of G along X_I [m/s]"),
+    ("ydot", "Velocity of G along Y_I [m/s]"),
+    ("thetadot", "Yaw rate [rad/s]"),
+    ("u", "Velocity of G along X_R (right) [m/s]"),
+    ("v", "Velocity of G along Y_R (forward) [m/s]"),
+    ("z", "Height of the chassis frame above the floor [m]"),
+    *((f"phi_{w}", f"Angle of wheel {w}, clockwise looking outward [rad]") for w in WHEEL_NAMES),
+    *((f"phidot_{w}", f"Speed of wheel {w}, clockwise looking outward [rad/s]")
+      for w in WHEEL_NAMES),
+    *((f"tau_{w}", f"Torque on wheel {w}, clockwise looking outward [N m]") for w in WHEEL_NAMES),
+)
+_ERROR_FIELDS: tuple[tuple[str, str], ...] = (
+    ("dx", "x minus the reference's x [m]"),
+    ("dy", "y minus the reference's y [m]"),
+    ("dpos", "Distance from the reference's G [m]"),
+    ("dtheta", "Heading minus the reference's heading, not wrapped [rad]"),
+    ("dthetadot", "Yaw rate minus the reference's yaw rate [rad/s]"),
+)
+
+
+@dataclasses.dataclass(frozen=True, slots=True)
+class ModelState:
+    """One model's state at one recorded step.
+
+    Attributes:
+      q: (x [m], y [m], theta [rad]) of G in {I}, shape (3,).
+      qdot: (xdot, ydot [m/s], thetadot [rad/s]), shape (3,).
+      phi: Wheel angles, shape (4,) [rad].
+      phidot: Wheel speeds, shape (4,) [rad/s].
+      tau: Wheel torques, shape (4,) [N m].
+      pos: Full 3-D position of G, shape (3,) [m], or None for a planar model (z = r).
+      quat: Full chassis orientation (w, x, y, z), shape (4,), or None (yaw only).
+    """
+
+    q: Sequence[float]
+    qdot: Sequence[float]
+    phi: Sequence[float]
+    phidot: Sequence[float]
+    tau: Sequence[float]
+    pos: Sequence[float] | None = None
+    quat: Sequence[float] | None = None
+
+    def __post_init__(self) -> None:
+        for field, width in (("q", 3), ("qdot", 3), ("phi", NUM_WHEELS),
+                             ("phidot", NUM_WHEELS), ("tau", NUM_WHEELS), ("pos", 3),
+                             ("quat", 4)):
+            value = getattr(self, field)
+            if value is not None and len(value) != width:
+                raise ParameterError(field, value, f"needs {width} numbers")
+
+
+def package_versions() -> dict[str, str]:
+    """Installed versions of the packages a run depends on (``"not installed"`` if absent)."""
+    versions = {}
+    for package in _VERSIONED:
+        try:
+            versions[package] = importlib.metadata.version(package)
+        except importlib.metadata.PackageNotFoundError:
+            versions[package] = "not installed"
+    return versions
+
+
+def params_metadata(params: VehicleParams) -> dict[str, str]:
+    """The fields of ``params`` as a str -> str mapping (``repr`` of each value)."""
+    return {f.name: repr(getattr(params, f.name)) for f in dataclasses.fields(params)}
+
+
+def _json_schema(title: str, fields: Sequence[tuple[str, str]]) -> bytes:
+    schema = {
+        "title": title,
+        "type": "object",
+        "properties": {name: {"type": "number", "description": desc} for name, desc in fields},
+        "required": [name for name, _ in fields],
+    }
+    return json.dumps(schema).encode()
+
+
+def _json_template(names: Sequence[str]) -> str:
+    """A %-format string writing ``names`` as a JSON object of numbers, 10 significant
+    digits (1e-10 relative: far below what a plot resolves, and half the formatting cost of
+    the 17 digits that round-trip a float64)."""
+    return "{" + ",".join(f'"{name}":%.10g' for name in names) + "}"
+
+
+def _triangles(mesh: trimesh.Trimesh) -> TriangleListPrimitive:
+    """An indexed triangle list of ``mesh`` in its own frame (identity pose)."""
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    if vertices.ndim != 2 or vertices.shape[1] != 3 or faces.size == 0:
+        raise ParameterError("meshes", mesh, "each mesh needs vertices (N, 3) and faces (F, 3)")
+    if not np.all(np.isfinite(vertices)):
+        raise ParameterError("meshes", "non-finite vertex", "mesh vertices must be finite")
+    prim = TriangleListPrimitive()
+    prim.pose.orientation.w = 1.0
+    for x, y, z in vertices.tolist():
+        point = prim.points.add()
+        point.x, point.y, point.z = x, y, z
+    prim.indices.extend(faces.ravel().tolist())
+    return prim
+
+
+def _set_time(stamp: Any, ns: int) -> None:
+    stamp.seconds, stamp.nanos = divmod(ns, 1_000_000_000)
+
+
+_ROW_FIELDS = ("x", "y", "theta", "xdot", "ydot", "thetadot", *(("phi",) * NUM_WHEELS),
+               *(("phidot",) * NUM_WHEELS), *(("tau",) * NUM_WHEELS), "pos", "pos", "pos",
+               "quat", "quat", "quat", "quat")
+
+# Protobuf wire format of the per-step Foxglove messages, written by hand because it is the
+# hot path. Field numbers are those of foxglove.FrameTransform (timestamp 1, parent 2,
+# child 3, translation 4, rotation 5), foxglove.PoseInFrame (timestamp 1, frame_id 2,
+# pose 3), foxglove.Pose (position 1, orientation 2), Vector3 (x 1, y 2, z 3), Quaternion
+# (x 1, y 2, z 3, w 4) and google.protobuf.Timestamp (seconds 1, nanos 2). Every double is
+# written, zeros included, which any protobuf parser accepts; the tests parse the bytes with
+# the official classes.
+_POSE_FIELD = struct.Struct("<BBBBBdBdBdBBBdBdBdBd")
+"""Tag, length 67, then a Pose: position (tag, 27, 3 x (tag, double)) and orientation
+(tag, 36, 4 x (tag, double)); 69 bytes."""
+_TRANSFORM_TAIL = struct.Struct("<BBBdBdBdBBBdBdBdBd")
+"""translation (tag 0x22, 27, x, y, z) and rotation (tag 0x2A, 36, x, y, z, w); 67 bytes."""
+
+
+_SMALL_VARINTS = tuple(bytes((n,)) for n in range(0x80))
+
+
+def _varint(n: int) -> bytes:
+    """Base-128 varint of ``n`` (two's complement on 64 bits if negative)."""
+    if 0 <= n < 0x80:
+        return _SMALL_VARINTS[n]
+    if n < 0:
+        n += 1 << 64
+    out = bytearray()
+    while n > 0x7F:
+        out.append((n & 0x7F) | 0x80)
+        n >>= 7
+    out.append(n)
+    return bytes(out)
+
+
+def _string_field(number: int, text: str) -> bytes:
+    data = text.encode()
+    return _varint(number << 3 | 2) + _varint(len(data)) + data
+
+
+def _frame_names(parent: str, child: str) -> bytes:
+    return _string_field(2, parent) + _string_field(3, child)
+
+
+def _timestamp_field(ns: int) -> bytes:
+    """Field 1 (a google.protobuf.Timestamp) of a FrameTransform or PoseInFrame."""
+    seconds, nanos = divmod(ns, 1_000_000_000)
+    body = (b"\x08" + _varint(seconds) if seconds else b"") + \
+        (b"\x10" + _varint(nanos) if nanos else b"")
+    return b"\x0a" + _varint(len(body)) + body
+
+
+def _frame_transform(stamp: bytes, names: bytes, x: float, y: float, z: float,
+                     qx: float, qy: float, qz: float, qw: float) -> bytes:
+    """One ``transforms`` entry (field 1) of a foxglove.FrameTransforms."""
+    body = stamp + names + _TRANSFORM_TAIL.pack(0x22, 27, 0x09, x, 0x11, y, 0x19, z,
+                                                0x2A, 36, 0x09, qx, 0x11, qy, 0x19, qz,
+                                                0x21, qw)
+    return b"\x0a" + _varint(len(body)) + body
+
+
+class McapRunWriter:
+    """Streaming writer of one run's MCAP file (a context manager).
+
+    The file is written to ``path + ".part"`` and renamed to ``path`` when the ``with``
+    block ends cleanly. On ``KeyboardInterrupt`` the file is finished as a valid MCAP of
+    the steps written so far, its ``run`` metadata says ``interrupted``, it is renamed to
+    ``path`` and the interrupt propagates. On any other exception the part file is removed.
+
+    Args:
+      path: Output file, must end in ``.mcap``.
+      models: Model names, e.g. ``("contact", "lin_shih", "corrected")``; the first is the
+        reference (drawn solid, errors measured against it). Letters, digits and ``_``.
+      params: The vehicle (wheel positions, wheel radius as a planar model's height).
+      meshes: Frame suffix (``"chassis"`` or ``"wheel_<name>"``) -> mesh in that frame's
+        coordinates [m]: {R} at G for the chassis, the wheel frame {W} of
+        :mod:`mecanum_mj.geometry` for a wheel (x along the outward axle). Drawn for
+        every model. None or empty: no ``/scene``.
+      metadata: The scenario, str -> str, stored as the ``scenario`` metadata record.
+      extra_errors: Names -> unit of further error signals given to :meth:`write_step`,
+        written to ``/errors`` next to the pose errors.
+      chunk_size: Chunk size [bytes] before compression (zstd).
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        models: Sequence[str],
+        params: VehicleParams,
+        meshes: Mapping[str, trimesh.Trimesh] | None = None,
+        metadata: Mapping[str, str] | None = None,
+        extra_errors: Mapping[str, str] | None = None,
+        chunk_size: int = 1 << 20,
+    ) -> None:
+        self.path = os.fspath(path)
+        if not self.path.endswith(".mcap"):
+            raise ParameterError("path", self.path, "must end in '.mcap'")
+        self.models = tuple(models)
+        if not self.models:
+            raise ParameterError("models", models, "needs at least one model name")
+        for name in self.models:
+            if not isinstance(name, str) or not _NAME.match(name):
+                raise ParameterError("models", name, "names are a letter then letters, "
+                                     "digits or '_'")
+        if len(set(self.models)) != len(self.models):
+            raise ParameterError("models", self.models, "names must be unique")
+        if not isinstance(params, VehicleParams):
+            raise ParameterError("params", params, "must be a VehicleParams")
+        meshes = dict(meshes or {})
+        for key in meshes:
+            if key not in FRAME_SUFFIXES:
+                raise ParameterError("meshes", key, f"keys must be among {FRAME_SUFFIXES}")
+        scenario = dict(metadata or {})
+        for key, value in scenario.items():
+            if not isinstance(key, str) or not isinstance(value, str):
+                raise ParameterError("metadata", (key, value), "must map str to str")
+        self._extra = dict(extra_errors or {})
+        for key, unit in self._extra.items():
+            if not isinstance(key, str) or not _NAME.match(key) or not isinstance(unit, str):
+                raise ParameterError("extra_errors", (key, unit),
+                                     "must map identifier-like names to unit strings")
+        if not (isinstance(chunk_size, int) and chunk_size > 0):
+            raise ParameterError("chunk_size", chunk_size, "must be an integer > 0 [bytes]")
+
+        self.params = params
+        self.reference = self.models[0]
+        self.steps = 0
+        self.t_last = math.nan
+        self._r = params.r
+        self._wheel_xy = params.wheel_positions
+        self._meshes = meshes
+        self._scene_written = False
+        self._closed = False
+
+        self._part = self.path + ".part"
+        self._stream: IO[bytes] = open(self._part, "wb")  # closed in finish or _discard
+        try:
+            # No attachment index: this file holds no attachments, and an empty index group
+            # would leave a summary offset pointing at nothing.
+            self._writer = Writer(self._stream, chunk_size=chunk_size,
+                                  compression=CompressionType.ZSTD,
+                                  index_types=IndexType.CHUNK | IndexType.MESSAGE
+                                  | IndexType.METADATA)
+            self._writer.start(profile="", library="mecanum-mj")
+            self._proto_schemas: dict[str, int] = {}
+            self._setup_channels()
+            self._writer.add_metadata("params", params_metadata(params))
+            self._writer.add_metadata("scenario", scenario)
+            self._writer.add_metadata("versions", package_versions())
+        except BaseException:
+            self._discard()
+            raise
+
+    # -- set-up -------------------------------------------------------------------------
+
+    def _proto_channel(self, topic: str, message_class: Any) -> int:
+        name = message_class.DESCRIPTOR.full_name
+        if name not in self._proto_schemas:
+            self._proto_schemas[name] = self._writer.register_schema(
+                name=name, encoding="protobuf",
+                data=build_file_descriptor_set(message_class).SerializeToString())
+        return self._writer.register_channel(topic=topic, message_encoding="protobuf",
+                                             schema_id=self._proto_schemas[name])
+
+    def _json_channel(self, topic: str, title: str, fields: Sequence[tuple[str, str]]) -> int:
+        schema = self._writer.register_schema(name=title, encoding="jsonschema",
+                                              data=_json_schema(title, fields))
+        return self._writer.register_channel(topic=topic, message_encoding="json",
+                                             schema_id=schema)
+
+    def _setup_channels(self) -> None:
+        self._tf_channel = self._proto_channel("/tf", FrameTransforms)
+        self._scene_channel = (self._proto_channel("/scene", SceneUpdate)
+                               if self._meshes else 0)
+        self._image_channels: dict[str, int] = {}
+        self._image_counts: dict[str, int] = {}
+        self._image = CompressedImage()
+
+        # /tf and /pose are encoded by hand (_frame_transform, _pose_in_frame): the fixed
+        # parts of every transform are serialised once here.
+        self._tf_names: list[tuple[bytes, ...]] = []
+        for model in self.models:
+            names = [_frame_names(WORLD_FRAME, f"{model}/{CHASSIS}")]
+            names += [_frame_names(f"{model}/{CHASSIS}", f"{model}/{suffix}")
+                      for suffix in WHEEL_FRAMES]
+            self._tf_names.append(tuple(names))
+        self._pose_channels = [self._proto_channel(f"/{m}/pose", PoseInFrame)
+                               for m in self.models]
+        self._world = _string_field(2, WORLD_FRAME)
+
+        self._state_channels = [self._json_channel(f"/{m}/state", "mecanum_mj.ModelState",
+                                                   _STATE_FIELDS) for m in self.models]
+        self._state_template = _json_template([name for name, _ in _STATE_FIELDS])
+        torque_fields = [(f"tau_{w}", f"Torque on wheel {w} of the reference model "
+                          "(clockwise looking outward) [N m]") for w in WHEEL_NAMES]
+        self._torque_channel = self._json_channel("/torques", "mecanum_mj.WheelTorques",
+                                                  torque_fields)
+        self._torque_template = _json_template([name for name, _ in torque_fields])
+        error_fields = [(f"{m}_{name}", f"{m}: {desc}") for m in self.models[1:]
+                        for name, desc in _ERROR_FIELDS]
+        error_fields += [(name, f"[{unit}]") for name, unit in self._extra.items()]
+        self._error_channel = (self._json_channel("/errors", "mecanum_mj.PoseErrors",
+                                                  error_fields) if error_fields else 0)
+        self._error_template = _json_template([name for name, _ in error_fields])
+
+    def _scene(self, ns: int) -> bytes:
+        """The meshes of every model, each mesh converted to a primitive once."""
+        prims = {key: _triangles(mesh) for key, mesh in self._meshes.items()}
+        update = SceneUpdate()
+        for index, model in enumerate(self.models):
+            for key, prim in prims.items():
+                entity = update.entities.add()
+                _set_time(entity.timestamp, ns)
+                entity.frame_id = f"{model}/{key}"
+                entity.id = f"{model}/{key}"
+                entity.frame_locked = True
+                tri = entity.triangles.add()
+                tri.CopyFrom(prim)
+                if index == 0:
+                    rgba = _SOLID[CHASSIS if key == CHASSIS else "wheel"]
+                else:
+                    rgba = (*_GHOSTS[(index - 1) % len(_GHOSTS)], _GHOST_ALPHA)
+                tri.color.r, tri.color.g, tri.color.b, tri.color.a = rgba
+        return update.SerializeToString()
+
+    # -- per step -----------------------------------------------------------------------
+
+    def _write_rows(self, t: float, rows: Sequence[tuple[float, ...]],
+                    extra: Sequence[float] = ()) -> None:
+        """Write one step. Each row holds x, y, theta, xdot, ydot, thetadot, phi[4],
+        phidot[4], tau[4], then either nothing (planar) or pos[3] and quat[4]."""
+        if self._closed:
+            raise ParameterError("write_step", "closed writer", "the file is finished")
+        if not math.isfinite(t) or t < 0 or (self.steps and t <= self.t_last):
+            raise ParameterError("t", t, "must be finite, >= 0 and > the last step's time "
+                                 f"{self.t_last} [s]")
+        ns = round(t * 1e9)
+        seq = self.steps + 1
+        add = self._writer.add_message
+
+        def write(channel: int, ns: int, data: bytes, _: int) -> None:
+            add(channel, ns, data, ns, seq)
+
+        if not self._scene_written:
+            self._scene_written = True
+            if self._meshes:
+                write(self._scene_channel, ns, self._scene(ns), ns)
+        r = self._r
+        sign = _OUTWARD_SIGN
+        wheel_xy = self._wheel_xy
+        stamp = _timestamp_field(ns)
+        pose_head = stamp + self._world
+        transforms = []
+        states = []
+        for model, row, names, pose_channel in zip(self.models, rows, self._tf_names,
+                                                   self._pose_channels, strict=True):
+            total = sum(row)
+            if total - total != 0.0:
+                bad = [name for name, value in zip(_ROW_FIELDS, row, strict=False)
+                       if not math.isfinite(value)]
+                raise SimulationError(f"model {model!r} has non-finite {sorted(set(bad))} "
+                                      f"at t = {t:.6g} s")
+            theta = row[2]
+            c, s = math.cos(theta), math.sin(theta)
+            if len(row) > 18:
+                px, py, pz, qw, qx, qy, qz = row[18:25]
+            else:
+                px, py, pz = row[0], row[1], r
+                qw, qx, qy, qz = math.cos(0.5 * theta), 0.0, 0.0, math.sin(0.5 * theta)
+            transforms.append(_frame_transform(stamp, names[0], px, py, pz, qx, qy, qz, qw))
+            for i in range(NUM_WHEELS):
+                half = 0.5 * row[6 + i]
+                wx, wy = wheel_xy[i]
+                sh, ch = math.sin(half), math.cos(half)
+                if sign[i] > 0:  # {W} x = +X_R: q_x(phi)
+                    transforms.append(_frame_transform(stamp, names[i + 1], wx, wy, 0.0,
+                                                       sh, 0.0, 0.0, ch))
+                else:  # {W} x = -X_R: q_z(pi) q_x(phi)
+                    transforms.append(_frame_transform(stamp, names[i + 1], wx, wy, 0.0,
+                                                       0.0, sh, ch, 0.0))
+            write(pose_channel, ns, pose_head + _POSE_FIELD.pack(
+                0x1A, 67, 0x0A, 27, 0x09, px, 0x11, py, 0x19, pz,
+                0x12, 36, 0x09, qx, 0x11, qy, 0x19, qz, 0x21, qw), ns)
+            xdot, ydot = row[3], row[4]
+            # Robot-frame velocity: (u, v) = R(theta) (xdot, ydot), R of Eq. (1).
+            states.append((*row[:6], c * xdot + s * ydot, -s * xdot + c * ydot, pz,
+                           *row[6:18]))
+        write(self._tf_channel, ns, b"".join(transforms), ns)
+        for channel, state in zip(self._state_channels, states, strict=True):
+            write(channel, ns, (self._state_template % state).encode(), ns)
+        write(self._torque_channel, ns, (self._torque_template % rows[0][14:18]).encode(), ns)
+        if self._error_channel:
+            ref = rows[0]
+            errors: list[float] = []
+            for row in rows[1:]:
+                dx, dy = row[0] - ref[0], row[1] - ref[1]
+                errors += (dx, dy, math.hypot(dx, dy), row[2] - ref[2], row[5] - ref[5])
+            errors += extra
+            write(self._error_channel, ns, (self._error_template % tuple(errors)).encode(), ns)
+        self.steps += 1
+        self.t_last = t
+
+    def write_step(self, t: float, states: Mapping[str, ModelState],
+                   errors: Mapping[str, float] | None = None) -> None:
+        """Record every model at time ``t`` [s] (strictly increasing across calls).
+
+        Args:
+          t: Simulated time [s].
+          states: Model name -> state, one for each of ``models``.
+          errors: Values of the ``extra_errors`` signals, if any were declared.
+
+        Raises:
+          ParameterError: a model is missing or unknown, an error signal is missing, or
+            ``t`` does not increase.
+          SimulationError: a state is not finite (says which model, field and time).
+        """
+        if set(states) != set(self.models):
+            raise ParameterError("states", sorted(states), f"needs exactly {self.models}")
+        errors = errors or {}
+        if set(errors) != set(self._extra):
+            raise ParameterError("errors", sorted(errors), f"needs exactly {sorted(self._extra)}")
+        rows = []
+        for model in self.models:
+            st = states[model]
+            row = (*st.q, *st.qdot, *st.phi, *st.phidot, *st.tau)
+            if st.pos is not None or st.quat is not None:
+                if st.pos is None or st.quat is None:
+                    raise ParameterError("states", model, "give both pos and quat, or neither")
+                row += (*st.pos, *st.quat)
+            rows.append(tuple(float(v) for v in row))
+        self._write_rows(float(t), rows, [float(errors[k]) for k in self._extra])
+
+    def add_image(self, t: float, data: bytes, format: str, *, topic: str = "/camera/image",
+                  frame_id: str = "camera") -> None:
+        """Log one rendered frame as ``foxglove.CompressedImage``.
+
+        Args:
+          t: Simulated time of the frame [s].
+          data: The encoded image.
+          format: ``"png"`` or ``"jpeg"`` (checked against the data's signature).
+          topic: Channel, one per camera.
+          frame_id: The camera's frame.
+        """
+        if format not in _IMAGE_MAGIC:
+            raise ParameterError("format", format, f"must be one of {sorted(_IMAGE_MAGIC)}")
+        if not isinstance(data, bytes | bytearray) or not bytes(data[:8]).startswith(
+                _IMAGE_MAGIC[format]):
+            raise ParameterError("data", bytes(data[:8]), f"is not {format} data")
+        if not math.isfinite(t) or t < 0:
+            raise ParameterError("t", t, "must be a finite time >= 0 [s]")
+        if self._closed:
+            raise ParameterError("add_image", "closed writer", "the file is finished")
+        if topic not in self._image_channels:
+            if not topic.startswith("/"):
+                raise ParameterError("topic", topic, "must start with '/'")
+            self._image_channels[topic] = self._proto_channel(topic, CompressedImage)
+        ns = round(t * 1e9)
+        self._image_counts[topic] = self._image_counts.get(topic, 0) + 1
+        image = self._image
+        _set_time(image.timestamp, ns)
+        image.frame_id, image.format, image.data = frame_id, format, bytes(data)
+        self._writer.add_message(self._image_channels[topic], ns, image.SerializeToString(), ns,
+                                 self._image_counts[topic])
+
+    # -- ending -------------------------------------------------------------------------
+
+    def finish(self, *, interrupted: bool = False) -> None:
+        """Write the ``run`` metadata, summary and index, and rename the part file."""
+        if self._closed:
+            return
+        if not self._scene_written and self._meshes:
+            self._scene_written = True
+            self._writer.add_message(self._scene_channel, 0, self._scene(0), 0, 1)
+        self._writer.add_metadata("run", {
+            "status": "interrupted" if interrupted else "complete",
+            "steps": str(self.steps),
+            "t_last": repr(self.t_last),
+            "reference": self.reference,
+            "models": ",".join(self.models),
+        })
+        self._writer.finish()
+        self._stream.close()
+        self._closed = True
+        os.replace(self._part, self.path)
+
+    def _discard(self) -> None:
+        self._closed = True
+        self._stream.close()
+        if os.path.exists(self._part):
+            os.remove(self._part)
+
+    def __enter__(self) -> McapRunWriter:
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None,
+                 tb: types.TracebackType | None) -> None:
+        if exc_type is None:
+            self.finish()
+        elif issubclass(exc_type, KeyboardInterrupt):
+            self.finish(interrupted=True)
+        elif not self._closed:
+            self._discard()
+
+
+def _rows(track: Track) -> list[tuple[float, ...]]:
+    cols = [track.q, track.qdot, track.phi, track.phidot, track.tau]
+    if track.pos is not None and track.quat is not None:
+        cols += [track.pos, track.quat]
+    return [tuple(row) for row in np.hstack(cols).tolist()]
+
+
+def write_run(
+    path: str | os.PathLike[str],
+    tracks: Sequence[Track],
+    *,
+    params: VehicleParams,
+    meshes: Mapping[str, trimesh.Trimesh] | None = None,
+    metadata: Mapping[str, str] | None = None,
+    errors: Mapping[str, tuple[npt.ArrayLike, str]] | None = None,
+    rate_hz: float = 100.0,
+) -> str:
+    """Log a finished comparison to one MCAP file at a chosen rate.
+
+    Every track is linearly resampled (:func:`mecanum_mj.tracks.resample`) onto
+    ``t_k = t_0 + k / rate_hz`` over the span common to all tracks; ``tracks[0]`` is the
+    reference (the contact model).
+
+    Args:
+      path: Output file ending in ``.mcap``.
+      tracks: One track per model, names unique.
+      params: The vehicle.
+      meshes: Frame suffix -> mesh, as for :class:`McapRunWriter`.
+      metadata: The scenario (str -> str).
+      errors: Further error signals: name -> (values on ``tracks[0].t``, shape (T,); unit).
+      rate_hz: Logging rate [Hz], > 0.
+
+    Returns:
+      The path written.
+    """
+    if not tracks:
+        raise ParameterError("tracks", tracks, "needs at least one track")
+    if not (isinstance(rate_hz, int | float) and math.isfinite(rate_hz) and rate_hz > 0):
+        raise ParameterError("rate_hz", rate_hz, "must be a finite number > 0 [Hz]")
+    t0 = max(track.t[0] for track in tracks)
+    t1 = min(track.t[-1] for track in tracks)
+    if t1 < t0:
+        raise ParameterError("tracks", (t0, t1), "the tracks' time spans do not overlap")
+    n = math.floor((t1 - t0) * rate_hz + 1e-9) + 1
+    grid = t0 + np.arange(n) / rate_hz
+    sampled = [resample(track, grid) for track in tracks]
+    extra_units: dict[str, str] = {}
+    extra_values = []
+    ref_t = tracks[0].t
+    for name, (values, unit) in (errors or {}).items():
+        arr = np.asarray(values, dtype=float)
+        if arr.shape != ref_t.shape:
+            raise ParameterError(f"errors[{name!r}]", arr.shape, f"must have shape {ref_t.shape}")
+        extra_units[name] = unit
+        extra_values.append(np.interp(grid, ref_t, arr))
+    extra_rows = (np.column_stack(extra_values).tolist() if extra_values
+                  else [[] for _ in range(n)])
+    with McapRunWriter(path, models=[track.name for track in tracks], params=params,
+                       meshes=meshes, metadata=metadata, extra_errors=extra_units) as writer:
+        per_model = [_rows(track) for track in sampled]
+        for k, t in enumerate(grid.tolist()):
+            writer._write_rows(t, [rows[k] for rows in per_model], extra_rows[k])
+    return writer.path
+
+
+__all__ = [
+    "CHASSIS",
+    "FRAME_SUFFIXES",
+    "WHEEL_FRAMES",
+    "WORLD_FRAME",
+    "McapRunWriter",
+    "ModelState",
+    "package_versions",
+    "params_metadata",
+    "write_run",
+]

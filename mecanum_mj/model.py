@@ -1,0 +1,280 @@
+"""Build the MuJoCo mecanum vehicle with ``mujoco.MjSpec``.
+
+Body tree: ``chassis`` (free joint ``root``; frame origin at the geometric centre G at
+wheel-axle height) -> four ``<wheel>_wheel`` hub bodies on hinges about the outward axle
+(positive clockwise looking outward, PHYSICS.md) -> ``n`` passive ``<wheel>_roller_kk``
+bodies on hinges about their own axes. Only roller collision geoms touch anything, and only
+the floor (roller contype 1 / conaffinity 0, floor contype 0 / conaffinity 1).
+
+Mass properties (all explicit inertials):
+  - chassis: m_b at (com_x, com_y, 0) in {R}; yaw inertia I_b about the centre of mass;
+    roll and pitch inertias are those of a uniform box of the chassis size scaled to the
+    given I_b: I_xx = I_b (sy^2 + sz^2) / (sx^2 + sy^2), I_yy = I_b (sx^2 + sz^2) /
+    (sx^2 + sy^2). Any I_b then satisfies the triangle inequality (I_xx + I_yy >= I_zz).
+  - wheels: ``geometry.wheel_mass``: rollers from their mesh, the hub takes the rest so
+    each wheel assembly has exactly m_w, I_w (spin) and I_wz (any axis perpendicular to
+    the axle through its centre).
+"""
+
+from __future__ import annotations
+
+import io
+import math
+
+import mujoco
+import numpy as np
+
+from analytic.params import WHEEL_NAMES, VehicleParams
+from mecanum_mj import geometry, names
+from mecanum_mj.contact_params import ContactParams
+
+ROLLER_MESH_FILE = "roller.stl"
+HUB_MESH_FILE = "hub.stl"
+
+_INTEGRATOR = {
+    "euler": mujoco.mjtIntegrator.mjINT_EULER,
+    "implicit": mujoco.mjtIntegrator.mjINT_IMPLICIT,
+    "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
+    "rk4": mujoco.mjtIntegrator.mjINT_RK4,
+}
+_SOLVER = {
+    "newton": mujoco.mjtSolver.mjSOL_NEWTON,
+    "cg": mujoco.mjtSolver.mjSOL_CG,
+    "pgs": mujoco.mjtSolver.mjSOL_PGS,
+}
+_JACOBIAN = {
+    "sparse": mujoco.mjtJacobian.mjJAC_SPARSE,
+    "dense": mujoco.mjtJacobian.mjJAC_DENSE,
+    "auto": mujoco.mjtJacobian.mjJAC_AUTO,
+}
+_CONE = {"pyramidal": mujoco.mjtCone.mjCONE_PYRAMIDAL, "elliptic": mujoco.mjtCone.mjCONE_ELLIPTIC}
+_GEOM = {
+    "ellipsoid": mujoco.mjtGeom.mjGEOM_ELLIPSOID,
+    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+    "mesh": mujoco.mjtGeom.mjGEOM_MESH,
+}
+_LEFT = (2, 3)
+"""Wheels (1-based) on the left side: their frames are turned 180 deg about z."""
+
+GHOST_RGBA = (0.25, 0.55, 1.0, 0.35)
+FLOOR_RGBA = ((0.82, 0.82, 0.78), (0.55, 0.57, 0.60))
+
+
+def chassis_inertia(params: VehicleParams, contact: ContactParams) -> tuple[float, float, float]:
+    """Chassis principal inertia (I_xx, I_yy, I_zz = I_b) about its centre of mass [kg m^2].
+
+    Rule: the uniform box's inertia ratios, scaled so that I_zz = I_b (module docstring).
+    """
+    sx, sy, sz = contact.chassis_size
+    base = sx * sx + sy * sy
+    return (params.I_b * (sy * sy + sz * sz) / base, params.I_b * (sx * sx + sz * sz) / base,
+            params.I_b)
+
+
+def mesh_assets(params: VehicleParams, contact: ContactParams) -> dict[str, bytes]:
+    """Binary STL bytes of the roller and hub meshes, keyed by file name (deterministic)."""
+    out = {}
+    for name, mesh in ((ROLLER_MESH_FILE, geometry.roller_mesh(params, contact)),
+                       (HUB_MESH_FILE, geometry.hub_mesh(params, contact))):
+        buf = io.BytesIO()
+        mesh.export(buf, file_type="stl")
+        out[name] = buf.getvalue()
+    return out
+
+
+def rest_height(params: VehicleParams, contact: ContactParams) -> float:
+    """Height of G when the lowest collision point of every wheel just touches z = 0 [m]."""
+    phases = geometry.roller_phases(params, contact)
+    return float(max(geometry.envelope(params, contact, [0.0], phase=p)[0] for p in phases))
+
+
+def _quat(mat: np.ndarray) -> np.ndarray:
+    q = np.zeros(4)
+    mujoco.mju_mat2Quat(q, np.ascontiguousarray(mat, dtype=float).reshape(9))
+    return q
+
+
+def _add_defaults(spec: mujoco.MjSpec, contact: ContactParams) -> dict[str, mujoco.MjsDefault]:
+    visual = spec.add_default(names.VISUAL_CLASS, spec.default)
+    visual.geom.group = names.VISUAL_GROUP
+    visual.geom.contype = 0
+    visual.geom.conaffinity = 0
+    visual.geom.density = 0.0
+    collision = spec.add_default(names.COLLISION_CLASS, spec.default)
+    collision.geom.group = names.COLLISION_GROUP
+    collision.geom.contype = 1
+    collision.geom.conaffinity = 0
+    collision.geom.condim = 3
+    collision.geom.friction = [contact.friction, 0.0, 0.0]
+    collision.geom.solref = list(contact.solref)
+    collision.geom.solimp = list(contact.solimp)
+    collision.geom.rgba = [0.8, 0.3, 0.2, 0.5]
+    ghost = spec.add_default(names.GHOST_CLASS, spec.default)
+    ghost.geom.group = 1
+    ghost.geom.contype = 0
+    ghost.geom.conaffinity = 0
+    ghost.geom.density = 0.0
+    ghost.geom.material = names.GHOST_MATERIAL
+    return {"visual": visual, "collision": collision, "ghost": ghost}
+
+
+def _set_options(spec: mujoco.MjSpec, contact: ContactParams) -> None:
+    opt = spec.option
+    opt.timestep = contact.timestep
+    opt.integrator = _INTEGRATOR[contact.integrator]
+    opt.solver = _SOLVER[contact.solver]
+    opt.jacobian = _JACOBIAN[contact.jacobian]
+    opt.cone = _CONE[contact.cone]
+    opt.iterations = contact.iterations
+    opt.tolerance = contact.tolerance
+
+
+def build_spec(params: VehicleParams, contact: ContactParams, *, scene: bool = True
+               ) -> mujoco.MjSpec:
+    """The vehicle as an ``MjSpec``.
+
+    Args:
+      params: The vehicle (shared with the reduced model).
+      contact: Contact-model numerics and build options (``contact.ghost`` adds the ghost).
+      scene: Also add the floor, lights and overview camera of ``models/scene.xml``, so
+        the spec compiles to the same simulation as that file.
+
+    Returns:
+      The spec, with mesh bytes in ``spec.assets`` so it compiles in memory.
+
+    Raises:
+      ParameterError: rollers that do not fit, rollers too heavy for the wheel, a hub
+        that hits the rollers.
+    """
+    geometry.check_roller_fit(params)
+    wheel = geometry.wheel_mass(params, contact)
+    shape = geometry.collision_shape(params, contact)
+    phases = geometry.roller_phases(params, contact)
+    a_ax, t_tr = wheel.roller_axial, wheel.roller_transverse
+
+    spec = mujoco.MjSpec()
+    spec.modelname = names.MODEL
+    spec.compiler.degree = False
+    spec.compiler.autolimits = True
+    spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
+    spec.meshdir = "assets"
+    spec.assets = mesh_assets(params, contact)
+    _set_options(spec, contact)
+    classes = _add_defaults(spec, contact)
+    spec.add_mesh(name=names.ROLLER_MESH, file=ROLLER_MESH_FILE)
+    spec.add_mesh(name=names.HUB_MESH, file=HUB_MESH_FILE)
+    spec.add_material(name="chassis", rgba=[0.25, 0.27, 0.30, 1.0])
+    spec.add_material(name="hub", rgba=[0.65, 0.66, 0.68, 1.0])
+    spec.add_material(name="roller", rgba=[0.12, 0.12, 0.12, 1.0])
+    spec.add_material(name=names.GHOST_MATERIAL, rgba=list(GHOST_RGBA))
+    if scene:
+        add_scene(spec, contact)
+
+    z0 = rest_height(params, contact)
+    chassis = spec.worldbody.add_body(name=names.CHASSIS, pos=[0.0, 0.0, z0])
+    chassis.add_freejoint(name=names.ROOT_JOINT)
+    chassis.explicitinertial = True
+    chassis.mass = params.m_b
+    chassis.ipos = [params.com_x, params.com_y, 0.0]
+    chassis.iquat = [1.0, 0.0, 0.0, 0.0]
+    chassis.inertia = list(chassis_inertia(params, contact))
+    chassis.add_geom(name=names.CHASSIS_GEOM, default=classes["visual"],
+                     type=mujoco.mjtGeom.mjGEOM_BOX,
+                     size=[0.5 * v for v in contact.chassis_size], material="chassis")
+    chassis.add_site(name=names.G_SITE, size=[0.01, 0.0, 0.0], group=4)
+    chassis.add_site(name=names.COM_SITE, pos=[params.com_x, params.com_y, 0.0],
+                     size=[0.012, 0.0, 0.0], group=4)
+    chassis.add_camera(name=names.TRACK_CAMERA, mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+                       pos=[0.0, -1.6, 1.1], xyaxes=[1.0, 0.0, 0.0, 0.0, 0.57, 0.82])
+
+    for i, wname in enumerate(WHEEL_NAMES):
+        x, y = params.wheel_positions[i]
+        left = (i + 1) in _LEFT
+        body = chassis.add_body(name=names.wheel_body(wname), pos=[x, y, 0.0],
+                                quat=[0.0, 0.0, 0.0, 1.0] if left else [1.0, 0.0, 0.0, 0.0])
+        body.add_joint(name=names.wheel_joint(wname), type=mujoco.mjtJoint.mjJNT_HINGE,
+                       axis=[1.0, 0.0, 0.0], frictionloss=params.r * params.f[i],
+                       armature=wheel.armature)
+        body.explicitinertial = True
+        body.mass = wheel.hub_mass
+        body.ipos = [0.0, 0.0, 0.0]
+        body.iquat = [1.0, 0.0, 0.0, 0.0]
+        body.inertia = list(wheel.hub_inertia)
+        body.add_geom(name=names.hub_geom(wname), default=classes["visual"],
+                      type=mujoco.mjtGeom.mjGEOM_MESH, meshname=names.HUB_MESH, material="hub")
+        centres, rots = geometry.roller_frames(params, geometry.HANDEDNESS[i], phases[i])
+        for k in range(params.n_rollers):
+            roller = body.add_body(name=names.roller_body(wname, k), pos=centres[k].tolist(),
+                                   quat=_quat(rots[k]).tolist())
+            roller.add_joint(name=names.roller_joint(wname, k),
+                             type=mujoco.mjtJoint.mjJNT_HINGE, axis=[0.0, 0.0, 1.0],
+                             damping=contact.roller_damping)
+            roller.explicitinertial = True
+            roller.mass = params.m_roller
+            roller.ipos = [0.0, 0.0, 0.0]
+            roller.iquat = [1.0, 0.0, 0.0, 0.0]
+            roller.inertia = [t_tr, t_tr, a_ax]
+            roller.add_geom(name=names.roller_visual(wname, k), default=classes["visual"],
+                            type=mujoco.mjtGeom.mjGEOM_MESH, meshname=names.ROLLER_MESH,
+                            material="roller")
+            col = roller.add_geom(name=names.roller_collision(wname, k),
+                                  default=classes["collision"], type=_GEOM[shape.kind],
+                                  size=list(shape.size))
+            if shape.kind == "mesh":
+                col.meshname = names.ROLLER_MESH
+        spec.add_actuator(name=names.wheel_motor(wname), target=names.wheel_joint(wname),
+                          trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=[1.0, 0, 0, 0, 0, 0],
+                          ctrllimited=False, forcelimited=False)
+
+    if contact.ghost:
+        _add_ghost(spec, params, contact, classes["ghost"], z0)
+
+    nq = 7 + 4 * (1 + params.n_rollers)
+    qpos = np.zeros(nq)
+    qpos[2] = z0
+    qpos[3] = 1.0
+    key = spec.add_key(name=names.HOME_KEY, qpos=qpos.tolist())
+    if contact.ghost:
+        key.mpos = [0.0, 0.0, z0]
+        key.mquat = [1.0, 0.0, 0.0, 0.0]
+    return spec
+
+
+def _add_ghost(spec: mujoco.MjSpec, params: VehicleParams, contact: ContactParams,
+               cls: mujoco.MjsDefault, z0: float) -> None:
+    """A mocap copy of chassis and wheels, translucent, colliding with nothing."""
+    ghost = spec.worldbody.add_body(name=names.GHOST, mocap=True, pos=[0.0, 0.0, z0])
+    ghost.add_geom(name=names.GHOST_CHASSIS_GEOM, default=cls, type=mujoco.mjtGeom.mjGEOM_BOX,
+                   size=[0.5 * v for v in contact.chassis_size])
+    half = 0.5 * math.sqrt(2.0) * geometry.roller_half_length(params)
+    for i, wname in enumerate(WHEEL_NAMES):
+        x, y = params.wheel_positions[i]
+        ghost.add_geom(name=names.ghost_wheel_geom(wname), default=cls,
+                       type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=[x, y, 0.0],
+                       quat=[math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0],
+                       size=[params.r, half + params.rho_mid * math.sqrt(0.5), 0.0])
+
+
+def add_scene(spec: mujoco.MjSpec, contact: ContactParams) -> None:
+    """Floor (checker), lights and the overview camera, as in ``models/scene.xml``."""
+    spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
+                     builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=512, height=512,
+                     rgb1=list(FLOOR_RGBA[0]), rgb2=list(FLOOR_RGBA[1]))
+    mat = spec.add_material(name="grid", texrepeat=[2.0, 2.0], reflectance=0.1)
+    mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
+    spec.worldbody.add_geom(name=names.FLOOR, type=mujoco.mjtGeom.mjGEOM_PLANE,
+                            size=[0.0, 0.0, 0.05], material="grid", contype=0, conaffinity=1,
+                            condim=3, friction=[contact.friction, 0.0, 0.0],
+                            solref=list(contact.solref), solimp=list(contact.solimp))
+    spec.worldbody.add_light(name="key", pos=[1.0, -1.0, 3.0], dir=[-0.3, 0.3, -1.0],
+                             diffuse=[0.7, 0.7, 0.7], specular=[0.1, 0.1, 0.1])
+    spec.worldbody.add_light(name="fill", pos=[-2.0, 2.0, 4.0], dir=[0.4, -0.4, -1.0],
+                             diffuse=[0.35, 0.35, 0.35], specular=[0.0, 0.0, 0.0])
+    spec.worldbody.add_camera(name=names.OVERVIEW_CAMERA, pos=[0.0, -4.0, 3.0],
+                              xyaxes=[1.0, 0.0, 0.0, 0.0, 0.6, 0.8])
+
+
+def build_model(params: VehicleParams, contact: ContactParams | None = None, *,
+                scene: bool = True) -> mujoco.MjModel:
+    """Compile :func:`build_spec` (with the floor when ``scene``)."""
+    return build_spec(params, contact or ContactParams(), scene=scene).compile()

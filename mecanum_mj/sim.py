@@ -1,0 +1,422 @@
+"""Run the MuJoCo contact model: one run with diagnostics, or many with ``mujoco.rollout``.
+
+Initial state (both paths): the ``home`` keyframe puts every wheel's lowest collision point
+on the floor; the vehicle then settles for ``ContactParams.settle_time`` with zero torque
+(wheels and rollers free). Its planar pose is then set to q0 (height, roll and pitch kept
+from the settled state), the clock reset to t = 0, and the velocity set kinematically
+consistently: chassis (xdot, ydot, thetadot), wheel speeds phidot = J(theta) qdot (Eq. 1),
+and each roller in floor contact spun so that its contact point does not slip.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections.abc import Callable
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+import numpy.typing as npt
+
+from analytic.errors import ParameterError, SimulationError
+from analytic.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
+from analytic.profiles import TorqueProfile
+from mecanum_mj import model as model_lib
+from mecanum_mj import names
+from mecanum_mj.contact_params import ContactParams
+
+TorqueInput = TorqueProfile | Callable[[float], npt.ArrayLike]
+"""A :class:`analytic.TorqueProfile` or a callable t [s] -> tau (4,) [N m]."""
+
+MAX_SPEED = 100.0
+"""Any chassis speed above this [m/s or rad/s] is divergence."""
+MAX_TILT = math.radians(60.0)
+"""A chassis tilted further than this from upright has tipped over."""
+
+
+def inverse_kinematics(params: VehicleParams, theta: float, qdot: npt.ArrayLike) -> np.ndarray:
+    """Wheel speeds phidot = J(theta) qdot (Eq. 1), shape (4,) [rad/s].
+
+    J = -(sqrt2 / r) K R(theta), K rows [-s, s, k], [-s, -s, k], [s, -s, k], [s, s, k],
+    s = sqrt2 / 2, k = (a + b) / sqrt2, R(theta) = [[c, s, 0], [-s, c, 0], [0, 0, 1]].
+    """
+    s = math.sqrt(0.5)
+    k = params.k
+    kmat = np.array([[-s, s, k], [-s, -s, k], [s, -s, k], [s, s, k]])
+    c, sn = math.cos(theta), math.sin(theta)
+    rot = np.array([[c, sn, 0.0], [-sn, c, 0.0], [0.0, 0.0, 1.0]])
+    return np.asarray(-(math.sqrt(2.0) / params.r) * kmat @ rot @ np.asarray(qdot, float))
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelIndex:
+    """Addresses of the named joints in one compiled model.
+
+    Attributes:
+      wheel_qpos, wheel_dof: qpos / qvel address of each wheel hinge, (4,).
+      roller_qpos, roller_dof: qpos / qvel address of each roller hinge, (4, n).
+      roller_body: Body id of each roller, (4, n).
+      geom_wheel: For every geom, the wheel (0..3) whose roller it belongs to, else -1.
+      geom_roller: For every geom, the roller index within its wheel, else -1.
+      actuator: Actuator id of each wheel motor, (4,).
+    """
+
+    wheel_qpos: np.ndarray
+    wheel_dof: np.ndarray
+    roller_qpos: np.ndarray
+    roller_dof: np.ndarray
+    roller_body: np.ndarray
+    geom_wheel: np.ndarray
+    geom_roller: np.ndarray
+    actuator: np.ndarray
+
+
+def model_index(model: mujoco.MjModel, params: VehicleParams) -> ModelIndex:
+    """Look up the vehicle's joints, bodies and geoms by name."""
+    n = params.n_rollers
+    wheel_qpos = np.array([model.joint(names.wheel_joint(w)).qposadr[0] for w in WHEEL_NAMES])
+    wheel_dof = np.array([model.joint(names.wheel_joint(w)).dofadr[0] for w in WHEEL_NAMES])
+    rq = np.array([[model.joint(names.roller_joint(w, k)).qposadr[0] for k in range(n)]
+                   for w in WHEEL_NAMES])
+    rd = np.array([[model.joint(names.roller_joint(w, k)).dofadr[0] for k in range(n)]
+                   for w in WHEEL_NAMES])
+    rb = np.array([[model.body(names.roller_body(w, k)).id for k in range(n)]
+                   for w in WHEEL_NAMES])
+    geom_wheel = np.full(model.ngeom, -1)
+    geom_roller = np.full(model.ngeom, -1)
+    for i, w in enumerate(WHEEL_NAMES):
+        for k in range(n):
+            for gname in (names.roller_collision(w, k), names.roller_visual(w, k)):
+                gid = model.geom(gname).id
+                geom_wheel[gid] = i
+                geom_roller[gid] = k
+    act = np.array([model.actuator(names.wheel_motor(w)).id for w in WHEEL_NAMES])
+    return ModelIndex(wheel_qpos, wheel_dof, rq, rd, rb, geom_wheel, geom_roller, act)
+
+
+@functools.lru_cache(maxsize=16)
+def compiled_model(params: VehicleParams, contact: ContactParams) -> mujoco.MjModel:
+    """The compiled scene (floor + vehicle), cached per parameter pair. Do not modify it."""
+    return model_lib.build_model(params, contact, scene=True)
+
+
+def _yaw_quat(theta: float) -> np.ndarray:
+    return np.array([math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2)])
+
+
+def planar_pose(qpos: np.ndarray) -> np.ndarray:
+    """(x, y, theta) of G from free-joint qpos (..., >= 7); theta in (-pi, pi] [m, rad]."""
+    w, x, y, z = (qpos[..., 3 + i] for i in range(4))
+    theta = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    return np.stack([qpos[..., 0], qpos[..., 1], theta], axis=-1)
+
+
+def _world_angvel(quat: np.ndarray, local: np.ndarray) -> np.ndarray:
+    mat = np.zeros(9)
+    mujoco.mju_quat2Mat(mat, quat)
+    return mat.reshape(3, 3) @ local
+
+
+def _spin_contact_rollers(model: mujoco.MjModel, data: mujoco.MjData, idx: ModelIndex) -> None:
+    """Set the spin of each roller in floor contact so its contact point does not slip."""
+    mujoco.mj_forward(model, data)
+    jacp = np.zeros((3, model.nv))
+    for c in data.contact[: data.ncon]:
+        for gid in (c.geom1, c.geom2):
+            i = idx.geom_wheel[gid]
+            if i < 0:
+                continue
+            k = idx.geom_roller[gid]
+            body = int(idx.roller_body[i, k])
+            dof = int(idx.roller_dof[i, k])
+            mujoco.mj_jac(model, data, jacp, None, c.pos, body)
+            data.qvel[dof] = 0.0
+            v = jacp @ data.qvel
+            col = jacp[:2, dof]
+            data.qvel[dof] = -float(col @ v[:2]) / float(col @ col)
+    mujoco.mj_forward(model, data)
+
+
+def initial_data(params: VehicleParams, contact: ContactParams, q0: npt.ArrayLike = (0, 0, 0),
+                 qdot0: npt.ArrayLike = (0, 0, 0), *, model: mujoco.MjModel | None = None
+                 ) -> mujoco.MjData:
+    """A settled ``MjData`` at planar pose q0 with planar velocity qdot0 (module docstring).
+
+    Args:
+      params, contact: The vehicle and contact numerics.
+      q0: (x [m], y [m], theta [rad]) of G in {I}.
+      qdot0: (xdot, ydot [m/s], thetadot [rad/s]) in {I}.
+      model: The compiled model (default: :func:`compiled_model`).
+    """
+    q0 = _vec3("q0", q0)
+    qdot0 = _vec3("qdot0", qdot0)
+    m = model if model is not None else compiled_model(params, contact)
+    idx = model_index(m, params)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key(names.HOME_KEY).id)
+    d.ctrl[:] = 0.0
+    for _ in range(int(round(contact.settle_time / m.opt.timestep))):
+        mujoco.mj_step(m, d)
+    _check(m, d, params, "settling")
+    settled = np.array(d.qpos[3:7])
+    quat = np.zeros(4)
+    mujoco.mju_mulQuat(quat, _yaw_quat(float(q0[2])), settled)
+    d.qpos[0:2] = q0[:2]
+    d.qpos[3:7] = quat
+    d.qvel[:] = 0.0
+    d.qvel[0:2] = qdot0[:2]
+    d.qvel[2] = 0.0
+    mat = np.zeros(9)
+    mujoco.mju_quat2Mat(mat, quat)
+    d.qvel[3:6] = mat.reshape(3, 3).T @ np.array([0.0, 0.0, qdot0[2]])
+    d.qvel[idx.wheel_dof] = inverse_kinematics(params, float(q0[2]), qdot0)
+    d.time = 0.0
+    _spin_contact_rollers(m, d, idx)
+    return d
+
+
+def _vec3(name: str, value: npt.ArrayLike) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+        raise ParameterError(name, value, "must be 3 finite numbers (x, y, theta)")
+    return arr
+
+
+def _check(model: mujoco.MjModel, data: mujoco.MjData, params: VehicleParams, when: str) -> None:
+    """Raise :class:`SimulationError` on MuJoCo warnings, NaN, divergence or tipping."""
+    for w, stat in enumerate(data.warning):
+        if stat.number:
+            name = mujoco.mjtWarning(w).name
+            raise SimulationError(f"MuJoCo warning {name} at t={data.time:.6g} s ({when}), "
+                                  f"index {stat.lastinfo}")
+    if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
+        bad = np.flatnonzero(~np.isfinite(np.concatenate([data.qvel])))
+        joint = _dof_joint(model, int(bad[0])) if bad.size else "qpos"
+        raise SimulationError(f"NaN at t={data.time:.6g} s ({when}) in joint {joint!r}")
+    speed = float(np.max(np.abs(data.qvel[:6])))
+    if speed > MAX_SPEED:
+        raise SimulationError(f"chassis diverged at t={data.time:.6g} s ({when}): speed "
+                              f"{speed:.3g} > {MAX_SPEED:g}")
+    mat = np.zeros(9)
+    mujoco.mju_quat2Mat(mat, data.qpos[3:7])
+    if mat[8] < math.cos(MAX_TILT):
+        raise SimulationError(f"chassis tipped over at t={data.time:.6g} s ({when}): tilt "
+                              f"{math.degrees(math.acos(min(1.0, mat[8]))):.1f} deg")
+
+
+def _dof_joint(model: mujoco.MjModel, dof: int) -> str:
+    return str(model.joint(int(model.dof_jntid[dof])).name)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ContactRun:
+    """A recorded contact-model run, T samples every ``record_dt`` from t = 0.
+
+    Attributes:
+      t: Times (T,) [s].
+      q: Planar pose of the geometric centre G in {I}: (x, y, theta), (T, 3); theta
+        unwrapped (continuous) [m, rad].
+      qdot: Inertial planar velocity (xdot, ydot, thetadot), (T, 3) [m/s, rad/s].
+      phi: Wheel angles (T, 4) [rad], clockwise looking outward.
+      phidot: Wheel speeds (T, 4) [rad/s].
+      tau: Wheel torques applied over the step starting at each sample (T, 4) [N m].
+      pos: Chassis frame origin (G at axle height) in {I}, (T, 3) [m].
+      quat: Chassis orientation (w, x, y, z), (T, 4).
+      roller_angle: Roller hinge angles (T, 4, n) [rad].
+      contacts: Number of floor contacts of each wheel (T, 4).
+      max_roller_contacts: Most contacts on any one roller at each sample (T,).
+      timestep: Integration step [s].
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    qdot: np.ndarray
+    phi: np.ndarray
+    phidot: np.ndarray
+    tau: np.ndarray
+    pos: np.ndarray
+    quat: np.ndarray
+    roller_angle: np.ndarray
+    contacts: np.ndarray
+    max_roller_contacts: np.ndarray
+    timestep: float
+
+
+def _torque_steps(torque: TorqueInput, times: np.ndarray) -> np.ndarray | None:
+    if isinstance(torque, TorqueProfile):
+        if torque.batch is not None:
+            raise ParameterError("torque", f"batch of {torque.batch}",
+                                 "simulate_contact takes one profile; use rollout_contact")
+        return np.asarray(torque.sample(times))
+    if not callable(torque):
+        raise ParameterError("torque", torque, "must be a TorqueProfile or a callable t -> (4,)")
+    return None
+
+
+def simulate_contact(
+    params: VehicleParams,
+    contact: ContactParams | None,
+    torque: TorqueInput,
+    t_end: float,
+    *,
+    record_dt: float = 0.01,
+    q0: npt.ArrayLike = (0.0, 0.0, 0.0),
+    qdot0: npt.ArrayLike = (0.0, 0.0, 0.0),
+) -> ContactRun:
+    """Simulate the contact model from a settled start under wheel torques.
+
+    Args:
+      params: The vehicle.
+      contact: Contact numerics (None: defaults).
+      torque: Wheel torques: a ``TorqueProfile`` (sampled at every step) or a callable.
+      t_end: Duration [s] > 0.
+      record_dt: Recording interval [s], a multiple of the timestep (rounded to one).
+      q0: Initial planar pose (x, y, theta) of G in {I}.
+      qdot0: Initial planar velocity in {I} (wheels and contact rollers set to match).
+
+    Returns:
+      The recorded :class:`ContactRun`.
+
+    Raises:
+      ParameterError: bad arguments.
+      SimulationError: a MuJoCo warning, NaN, divergence or tip-over (time and joint).
+    """
+    contact = contact or ContactParams()
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+        raise ParameterError("t_end", t_end, "must be a finite number > 0 s")
+    dt = contact.timestep
+    every = max(1, int(round(record_dt / dt)))
+    if not (isinstance(record_dt, (int, float)) and record_dt > 0):
+        raise ParameterError("record_dt", record_dt, "must be > 0 s")
+    nstep = int(round(t_end / dt))
+    m = compiled_model(params, contact)
+    idx = model_index(m, params)
+    d = initial_data(params, contact, q0, qdot0, model=m)
+    step_times = np.arange(nstep) * dt
+    ctrl = _torque_steps(torque, step_times)
+    nrec = nstep // every + 1
+    rec_q = np.zeros((nrec, 7))
+    rec_v = np.zeros((nrec, 6))
+    phi = np.zeros((nrec, NUM_WHEELS))
+    phidot = np.zeros((nrec, NUM_WHEELS))
+    tau = np.zeros((nrec, NUM_WHEELS))
+    rollers = np.zeros((nrec, NUM_WHEELS, params.n_rollers))
+    contacts = np.zeros((nrec, NUM_WHEELS), dtype=int)
+    max_roller = np.zeros(nrec, dtype=int)
+
+    def record(j: int, u: np.ndarray) -> None:
+        rec_q[j] = d.qpos[:7]
+        rec_v[j, :3] = d.qvel[:3]
+        rec_v[j, 3:] = _world_angvel(d.qpos[3:7], d.qvel[3:6])
+        phi[j] = d.qpos[idx.wheel_qpos]
+        phidot[j] = d.qvel[idx.wheel_dof]
+        tau[j] = u
+        rollers[j] = d.qpos[idx.roller_qpos]
+        per = np.zeros((NUM_WHEELS, params.n_rollers), dtype=int)
+        for c in d.contact[: d.ncon]:
+            for gid in (c.geom1, c.geom2):
+                if idx.geom_wheel[gid] >= 0:
+                    per[idx.geom_wheel[gid], idx.geom_roller[gid]] += 1
+        contacts[j] = per.sum(axis=1)
+        max_roller[j] = per.max()
+
+    for k in range(nstep):
+        u = ctrl[k] if ctrl is not None else np.asarray(torque(d.time), dtype=float)  # type: ignore[operator]
+        if k % every == 0:
+            if u.shape != (NUM_WHEELS,) or not np.all(np.isfinite(u)):
+                raise ParameterError("torque", u, f"must give {NUM_WHEELS} finite N m at "
+                                     f"t={d.time:g} s")
+            record(k // every, u)
+        d.ctrl[idx.actuator] = u
+        mujoco.mj_step(m, d)
+        if (k + 1) % every == 0:
+            _check(m, d, params, "simulate_contact")
+    if nstep % every == 0:
+        u_end = ctrl[-1] if ctrl is not None else np.asarray(torque(d.time), dtype=float)  # type: ignore[operator]
+        record(nrec - 1, np.asarray(u_end))
+    t = np.arange(nrec) * every * dt
+    q = planar_pose(rec_q)
+    q[:, 2] = np.unwrap(q[:, 2])
+    qdot = np.column_stack([rec_v[:, 0], rec_v[:, 1], rec_v[:, 5]])
+    return ContactRun(t=t, q=q, qdot=qdot, phi=phi, phidot=phidot, tau=tau, pos=rec_q[:, :3],
+                      quat=rec_q[:, 3:7], roller_angle=rollers, contacts=contacts,
+                      max_roller_contacts=max_roller, timestep=dt)
+
+
+def rollout_contact(
+    params: VehicleParams,
+    contact: ContactParams | None,
+    q0: npt.ArrayLike,
+    qdot0: npt.ArrayLike,
+    tau: npt.ArrayLike,
+    *,
+    nthread: int = 2,
+    record_every: int = 1,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Many contact-model runs of one vehicle with ``mujoco.rollout`` over threads.
+
+    Each run starts from :func:`initial_data` at its own (q0, qdot0) and applies its own
+    per-step torques. A single run matches :func:`simulate_contact` bit for bit.
+
+    Args:
+      params, contact: The vehicle and contact numerics (shared by the batch).
+      q0: Initial planar poses, (B, 3) or (3,).
+      qdot0: Initial planar velocities in {I}, (B, 3) or (3,).
+      tau: Wheel torques per step, (B, N, 4) or (N, 4) [N m]; step k runs from k dt.
+      nthread: Worker threads (0: run on the calling thread).
+      record_every: Keep every this many steps.
+
+    Returns:
+      (t, q): times (T,) [s] from 0 (the initial state included) and planar poses of G,
+      (B, T, 3) with theta unwrapped.
+
+    Raises:
+      ParameterError: shapes that do not match.
+      SimulationError: NaN or divergence in any run (which run and when).
+    """
+    contact = contact or ContactParams()
+    q0a = np.atleast_2d(np.asarray(q0, dtype=float))
+    qd0a = np.atleast_2d(np.asarray(qdot0, dtype=float))
+    taua = np.asarray(tau, dtype=float)
+    if taua.ndim == 2:
+        taua = taua[None]
+    batch = max(q0a.shape[0], qd0a.shape[0], taua.shape[0])
+    for name, arr, tail in (("q0", q0a, (3,)), ("qdot0", qd0a, (3,)),
+                            ("tau", taua, (taua.shape[1], NUM_WHEELS))):
+        if arr.shape[1:] != tail or arr.shape[0] not in (1, batch):
+            raise ParameterError(name, arr.shape, f"must be (1 or {batch}, "
+                                 f"{', '.join(map(str, tail))})")
+    if not isinstance(nthread, int) or nthread < 0:
+        raise ParameterError("nthread", nthread, "must be an integer >= 0")
+    if not isinstance(record_every, int) or record_every < 1:
+        raise ParameterError("record_every", record_every, "must be an integer >= 1")
+    m = compiled_model(params, contact)
+    idx = model_index(m, params)
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    nstate = mujoco.mj_stateSize(m, spec)
+    init = np.zeros((batch, nstate))
+    warm = np.zeros((batch, m.nv))
+    for b in range(batch):
+        d = initial_data(params, contact, q0a[min(b, q0a.shape[0] - 1)],
+                         qd0a[min(b, qd0a.shape[0] - 1)], model=m)
+        mujoco.mj_getState(m, d, init[b], spec)
+        warm[b] = d.qacc_warmstart
+    control = np.zeros((batch, taua.shape[1], m.nu))
+    control[:, :, idx.actuator] = taua
+    datas = [mujoco.MjData(m) for _ in range(max(1, nthread))]
+    with mujoco.rollout.Rollout(nthread=nthread) as pool:
+        state, _ = pool.rollout(m, datas, init, control, initial_warmstart=warm)
+    qadr = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME)
+    qpos = np.concatenate([init[:, None, qadr:qadr + 7], state[:, :, qadr:qadr + 7]], axis=1)
+    bad = ~np.all(np.isfinite(qpos), axis=(1, 2))
+    if np.any(bad):
+        b = int(np.flatnonzero(bad)[0])
+        k = int(np.flatnonzero(~np.all(np.isfinite(qpos[b]), axis=1))[0])
+        raise SimulationError(f"NaN in rollout run {b} at t={k * m.opt.timestep:.6g} s")
+    qpos = qpos[:, ::record_every]
+    q = planar_pose(qpos)
+    q[..., 2] = np.unwrap(q[..., 2], axis=-1)
+    t = np.arange(qpos.shape[1]) * record_every * m.opt.timestep
+    return t, q

@@ -1,0 +1,185 @@
+"""Batch parameter sweeps over both models: where can the reduced model be trusted?
+
+A sweep file (:mod:`mecanum_mj.sweep_config`) names the parameters to vary; every point
+runs the MuJoCo contact model and the reduced-model forms on the same torques and records
+the comparison metrics (:mod:`mecanum_mj.sweep_eval`). The reduced runs of all points go
+through one vectorised batch per time grid; the contact runs are grouped by model
+structure into ``mujoco.rollout`` batches that spread over processes and threads
+(:mod:`mecanum_mj.sweep_exec`). Rows are durable as soon as they are written
+(:mod:`mecanum_mj.sweep_store`), so running the same sweep into the same folder again
+resumes it; a point that fails is recorded with its error. At the end the folder gets
+``summary.json`` and plots (:mod:`mecanum_mj.sweep_report`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import sys
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from mecanum_mj import sweep_eval
+from mecanum_mj.sweep_config import Point, SweepConfig, load_config, select_metrics
+from mecanum_mj.sweep_exec import ExecPlan, default_workers, run_tasks
+from mecanum_mj.sweep_report import (
+    PLOT_DIR,
+    SUMMARY_FILE,
+    plot_facets,
+    plot_metrics,
+    summarize,
+    write_summary,
+)
+from mecanum_mj.sweep_store import (
+    RESULTS_FILE,
+    Outcome,
+    PointStatus,
+    ResultStore,
+    read_results,
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepResult:
+    """What :func:`run_sweep` produced.
+
+    Attributes:
+      out_dir: The sweep folder.
+      results: Path of ``results.csv``.
+      summary: Path of ``summary.json``.
+      plots: Paths of the PNG figures.
+      counts: Points per status over the whole sweep (reused and new).
+      computed: Points computed in this call.
+      reused: Points found finished in the folder.
+      wall_s: Wall time of this call [s].
+    """
+
+    out_dir: Path
+    results: Path
+    summary: Path
+    plots: tuple[Path, ...]
+    counts: dict[str, int]
+    computed: int
+    reused: int
+    wall_s: float
+
+
+def _varied_columns(config: SweepConfig, point: Point) -> dict[str, object]:
+    return dict(point.varied)
+
+
+def execute(
+    config: SweepConfig,
+    points: Sequence[Point],
+    store: ResultStore,
+    plan: ExecPlan,
+    *,
+    metrics: Sequence[str],
+    progress: bool,
+) -> int:
+    """Run the given points and write each row as it finishes; returns the count.
+
+    Invalid points are recorded first (they need no simulation). The reduced runs of all
+    valid points are computed in this process in one batch per time grid while the
+    contact batches run on the workers.
+    """
+    bar = tqdm(total=config.n_points, initial=config.n_points - len(points), unit="pt",
+               file=sys.stderr, disable=not progress, desc=config.name, dynamic_ncols=True)
+    by_id = {p.point_id: p for p in points}
+    done = 0
+
+    def record(outcome: Outcome) -> None:
+        nonlocal done
+        point = by_id[outcome.point_id]
+        kept = {k: v for k, v in outcome.metrics.items() if k in metrics}
+        store.write(point.index, _varied_columns(config, point),
+                    dataclasses.replace(outcome, metrics=kept))
+        done += 1
+        bar.update(1)
+
+    try:
+        setups, invalid = sweep_eval.prepare(points)
+        for outcome in invalid:
+            record(outcome)
+        batches = sweep_eval.plan_batches(points, setups, config.batch)
+        stream = run_tasks(sweep_eval.contact_batch, batches, plan)
+        reduced = sweep_eval.reduced_runs(setups, config.forms)
+        for _, runs in stream:
+            for run in runs:
+                record(sweep_eval.score(setups[run.point_id], run,
+                                        reduced[run.point_id], config.forms))
+    finally:
+        bar.close()
+    return done
+
+
+def run_sweep(
+    path_or_config: str | os.PathLike[str] | SweepConfig,
+    out_dir: str | os.PathLike[str],
+    *,
+    workers: int | None = None,
+    scheduler: str | None = None,
+    progress: bool = True,
+    force: bool = False,
+    report: bool = True,
+) -> SweepResult:
+    """Run (or resume) a sweep into ``out_dir``.
+
+    Args:
+      path_or_config: A sweep TOML file or a validated :class:`SweepConfig`.
+      out_dir: Results folder; finished points found there are not recomputed.
+      workers: Cores to use (default: all this process may use).
+      scheduler: None for the local process pool; ``"local"`` for a Dask
+        ``LocalCluster`` of ``workers`` processes; else a Dask scheduler address
+        (``tcp://host:8786``). Dask is the optional extra ``mecanum-mj[cluster]``.
+      progress: Show a progress bar with the time left on stderr.
+      force: Resume into a folder that holds a different sweep, reusing only points whose
+        parameters are unchanged.
+      report: Write ``summary.json`` and the plots (skip for timing the work alone).
+
+    Returns:
+      The paths written and the counts of ok / failed / invalid points.
+
+    Raises:
+      ParameterError: for an invalid sweep file (before any work), or a folder that
+        holds another sweep without ``force``.
+      SimulationError: when a worker process dies (finished points stay saved).
+    """
+    start = time.perf_counter()
+    config = (path_or_config if isinstance(path_or_config, SweepConfig)
+              else load_config(path_or_config))
+    plan = ExecPlan(default_workers() if workers is None else workers, scheduler)
+    points = config.points()
+    metrics = select_metrics(config.metrics, sweep_eval.metric_names(config.forms))
+    out = Path(out_dir)
+    with ResultStore(out, name=config.name, source_hash=config.source_hash,
+                     columns=[*config.swept_keys, *metrics],
+                     planned=[p.point_id for p in points], force=force) as store:
+        reused = len(store.done)
+        todo = [p for p in points if p.point_id not in store.done]
+        computed = execute(config, todo, store, plan, metrics=metrics, progress=progress)
+    wall = time.perf_counter() - start
+    if not report:
+        return SweepResult(out, out / RESULTS_FILE, out / SUMMARY_FILE, (), {}, computed,
+                           reused, wall)
+    results = read_results(out)
+    extra: dict[str, Any] = {
+        "name": config.name, "source_hash": config.source_hash,
+        "swept": list(config.swept_keys), "forms": list(config.forms),
+        "last_run": {"computed": computed, "reused": reused, "wall_s": wall,
+                     "workers": plan.workers, "scheduler": plan.scheduler},
+    }
+    summary = summarize(results, config.swept_keys, metrics, extra)
+    summary_path = write_summary(out, summary)
+    plots = plot_metrics(results, config.swept_keys, metrics, out)
+    for spec in config.plots:
+        plots.append(plot_facets(results, metric=spec.metric, x=spec.x, hue=spec.hue,
+                                 panel=spec.panel, path=out / PLOT_DIR / spec.file,
+                                 title=spec.title))
+    counts = {s.value: int(summary["counts"].get(s.value, 0)) for s in PointStatus}
+    return SweepResult(out, out / RESULTS_FILE, summary_path, tuple(plots), counts,
+                       computed, reused, wall)

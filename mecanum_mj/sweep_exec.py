@@ -1,0 +1,147 @@
+"""Where a sweep's batches run: in this process, over a local process pool, or on a Dask
+cluster. The same picklable function runs every batch in all three, so the results do not
+depend on where (or on how many workers) they ran.
+
+Threads and processes share the cores: ``workers`` cores are split into ``nproc``
+processes of ``nthread`` threads each (``nproc * nthread <= workers``). With fewer
+batches than cores, the spare cores become ``mujoco.rollout`` threads inside a batch.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import functools
+import multiprocessing
+import os
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
+
+from analytic.errors import MecanumError, ParameterError, SimulationError
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+CLUSTER_HINT = "pip install 'mecanum-mj[cluster]'"
+
+
+def default_workers() -> int:
+    """Cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+@dataclasses.dataclass(frozen=True)
+class ExecPlan:
+    """How the cores are split.
+
+    Attributes:
+      workers: Cores to use (>= 1).
+      scheduler: Dask scheduler address, ``"local"`` for a ``LocalCluster``, or None for
+        the local process pool.
+    """
+
+    workers: int
+    scheduler: str | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.workers, bool) or not isinstance(self.workers, int) \
+                or self.workers < 1:
+            raise ParameterError("workers", self.workers, "must be an integer >= 1")
+
+    def split(self, n_tasks: int) -> tuple[int, int]:
+        """(processes, threads per process) for ``n_tasks`` batches."""
+        nproc = max(1, min(self.workers, n_tasks))
+        return nproc, max(1, self.workers // nproc)
+
+
+def _dask() -> Any:
+    try:
+        import dask.distributed as distributed
+    except ImportError as exc:
+        raise MecanumError(
+            f"the Dask scheduler needs the optional 'cluster' extra: {CLUSTER_HINT}"
+        ) from exc
+    return distributed
+
+
+def run_tasks(
+    fn: Callable[..., R],
+    tasks: Sequence[T],
+    plan: ExecPlan,
+) -> Iterator[tuple[int, R]]:
+    """Start ``fn(task, nthread=...)`` for every task now; the returned iterator yields
+    (task index, result) as each finishes (in completion order).
+
+    Pool tasks are submitted before this returns, so the caller can do other work (the
+    reduced-model batch) while they run. ``fn`` must be picklable (a module-level function)
+    and must not raise for a failing point: it records point failures in its result. An
+    exception that escapes it is a bug or a dead worker and stops the run.
+
+    Args:
+      fn: The batch function.
+      tasks: The batches.
+      plan: Cores and scheduler.
+
+    Raises:
+      SimulationError: (while iterating) a worker process died.
+      MecanumError: Dask was asked for but is not installed.
+    """
+    if not tasks:
+        return iter(())
+    if plan.scheduler is not None:
+        return _run_dask(fn, tasks, plan)
+    nproc, nthread = plan.split(len(tasks))
+    call = functools.partial(fn, nthread=nthread)
+    if nproc == 1:
+        return ((i, call(task)) for i, task in enumerate(tasks))
+    ctx = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
+    pool = concurrent.futures.ProcessPoolExecutor(nproc, mp_context=ctx)
+    futures = {pool.submit(call, task): i for i, task in enumerate(tasks)}
+    return _drain_pool(pool, futures)
+
+
+def _drain_pool(pool: concurrent.futures.ProcessPoolExecutor,
+                futures: dict[concurrent.futures.Future[Any], int]) -> Iterator[tuple[int, Any]]:
+    try:
+        for future in concurrent.futures.as_completed(futures):
+            try:
+                result = future.result()
+            except concurrent.futures.process.BrokenProcessPool as exc:
+                raise SimulationError(
+                    f"a worker process died while running batch {futures[future]}; "
+                    "finished points are saved, run the sweep again to resume"
+                ) from exc
+            yield futures[future], result
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _run_dask(fn: Callable[..., R], tasks: Sequence[T], plan: ExecPlan) -> Iterator[
+        tuple[int, R]]:
+    distributed = _dask()
+    cluster = None
+    if plan.scheduler == "local":
+        cluster = distributed.LocalCluster(
+            n_workers=min(plan.workers, len(tasks)), threads_per_worker=1, processes=True,
+            dashboard_address=None, silence_logs=40,
+        )
+        client = distributed.Client(cluster)
+    else:
+        client = distributed.Client(plan.scheduler)
+    call = functools.partial(fn, nthread=1)
+    futures = {client.submit(call, task, pure=False): i for i, task in enumerate(tasks)}
+    return _drain_dask(distributed, client, cluster, futures)
+
+
+def _drain_dask(distributed: Any, client: Any, cluster: Any,
+                futures: dict[Any, int]) -> Iterator[tuple[int, Any]]:
+    try:
+        for future in distributed.as_completed(list(futures)):
+            yield futures[future], future.result()
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()

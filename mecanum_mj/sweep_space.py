@@ -1,0 +1,242 @@
+"""The parameter space a sweep can vary: every field of the vehicle, of the contact model and
+of the scenario, under one dotted name each (``vehicle.m_roller``, ``contact.timestep``,
+``scenario.mode``), and how a flat set of such values becomes the objects both models run.
+
+Values are checked by the dataclasses' own ``__post_init__``: this module only converts
+types (TOML integers to floats where a float is meant, a scalar friction force to all four
+wheels) and names the sweep key in the error.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import enum
+import math
+import types
+import typing
+from collections.abc import Mapping
+from typing import Any
+
+from analytic.errors import MecanumError, ParameterError
+from analytic.params import NUM_WHEELS, VehicleParams
+
+Value = bool | int | float | str
+"""A parameter value as it appears in a sweep file and in the results table."""
+
+SCENARIO_KINDS = ("mode", "tour", "coast", "csv")
+"""Scenario constructors of :mod:`mecanum_mj.scenarios` a sweep can name."""
+
+
+@dataclasses.dataclass(frozen=True)
+class ParamSpec:
+    """One parameter a sweep may set.
+
+    Attributes:
+      key: Dotted name, ``namespace.field``.
+      kind: Python type of a single value: ``bool``, ``int``, ``float`` or ``str``.
+      choices: The allowed values for a categorical parameter, else None.
+    """
+
+    key: str
+    kind: type
+    choices: tuple[Value, ...] | None = None
+
+    @property
+    def numeric(self) -> bool:
+        """Whether the parameter can be given as a range and sampled."""
+        return self.kind in (int, float) and self.choices is None
+
+    def coerce(self, value: Any, where: str) -> Value:
+        """Convert a TOML value to this parameter's type.
+
+        Raises:
+          ParameterError: naming ``where`` when the value has the wrong type or is not
+            one of ``choices``.
+        """
+        ok: bool
+        if self.kind is bool:
+            ok = isinstance(value, bool)
+        elif self.kind is int:
+            ok = isinstance(value, int) and not isinstance(value, bool)
+            if not ok and isinstance(value, float) and value.is_integer():
+                value, ok = int(value), True
+        elif self.kind is float:
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if ok:
+                value = float(value)
+                ok = math.isfinite(value)
+        else:
+            ok = isinstance(value, str)
+        if not ok:
+            raise ParameterError(where, value, f"must be a finite {self.kind.__name__}")
+        if self.choices is not None and value not in self.choices:
+            raise ParameterError(where, value, f"must be one of {list(self.choices)}")
+        return typing.cast(Value, value)
+
+
+def _kind_of(hint: Any) -> tuple[type, tuple[Value, ...] | None] | None:
+    """Map a dataclass field's type hint to (kind, choices); None if not sweepable."""
+    if hint in (bool, int, float, str):
+        return hint, None
+    origin = typing.get_origin(hint)
+    if origin is typing.Literal:
+        args = typing.get_args(hint)
+        return type(args[0]), tuple(args)
+    if isinstance(hint, type) and issubclass(hint, enum.Enum):
+        return str, tuple(str(m.value) for m in hint)
+    if origin in (typing.Union, types.UnionType):
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        if len(args) == 1:
+            return _kind_of(args[0])
+        if set(args) <= {int, float}:
+            return float, None
+    return None
+
+
+def _dataclass_specs(namespace: str, cls: type) -> dict[str, ParamSpec]:
+    hints = typing.get_type_hints(cls)
+    specs: dict[str, ParamSpec] = {}
+    for field in dataclasses.fields(cls):
+        if not field.init:
+            continue
+        mapped = _kind_of(hints[field.name])
+        if mapped is None and namespace == "vehicle" and field.name == "f":
+            mapped = (float, None)  # one Coulomb force for all four wheels
+        if mapped is None:
+            continue
+        kind, choices = mapped
+        key = f"{namespace}.{field.name}"
+        specs[key] = ParamSpec(key, kind, choices)
+    return specs
+
+
+def _contact_cls() -> type | None:
+    try:
+        from mecanum_mj.contact_params import ContactParams
+    except ImportError:
+        return None
+    return ContactParams
+
+
+def mode_names() -> tuple[str, ...]:
+    """The Table 2 mode names of :mod:`analytic.modes`, in its order."""
+    from analytic import modes
+
+    names = getattr(modes, "MODE_NAMES", None)
+    if names is None:
+        names = tuple(getattr(modes, "MODES"))
+    return tuple(str(n) for n in names)
+
+
+def param_specs() -> dict[str, ParamSpec]:
+    """Every parameter a sweep may set, by dotted key."""
+    specs = _dataclass_specs("vehicle", VehicleParams)
+    contact = _contact_cls()
+    if contact is not None:
+        specs.update(_dataclass_specs("contact", contact))
+    try:
+        modes: tuple[Value, ...] | None = mode_names()
+    except (ImportError, AttributeError):
+        modes = None
+    specs.update({
+        "scenario.kind": ParamSpec("scenario.kind", str, SCENARIO_KINDS),
+        "scenario.mode": ParamSpec("scenario.mode", str, modes),
+        "scenario.torque": ParamSpec("scenario.torque", float),
+        "scenario.duration": ParamSpec("scenario.duration", float),
+        "scenario.path": ParamSpec("scenario.path", str),
+    })
+    return specs
+
+
+SCENARIO_DEFAULTS: dict[str, Value] = {
+    "scenario.kind": "mode",
+    "scenario.mode": "N",
+    "scenario.torque": 0.1,
+    "scenario.duration": 2.0,
+}
+"""Scenario values used when a sweep file sets none: a 2 s push north at 0.1 N m per wheel."""
+
+
+@dataclasses.dataclass(frozen=True)
+class PointSetup:
+    """The objects one sweep point runs: vehicle, contact model and scenario."""
+
+    vehicle: VehicleParams
+    contact: Any
+    scenario: Any
+
+
+def _split(params: Mapping[str, Value]) -> dict[str, dict[str, Value]]:
+    out: dict[str, dict[str, Value]] = {"vehicle": {}, "contact": {}, "scenario": {}}
+    for key, value in params.items():
+        namespace, _, field = key.partition(".")
+        out[namespace][field] = value
+    return out
+
+
+def build_vehicle(fields: Mapping[str, Value]) -> VehicleParams:
+    """A :class:`VehicleParams` from sweep values (``f`` may be one force for all wheels)."""
+    kwargs: dict[str, Any] = dict(fields)
+    if "f" in kwargs and not isinstance(kwargs["f"], (tuple, list)):
+        kwargs["f"] = (float(kwargs["f"]),) * NUM_WHEELS
+    return VehicleParams(**kwargs)
+
+
+def build_contact(fields: Mapping[str, Value]) -> Any:
+    """A ``ContactParams`` from sweep values; enum fields are given by their value."""
+    cls = _contact_cls()
+    if cls is None:
+        raise ParameterError("contact", dict(fields), "the contact model is not installed")
+    hints = typing.get_type_hints(cls)
+    kwargs: dict[str, Any] = {}
+    for name, value in fields.items():
+        hint = hints.get(name)
+        if isinstance(hint, type) and issubclass(hint, enum.Enum):
+            kwargs[name] = hint(value)
+        else:
+            kwargs[name] = value
+    return cls(**kwargs)
+
+
+def build_scenario(fields: Mapping[str, Value]) -> Any:
+    """A ``Scenario`` from ``kind`` and its arguments (``mode``, ``torque``, ``duration``,
+    ``path``); arguments the kind does not take are ignored only if left at their default."""
+    from mecanum_mj import scenarios
+
+    merged = {k.partition(".")[2]: v for k, v in SCENARIO_DEFAULTS.items()}
+    merged.update(fields)
+    kind = merged["kind"]
+    duration = float(merged["duration"])
+    if kind == "mode":
+        return scenarios.mode_scenario(str(merged["mode"]), float(merged["torque"]), duration)
+    if kind == "csv":
+        if "path" not in merged:
+            raise ParameterError("scenario.path", None, "a csv scenario needs a file path")
+        return scenarios.csv_scenario(str(merged["path"]))
+    if kind == "tour":
+        return scenarios.tour()
+    if kind == "coast":
+        return scenarios.coast()
+    raise ParameterError("scenario.kind", kind, f"must be one of {list(SCENARIO_KINDS)}")
+
+
+def resolve(params: Mapping[str, Value]) -> PointSetup:
+    """Build the vehicle, the contact model and the scenario of one point.
+
+    Args:
+      params: Flat dotted values, e.g. ``{"vehicle.n_rollers": 10, "scenario.mode": "E"}``;
+        fields not given keep their dataclass defaults.
+
+    Raises:
+      ParameterError: when the values are invalid alone or in combination.
+    """
+    parts = _split(params)
+    try:
+        vehicle = build_vehicle(parts["vehicle"])
+        contact = build_contact(parts["contact"])
+        scenario = build_scenario(parts["scenario"])
+    except ParameterError:
+        raise
+    except (MecanumError, TypeError, ValueError) as exc:
+        raise ParameterError("point", dict(params), str(exc)) from exc
+    return PointSetup(vehicle, contact, scenario)

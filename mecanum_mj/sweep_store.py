@@ -1,0 +1,207 @@
+"""The results folder of a sweep: a CSV table written row by row (flushed and fsync'd, so
+a killed sweep loses no finished point) and a manifest that ties the folder to one sweep.
+
+Folder layout::
+
+    sweep.json     manifest: sweep name, hash of the sweep file, column names
+    results.csv    one row per finished point: point_id, index, status, error,
+                   the swept parameters, the kept metrics
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import enum
+import io
+import json
+import math
+import os
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TextIO
+
+from analytic.errors import ParameterError
+
+RESULTS_FILE = "results.csv"
+MANIFEST_FILE = "sweep.json"
+ID_COLUMNS = ("point_id", "index", "status", "error")
+
+
+class PointStatus(enum.StrEnum):
+    """Outcome of one sweep point."""
+
+    OK = "ok"
+    """Both models ran; the metrics are recorded."""
+    FAILED = "failed"
+    """A run diverged, produced NaN or raised a MuJoCo warning (``SimulationError``)."""
+    INVALID = "invalid"
+    """The parameter combination is invalid (``ParameterError`` from a dataclass)."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Outcome:
+    """The recorded result of one point.
+
+    Attributes:
+      point_id: The point's stable key (:func:`mecanum_mj.sweep_config.point_hash`).
+      status: ok, failed or invalid.
+      error: The error message when not ok, else ``""``.
+      metrics: Metric name -> value; empty when not ok.
+    """
+
+    point_id: str
+    status: PointStatus
+    error: str = ""
+    metrics: Mapping[str, float] = dataclasses.field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "status", PointStatus(self.status))
+        if self.status is PointStatus.OK and self.error:
+            raise ParameterError("error", self.error, "an ok point carries no error")
+
+
+def _format(value: object) -> str:
+    if isinstance(value, float):
+        return repr(value)  # shortest text that round-trips exactly
+    return str(value)
+
+
+def _fsync_dir(path: Path) -> None:
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+def _read_rows(path: Path) -> tuple[list[str], list[dict[str, str]]]:
+    """Header and complete rows of a results table; a torn last line is dropped."""
+    text = path.read_text(encoding="utf-8")
+    if text and not text.endswith("\n"):
+        text = text[: text.rfind("\n") + 1]
+    reader = csv.reader(io.StringIO(text))
+    rows = list(reader)
+    if not rows:
+        return [], []
+    header, body = rows[0], rows[1:]
+    full = [dict(zip(header, r, strict=True)) for r in body if len(r) == len(header)]
+    return header, full
+
+
+@dataclasses.dataclass(frozen=True)
+class StoredResults:
+    """A results table read back: header and rows as text, keyed by point id."""
+
+    columns: tuple[str, ...]
+    rows: tuple[dict[str, str], ...]
+
+    def column(self, name: str) -> list[float]:
+        """A numeric column as floats (NaN where empty)."""
+        return [float(r[name]) if r[name] != "" else math.nan for r in self.rows]
+
+
+def read_results(out_dir: str | os.PathLike[str]) -> StoredResults:
+    """Read ``results.csv`` of a sweep folder (complete rows only)."""
+    header, rows = _read_rows(Path(out_dir) / RESULTS_FILE)
+    return StoredResults(tuple(header), tuple(rows))
+
+
+class ResultStore:
+    """Append-only results table with resume.
+
+    Opening a folder that holds results of the same sweep keeps every complete row whose
+    point is still planned; opening one of a different sweep (another source hash) raises
+    unless ``force`` is given, in which case rows of points with identical parameters
+    (same point id, so the same physics) and the same columns are kept.
+
+    Args:
+      out_dir: The sweep folder (created if missing).
+      name: Sweep name, for the manifest.
+      source_hash: Hash of the sweep file.
+      columns: Columns after the id columns: swept parameters then metrics.
+      planned: Point ids of the sweep; rows of other points are dropped.
+      force: Resume into a folder that holds a different sweep.
+
+    Raises:
+      ParameterError: ``out_dir`` holds a different sweep and ``force`` is not set.
+    """
+
+    def __init__(
+        self,
+        out_dir: str | os.PathLike[str],
+        *,
+        name: str,
+        source_hash: str,
+        columns: Sequence[str],
+        planned: Sequence[str],
+        force: bool = False,
+    ) -> None:
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.columns = (*ID_COLUMNS, *columns)
+        manifest_path = self.out_dir / MANIFEST_FILE
+        results_path = self.out_dir / RESULTS_FILE
+        if manifest_path.exists():
+            old = json.loads(manifest_path.read_text(encoding="utf-8"))
+            if old.get("source_hash") != source_hash and not force:
+                raise ParameterError(
+                    "out_dir", os.fspath(self.out_dir),
+                    f"holds results of another sweep ({old.get('name')!r}, hash "
+                    f"{str(old.get('source_hash'))[:12]}); choose another folder or pass "
+                    "--force to reuse the points whose parameters are unchanged",
+                )
+        kept: dict[str, dict[str, str]] = {}
+        if results_path.exists():
+            header, rows = _read_rows(results_path)
+            wanted = set(planned)
+            if set(self.columns) <= set(header):
+                for row in rows:
+                    if row["point_id"] in wanted:
+                        kept[row["point_id"]] = row
+        self.done: dict[str, dict[str, str]] = kept
+        self._rewrite(results_path, list(kept.values()))
+        manifest = {"name": name, "source_hash": source_hash, "columns": list(self.columns)}
+        tmp = manifest_path.with_suffix(".json.tmp")
+        tmp.write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
+        os.replace(tmp, manifest_path)
+        self._fh: TextIO = open(results_path, "a", encoding="utf-8", newline="")  # noqa: SIM115
+        self._writer = csv.writer(self._fh, lineterminator="\n")
+
+    def _rewrite(self, path: Path, rows: list[dict[str, str]]) -> None:
+        tmp = path.with_suffix(".csv.tmp")
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            writer = csv.writer(fh, lineterminator="\n")
+            writer.writerow(self.columns)
+            for row in rows:
+                writer.writerow([row[c] for c in self.columns])
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+        _fsync_dir(self.out_dir)
+
+    def write(self, index: int, varied: Mapping[str, object], outcome: Outcome) -> None:
+        """Append one point's row and make it durable (flush + fsync) before returning."""
+        values: dict[str, object] = {
+            "point_id": outcome.point_id,
+            "index": index,
+            "status": outcome.status.value,
+            "error": outcome.error.replace("\n", " "),
+            **varied,
+            **outcome.metrics,
+        }
+        row = [_format(values.get(c, "")) for c in self.columns]
+        self._writer.writerow(row)
+        self._fh.flush()
+        os.fsync(self._fh.fileno())
+        self.done[outcome.point_id] = dict(zip(self.columns, row, strict=True))
+
+    def close(self) -> None:
+        """Close the table."""
+        self._fh.close()
+
+    def __enter__(self) -> ResultStore:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()

@@ -1,0 +1,417 @@
+"""The MCAP log: readable with CRCs checked, complete summary and index, accepted by
+``pymcap-cli doctor``, and its frames, meshes and signals consistent with the tracks."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import trimesh
+from foxglove_schemas_protobuf.CompressedImage_pb2 import CompressedImage
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.PoseInFrame_pb2 import PoseInFrame
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from mcap.reader import make_reader
+
+from analytic.errors import ParameterError, SimulationError
+from analytic.params import WHEEL_NAMES, VehicleParams
+from mecanum_mj import mcap_log
+from mecanum_mj.mcap_log import McapRunWriter, ModelState, write_run
+from mecanum_mj.tracks import Track
+
+PARAMS = VehicleParams()
+RATE_HZ = 50.0
+
+
+def _jacobian(theta: float, p: VehicleParams) -> np.ndarray:
+    """Eq. (1): phidot = J(theta) qdot, J = -(sqrt2 / r) K R(theta)."""
+    s, k = math.sqrt(2) / 2, p.k
+    K = np.array([[-s, s, k], [-s, -s, k], [s, -s, k], [s, s, k]])
+    c, n = math.cos(theta), math.sin(theta)
+    R = np.array([[c, n, 0], [-n, c, 0], [0, 0, 1]])
+    return -(math.sqrt(2) / p.r) * K @ R
+
+
+def circle(name: str, radius: float = 1.0, omega: float = 0.5, duration: float = 2.0,
+           n: int = 401, three_d: bool = False) -> Track:
+    """G on a circle about the origin facing along its velocity, with wheel speeds from
+    the inverse kinematics and wheel angles their trapezoidal integral."""
+    t = np.linspace(0.0, duration, n)
+    a = omega * t
+    q = np.column_stack([radius * np.cos(a), radius * np.sin(a), a])
+    qdot = np.column_stack([-radius * omega * np.sin(a), radius * omega * np.cos(a),
+                            np.full(n, omega)])
+    phidot = np.array([_jacobian(th, PARAMS) @ qd for th, qd in zip(q[:, 2], qdot,
+                                                                      strict=True)])
+    phi = np.vstack([np.zeros(4), np.cumsum(0.5 * (phidot[1:] + phidot[:-1])
+                                            * np.diff(t)[:, None], axis=0)])
+    tau = np.column_stack([np.sin(t + i) for i in range(4)])
+    pos = quat = None
+    if three_d:
+        pos = np.column_stack([q[:, :2], PARAMS.r + 0.001 * np.sin(3 * t)])
+        tilt = 0.01 * np.sin(2 * t)  # a small roll about X_R on top of the yaw
+        quat = np.column_stack([np.cos(a / 2) * np.cos(tilt / 2),
+                                np.cos(a / 2) * np.sin(tilt / 2),
+                                np.sin(a / 2) * np.sin(tilt / 2),
+                                np.sin(a / 2) * np.cos(tilt / 2)])
+    return Track(name, t, q, qdot, phi, phidot, tau, pos, quat)
+
+
+def meshes() -> dict[str, trimesh.Trimesh]:
+    out = {"chassis": trimesh.creation.box((2 * PARAMS.a, 2 * PARAMS.b, 0.05))}
+    for w in WHEEL_NAMES:
+        out[f"wheel_{w}"] = trimesh.creation.cylinder(PARAMS.r, 0.04, sections=16)
+    return out
+
+
+@pytest.fixture(scope="module")
+def tracks() -> list[Track]:
+    return [circle("contact", three_d=True), circle("lin_shih", 1.02, 0.49),
+            circle("corrected", 1.005)]
+
+
+@pytest.fixture(scope="module")
+def run_file(tmp_path_factory: pytest.TempPathFactory, tracks: list[Track]) -> str:
+    path = str(tmp_path_factory.mktemp("mcap") / "run.mcap")
+    extra = np.linspace(0.0, 1.0, tracks[0].t.size)
+    write_run(path, tracks, params=PARAMS, meshes=meshes(), rate_hz=RATE_HZ,
+              metadata={"scenario": "circle", "duration": "2"},
+              errors={"ramp": (extra, "1")})
+    return path
+
+
+def read_all(path: str) -> tuple[object, list[tuple[object, object, object]], dict]:
+    with open(path, "rb") as f:
+        reader = make_reader(f, validate_crcs=True)
+        summary = reader.get_summary()
+        messages = list(reader.iter_messages())
+        metadata = {m.name: dict(m.metadata) for m in reader.iter_metadata()}
+    return summary, messages, metadata
+
+
+def by_topic(messages: list, topic: str) -> list:
+    return [(ch, msg) for _, ch, msg in messages if ch.topic == topic]
+
+
+def quat_rotate(q: np.ndarray, v: np.ndarray) -> np.ndarray:
+    w, x, y, z = q
+    R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                  [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                  [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+    return R @ v
+
+
+def test_reads_back_with_crcs_complete_summary_and_index(run_file: str) -> None:
+    summary, messages, _ = read_all(run_file)
+    assert summary is not None and summary.statistics is not None
+    stats = summary.statistics
+    assert stats.message_count == len(messages)
+    assert stats.chunk_count == len(summary.chunk_indexes) >= 1
+    counts: dict[int, int] = {}
+    for _, channel, _ in messages:
+        counts[channel.id] = counts.get(channel.id, 0) + 1
+    assert dict(stats.channel_message_counts) == counts
+    for index in summary.chunk_indexes:  # every chunk indexes every channel it holds
+        assert index.message_index_offsets and index.compression == "zstd"
+    steps = math.floor(2.0 * RATE_HZ + 1e-9) + 1
+    assert len(by_topic(messages, "/tf")) == steps
+    times = [m.log_time for _, m in by_topic(messages, "/tf")]
+    # log times are rounded to whole nanoseconds: allow 1 ns either way
+    assert np.all(np.abs(np.diff(times) - 1e9 / RATE_HZ) <= 1)
+    with open(run_file, "rb") as f:  # the chunk index points at a chunk record
+        f.seek(summary.chunk_indexes[0].chunk_start_offset)
+        assert f.read(1) == b"\x06"  # the MCAP chunk opcode
+
+
+def test_pymcap_cli_doctor_accepts_the_file(run_file: str) -> None:
+    exe = os.path.join(os.path.dirname(sys.executable), "pymcap-cli")
+    done = subprocess.run([exe, "doctor", "--format", "jsonl", run_file],
+                          capture_output=True, text=True, timeout=60)
+    records = [json.loads(line) for line in done.stdout.splitlines() if line.startswith("{")]
+    bad = [r for r in records if r.get("severity") in ("error", "warning")]
+    (report,) = [r for r in records if r.get("type") == "summary"]
+    assert done.returncode == 0 and not bad, done.stdout + done.stderr
+    assert report["errors"] == report["warnings"] == 0 and report["complete"]
+
+
+def test_checks_catch_a_damaged_copy(run_file: str, tmp_path: os.PathLike) -> None:
+    """The two checks above can fail: doctor rejects a truncated copy, and the CRC-checked
+    reader rejects a copy with one byte of a chunk flipped."""
+    data = open(run_file, "rb").read()
+    cut = os.path.join(tmp_path, "cut.mcap")
+    with open(cut, "wb") as f:
+        f.write(data[: len(data) // 2])
+    exe = os.path.join(os.path.dirname(sys.executable), "pymcap-cli")
+    done = subprocess.run([exe, "doctor", "--format", "jsonl", cut], capture_output=True,
+                          text=True, timeout=60)
+    assert '"severity":"error"' in done.stdout
+    with open(run_file, "rb") as f:
+        chunk = make_reader(f).get_summary().chunk_indexes[0]
+    flipped = bytearray(data)
+    flipped[chunk.chunk_start_offset + chunk.chunk_length - 10] ^= 0xFF
+    bad = os.path.join(tmp_path, "flip.mcap")
+    with open(bad, "wb") as f:
+        f.write(bytes(flipped))
+    with open(bad, "rb") as f, pytest.raises(Exception):  # noqa: B017 - a CRC or zstd error
+        list(make_reader(f, validate_crcs=True).iter_messages())
+
+
+def test_metadata_holds_params_scenario_versions_and_status(run_file: str) -> None:
+    _, _, metadata = read_all(run_file)
+    assert metadata["params"]["r"] == repr(PARAMS.r)
+    assert metadata["scenario"] == {"scenario": "circle", "duration": "2"}
+    for package in ("mecanum-mj", "mujoco", "numpy", "mcap", "foxglove-schemas-protobuf"):
+        assert metadata["versions"][package] not in ("", "not installed")
+    assert metadata["run"]["status"] == "complete"
+    for record in metadata.values():
+        assert all(isinstance(k, str) and isinstance(v, str) for k, v in record.items())
+
+
+def test_frames_place_chassis_and_wheels(run_file: str, tracks: list[Track]) -> None:
+    _, messages, _ = read_all(run_file)
+    contact, planar = tracks[0], tracks[2]
+    for _, msg in by_topic(messages, "/tf")[::20]:
+        tf = FrameTransforms.FromString(msg.data)
+        t = msg.log_time * 1e-9
+        frames = {x.child_frame_id: x for x in tf.transforms}
+        assert len(frames) == 3 * 5
+        k = round(t / (contact.t[1] - contact.t[0]))
+        # contact model: the full 3-D pose of the track, exactly
+        c = frames["contact/chassis"]
+        assert c.parent_frame_id == "world"
+        np.testing.assert_allclose([c.translation.x, c.translation.y, c.translation.z],
+                                   contact.pos[k], atol=1e-12)  # float64 copies
+        # planar model: at height r, yaw theta; the wheel centres land at G + R (+-a, +-b)
+        g = frames["corrected/chassis"]
+        qg = np.array([g.rotation.w, g.rotation.x, g.rotation.y, g.rotation.z])
+        np.testing.assert_allclose([g.translation.x, g.translation.y, g.translation.z],
+                                   [*planar.q[k, :2], PARAMS.r], atol=1e-12)
+        for i, w in enumerate(WHEEL_NAMES):
+            f = frames[f"corrected/wheel_{w}"]
+            assert f.parent_frame_id == "corrected/chassis"
+            centre = np.array([g.translation.x, g.translation.y, g.translation.z]) + \
+                quat_rotate(qg, np.array([f.translation.x, f.translation.y, f.translation.z]))
+            th = planar.q[k, 2]
+            wx, wy = PARAMS.wheel_positions[i]
+            expect = [planar.q[k, 0] + math.cos(th) * wx - math.sin(th) * wy,
+                      planar.q[k, 1] + math.sin(th) * wx + math.cos(th) * wy, PARAMS.r]
+            np.testing.assert_allclose(centre, expect, atol=1e-12)  # rounding of products
+            # rotation by phi_i about the outward axis: angle and axis
+            rq = np.array([f.rotation.w, f.rotation.x, f.rotation.y, f.rotation.z])
+            # {W}: x along the outward axle, z up, turned by phi about x
+            c2, s2 = math.cos(planar.phi[k, i] / 2), math.sin(planar.phi[k, i] / 2)
+            right = w in ("front_right", "rear_right")
+            expect_q = [c2, s2, 0, 0] if right else [0, 0, s2, c2]  # q_z(pi) q_x(phi)
+            np.testing.assert_allclose(rq, expect_q, atol=1e-12)  # float64 trig
+            x_axis = quat_rotate(rq, np.array([1.0, 0.0, 0.0]))
+            np.testing.assert_allclose(x_axis, [1 if right else -1, 0, 0],
+                                       atol=1e-12)  # the outward axle, rotation-invariant
+
+
+def test_positive_phi_drives_right_wheels_backward_left_forward(tmp_path: os.PathLike) -> None:
+    """PHYSICS.md: positive phidot drives a right wheel backward and a left wheel forward.
+    Rolling backward without slip, the contact point (bottom) of the rotated wheel moves
+    forward relative to the centre; forward rolling moves it backward."""
+    path = os.path.join(tmp_path, "spin.mcap")
+    phi = 0.01
+    with McapRunWriter(path, models=["m"], params=PARAMS) as writer:
+        writer.write_step(0.0, {"m": ModelState([0, 0, 0], [0, 0, 0], [phi] * 4, [0] * 4,
+                                                [0] * 4)})
+    _, messages, _ = read_all(path)
+    tf = FrameTransforms.FromString(by_topic(messages, "/tf")[0][1].data)
+    for x in tf.transforms[1:]:
+        q = np.array([x.rotation.w, x.rotation.x, x.rotation.y, x.rotation.z])
+        bottom = quat_rotate(q, np.array([0.0, 0.0, -PARAMS.r]))
+        right = x.translation.x > 0
+        # displacement of the contact point: +r*phi along Y_R for a wheel rolling backward
+        assert bottom[1] == pytest.approx((1 if right else -1) * PARAMS.r * math.sin(phi),
+                                          rel=1e-12)  # exact rotation, float64
+
+
+def test_scene_has_solid_reference_and_ghosts_locked_to_frames(run_file: str) -> None:
+    _, messages, _ = read_all(run_file)
+    scenes = by_topic(messages, "/scene")
+    assert len(scenes) == 1
+    first_tf = by_topic(messages, "/tf")[0][1].log_time
+    assert scenes[0][1].log_time <= first_tf  # present before any frame moves
+    update = SceneUpdate.FromString(scenes[0][1].data)
+    tf_frames = {x.child_frame_id for x in
+                 FrameTransforms.FromString(by_topic(messages, "/tf")[0][1].data).transforms}
+    mesh = meshes()
+    assert len(update.entities) == 3 * len(mesh)
+    for entity in update.entities:
+        assert entity.frame_id in tf_frames
+        assert entity.frame_locked
+        assert entity.lifetime.seconds == 0 and entity.lifetime.nanos == 0  # until replaced
+        (tri,) = entity.triangles
+        source = mesh[entity.frame_id.split("/", 1)[1]]
+        assert len(tri.points) == len(source.vertices)
+        np.testing.assert_array_equal(np.asarray(tri.indices).reshape(-1, 3), source.faces)
+        alpha = tri.color.a
+        if entity.frame_id.startswith("contact/"):
+            assert alpha == 1.0
+        else:
+            assert 0.0 < alpha < 1.0
+
+
+def test_json_channels_are_plottable_and_consistent(run_file: str,
+                                                    tracks: list[Track]) -> None:
+    _, messages, _ = read_all(run_file)
+    with open(run_file, "rb") as f:
+        summary = make_reader(f).get_summary()
+    for topic in ("/contact/state", "/lin_shih/state", "/corrected/state", "/torques",
+                  "/errors"):
+        channel, _ = by_topic(messages, topic)[0]
+        schema = summary.schemas[channel.schema_id]
+        assert channel.message_encoding == "json" and schema.encoding == "jsonschema"
+        props = json.loads(schema.data)["properties"]
+        for prop in props.values():  # numeric, named, with units in the description
+            assert prop["type"] == "number" and "[" in prop["description"]
+        for _, msg in by_topic(messages, topic):
+            record = json.loads(msg.data)
+            assert set(record) == set(props)
+            assert all(math.isfinite(v) for v in record.values())
+    # JSON numbers carry 10 significant digits: each value is within 5e-10 relative of the
+    # float64, so sums of values of order 1 m agree to ~1e-9 m.
+    json_tol = 5e-9
+    other = tracks[1]
+    for (_, m_err), (_, m_ref), (_, m_oth) in zip(by_topic(messages, "/errors"),
+                                                    by_topic(messages, "/contact/state"),
+                                                    by_topic(messages, "/lin_shih/state"),
+                                                    strict=True):
+        e, a, b = json.loads(m_err.data), json.loads(m_ref.data), json.loads(m_oth.data)
+        assert e["lin_shih_dpos"] == pytest.approx(math.hypot(b["x"] - a["x"],
+                                                              b["y"] - a["y"]), abs=json_tol)
+        # robot-frame speed equals inertial speed (a rotation keeps length)
+        assert math.hypot(b["u"], b["v"]) == pytest.approx(math.hypot(b["xdot"], b["ydot"]),
+                                                           rel=json_tol)
+        # G moves along its heading on the circle: all forward (v), no sideways (u)
+        assert abs(b["u"]) < json_tol * (1 + abs(b["v"]))
+    t_end = json.loads(by_topic(messages, "/lin_shih/state")[-1][1].data)
+    np.testing.assert_allclose([t_end["x"], t_end["y"]], other.q[-1, :2],
+                               rtol=json_tol)  # the grid ends on the last sample
+    assert json.loads(by_topic(messages, "/errors")[-1][1].data)["ramp"] == \
+        pytest.approx(1.0, abs=json_tol)  # resampled ramp ends at its last value
+    poses = by_topic(messages, "/corrected/pose")
+    last = PoseInFrame.FromString(poses[-1][1].data)
+    assert last.frame_id == "world"
+    assert last.pose.position.z == PARAMS.r  # a float64 copied through protobuf
+    np.testing.assert_allclose([last.pose.position.x, last.pose.position.y],
+                               tracks[2].q[-1, :2], rtol=1e-15)  # float64 copy
+
+
+def test_images_are_logged_as_compressed_images(tmp_path: os.PathLike) -> None:
+    path = os.path.join(tmp_path, "img.mcap")
+    png = b"\x89PNG\r\n\x1a\n" + b"\x00" * 16
+    with McapRunWriter(path, models=["m"], params=PARAMS) as writer:
+        writer.add_image(0.5, png, "png", topic="/render", frame_id="cam")
+        with pytest.raises(ParameterError, match="format"):
+            writer.add_image(0.5, png, "gif")
+        with pytest.raises(ParameterError, match="data"):
+            writer.add_image(0.5, png, "jpeg")
+    _, messages, _ = read_all(path)
+    (_, msg), = by_topic(messages, "/render")
+    image = CompressedImage.FromString(msg.data)
+    assert (image.format, image.frame_id, image.data) == ("png", "cam", png)
+    assert msg.log_time == 500_000_000
+
+
+def _state(x: float = 0.0) -> ModelState:
+    return ModelState([x, 0, 0], [0, 0, 0], [0] * 4, [0] * 4, [0] * 4)
+
+
+def test_clean_finish_renames_part_file(tmp_path: os.PathLike) -> None:
+    path = os.path.join(tmp_path, "ok.mcap")
+    with McapRunWriter(path, models=["m"], params=PARAMS) as writer:
+        writer.write_step(0.0, {"m": _state()})
+        assert os.path.exists(path + ".part") and not os.path.exists(path)
+    assert os.path.exists(path) and not os.path.exists(path + ".part")
+
+
+def test_interrupt_leaves_a_valid_file_marked_interrupted(tmp_path: os.PathLike) -> None:
+    path = os.path.join(tmp_path, "int.mcap")
+    with pytest.raises(KeyboardInterrupt), \
+            McapRunWriter(path, models=["a", "b"], params=PARAMS) as writer:
+        for k in range(7):
+            writer.write_step(0.01 * k, {"a": _state(0.1 * k), "b": _state()})
+        raise KeyboardInterrupt
+    assert not os.path.exists(path + ".part")
+    _, messages, metadata = read_all(path)
+    assert metadata["run"]["status"] == "interrupted"
+    assert metadata["run"]["steps"] == "7"
+    assert len(by_topic(messages, "/tf")) == 7
+
+
+def test_other_exception_removes_the_part_file(tmp_path: os.PathLike) -> None:
+    path = os.path.join(tmp_path, "bad.mcap")
+    with pytest.raises(RuntimeError), McapRunWriter(path, models=["m"], params=PARAMS) as w:
+        w.write_step(0.0, {"m": _state()})
+        raise RuntimeError("boom")
+    assert not os.path.exists(path) and not os.path.exists(path + ".part")
+
+
+def test_non_finite_state_says_when_and_where(tmp_path: os.PathLike) -> None:
+    path = os.path.join(tmp_path, "nan.mcap")
+    with pytest.raises(SimulationError, match=r"'m'.*theta.*t = 0.25"), \
+            McapRunWriter(path, models=["m"], params=PARAMS) as writer:
+        writer.write_step(0.25, {"m": ModelState([0, 0, math.nan], [0] * 3, [0] * 4,
+                                                 [0] * 4, [0] * 4)})
+    assert not os.path.exists(path + ".part")
+
+
+@pytest.mark.parametrize(("kwargs", "name"), [
+    ({"path": "x.bag"}, "path"),
+    ({"models": ["a", "a"]}, "models"),
+    ({"models": ["bad name"]}, "models"),
+    ({"meshes": {"wheel_middle": trimesh.creation.box()}}, "meshes"),
+    ({"metadata": {"k": 1}}, "metadata"),
+])
+def test_bad_arguments_name_the_parameter(tmp_path: os.PathLike, kwargs: dict,
+                                          name: str) -> None:
+    args = {"path": os.path.join(tmp_path, "a.mcap"), "models": ["m"], "params": PARAMS}
+    args.update(kwargs)
+    path = args.pop("path")
+    with pytest.raises(ParameterError, match=name):
+        McapRunWriter(path, **args)
+    assert not [p for p in os.listdir(tmp_path) if p.endswith(".part")]
+
+
+def test_time_must_increase_and_states_match_models(tmp_path: os.PathLike) -> None:
+    path = os.path.join(tmp_path, "t.mcap")
+    with McapRunWriter(path, models=["m"], params=PARAMS) as writer:
+        writer.write_step(1.0, {"m": _state()})
+        with pytest.raises(ParameterError, match="t="):
+            writer.write_step(1.0, {"m": _state()})
+        with pytest.raises(ParameterError, match="t="):
+            writer.write_step(math.inf, {"m": _state()})
+        with pytest.raises(ParameterError, match="states"):
+            writer.write_step(2.0, {"n": _state()})
+    with pytest.raises(ParameterError, match="rate_hz"):
+        write_run(path, [circle("m")], params=PARAMS, rate_hz=0.0)
+
+
+@pytest.mark.parametrize("ns", [0, 1, 127, 128, 999_999_999, 10**9, 300 * 10**9 + 5, 2**40])
+def test_hand_encoded_messages_parse_as_the_official_classes(ns: int) -> None:
+    """The hot-path encoder against the protobuf classes: same fields, any timestamp."""
+    stamp = mcap_log._timestamp_field(ns)
+    names = mcap_log._frame_names("world", "m/chassis")
+    values = (1.5, -2.25, 0.0, 0.1, -0.2, 0.3, 0.9)
+    data = mcap_log._frame_transform(stamp, names, *values)
+    data += mcap_log._frame_transform(stamp, mcap_log._frame_names("m/chassis", "m/w"),
+                                      *values[::-1])
+    tf = FrameTransforms.FromString(data)
+    assert len(tf.transforms) == 2
+    first = tf.transforms[0]
+    assert (first.parent_frame_id, first.child_frame_id) == ("world", "m/chassis")
+    assert first.timestamp.seconds * 10**9 + first.timestamp.nanos == ns
+    got = (first.translation.x, first.translation.y, first.translation.z,
+           first.rotation.x, first.rotation.y, first.rotation.z, first.rotation.w)
+    assert got == values
+    reference = FrameTransforms()
+    reference.CopyFrom(tf)
+    assert FrameTransforms.FromString(reference.SerializeToString()) == tf

@@ -1,0 +1,75 @@
+"""The results folder: durable rows, torn-line recovery, resume and the sweep-hash guard."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from analytic.errors import ParameterError
+from mecanum_mj.sweep_store import (
+    MANIFEST_FILE,
+    RESULTS_FILE,
+    Outcome,
+    PointStatus,
+    ResultStore,
+    read_results,
+)
+
+COLUMNS = ("vehicle.n_rollers", "corrected.err")
+
+
+def _store(tmp_path, planned=("a", "b", "c"), source_hash="h1", force=False):
+    return ResultStore(tmp_path, name="t", source_hash=source_hash, columns=COLUMNS,
+                       planned=list(planned), force=force)
+
+
+def test_rows_round_trip_exactly(tmp_path):
+    value = 0.1 + 0.2  # not representable in few digits: checks repr round-trip
+    with _store(tmp_path) as store:
+        store.write(0, {"vehicle.n_rollers": 8}, Outcome("a", PointStatus.OK,
+                                                         metrics={"corrected.err": value}))
+        store.write(1, {"vehicle.n_rollers": 10},
+                    Outcome("b", PointStatus.FAILED, "diverged at t=0.5 s\nin chassis"))
+    res = read_results(tmp_path)
+    assert res.columns[:4] == ("point_id", "index", "status", "error")
+    assert float(res.rows[0]["corrected.err"]) == value
+    assert res.rows[1]["status"] == "failed"
+    assert res.rows[1]["corrected.err"] == ""
+    assert "\n" not in res.rows[1]["error"]
+
+
+def test_resume_keeps_finished_rows_and_drops_a_torn_line(tmp_path):
+    with _store(tmp_path) as store:
+        store.write(0, {"vehicle.n_rollers": 8}, Outcome("a", PointStatus.OK,
+                                                         metrics={"corrected.err": 1.5}))
+    with open(tmp_path / RESULTS_FILE, "a", encoding="utf-8") as fh:
+        fh.write("b,1,ok,,10,0.2")  # a kill in the middle of a row: no newline
+    store = _store(tmp_path)
+    assert set(store.done) == {"a"}
+    store.close()
+    res = read_results(tmp_path)
+    assert [r["point_id"] for r in res.rows] == ["a"]
+
+
+def test_rows_of_points_no_longer_planned_are_dropped(tmp_path):
+    with _store(tmp_path) as store:
+        store.write(0, {}, Outcome("a", PointStatus.INVALID, "n_rollers=2"))
+    with _store(tmp_path, planned=("b",)) as store:
+        assert store.done == {}
+
+
+def test_a_different_sweep_is_refused_unless_forced(tmp_path):
+    with _store(tmp_path) as store:
+        store.write(0, {}, Outcome("a", PointStatus.OK, metrics={"corrected.err": 1.0}))
+    with pytest.raises(ParameterError, match="another sweep"):
+        _store(tmp_path, source_hash="h2")
+    with _store(tmp_path, source_hash="h2", force=True) as store:
+        assert set(store.done) == {"a"}
+    manifest = json.loads((tmp_path / MANIFEST_FILE).read_text())
+    assert manifest["source_hash"] == "h2"
+
+
+def test_an_ok_outcome_cannot_carry_an_error():
+    with pytest.raises(ParameterError, match="error"):
+        Outcome("a", PointStatus.OK, "boom")
