@@ -72,7 +72,7 @@ class ContactParams:
     friction: float = 1.0
     timeconst: float = 0.02
     dampratio: float = 1.0
-    solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
+    solimp: tuple[float, float, float, float, float] = (0.99, 0.99, 0.001, 0.5, 2.0)
     timestep: float = 0.002
     integrator: str = "implicitfast"
     solver: str = "newton"

@@ -164,8 +164,9 @@ def check_roller_fit(params: VehicleParams) -> None:
     sigma, rho = profile(params, psi)
     if np.any(np.diff(sigma) <= 0) or np.any(rho <= 0) or np.any(np.diff(rho) > 1e-12):
         raise ParameterError("rho_mid", params.rho_mid,
-                             f"gives no convex roller for n_rollers={n}, gamma="
-                             f"{params.gamma:g}; try a smaller rho_mid or more rollers")
+                             f"must be small enough for a convex roller (radius > 0 and "
+                             f"largest in the middle) at n_rollers={n}, gamma="
+                             f"{params.gamma:g}; use a smaller rho_mid or more rollers")
     if _overlap_depth(params) > 0.0:
         raise ParameterError("rho_mid", params.rho_mid,
                              f"neighbouring rollers overlap for n_rollers={n}: must be "
@@ -281,7 +282,7 @@ def wheel_mass(params: VehicleParams, contact: ContactParams) -> WheelMass:
         limit = m * min(params.I_w / ring_spin, params.I_wz / ring_perp)
         raise ParameterError("m_roller", m, f"rollers too heavy for I_w={params.I_w:g}, "
                              f"I_wz={params.I_wz:g} kg m^2: must be < {limit:.6g} kg")
-    flat = 2.0 * hub_perp * (1.0 - 1e-9)
+    flat = 2.0 * hub_perp * (1.0 - 1e-4)  # margin for 6-digit XML round-off
     hub_x = min(hub_spin, flat)
     return WheelMass(
         roller_mass=m,

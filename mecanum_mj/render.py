@@ -25,7 +25,7 @@ import dataclasses
 import io
 import math
 import os
-import tempfile
+import secrets
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -131,8 +131,10 @@ def style_spec(spec: mujoco.MjSpec, options: RenderOptions | None = None) -> muj
     - a checker texture on every plane geom without a material, and every plane's
       material set to world-uniform texture repeats (``texuniform``), so the floor tiles
       about the size of the vehicle (a scale for the eye);
-    - only the first light casts shadows (one shadow per object, no overlapping fringes
-      on the floor); a key and a fill light are added if the scene has none;
+    - only the first (key) light casts shadows (one shadow per object, no overlapping
+      fringes on the floor), and it follows the vehicle (a copy on the chassis body in
+      ``trackcom`` mode replaces it); a key and a fill light are added if the scene has
+      none; shadow maps cover 0.3 model extents, fine enough for no acne on the ghost;
     - the ghost's geoms (``options.ghost_body``) enlarged by 1 mm so that, where its pose
       equals the vehicle's, its faces do not z-fight with the coincident chassis faces.
     """
@@ -141,8 +143,11 @@ def style_spec(spec: mujoco.MjSpec, options: RenderOptions | None = None) -> muj
     vis.global_.offwidth = max(vis.global_.offwidth, options.width)
     vis.global_.offheight = max(vis.global_.offheight, options.height)
     vis.quality.shadowsize = max(vis.quality.shadowsize, 4096)
-    vis.headlight.ambient = [0.3, 0.3, 0.3]
-    vis.headlight.diffuse = [0.3, 0.3, 0.3]
+    # A shadow frustum of 0.3 model extents (default 0.6) doubles the shadow map's
+    # resolution on the vehicle; at 0.6 the translucent ghost shows shadow acne.
+    vis.map.shadowscale = 0.3
+    vis.headlight.ambient = [0.2, 0.2, 0.2]
+    vis.headlight.diffuse = [0.15, 0.15, 0.15]
     vis.headlight.specular = [0.05, 0.05, 0.05]
     if not any(tex.type == mujoco.mjtTexture.mjTEXTURE_SKYBOX for tex in spec.textures):
         spec.add_texture(name="render_skybox", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
@@ -166,13 +171,29 @@ def style_spec(spec: mujoco.MjSpec, options: RenderOptions | None = None) -> muj
             mat.texuniform = True
             mat.texrepeat = [2.0, 2.0]
     if not spec.lights:
-        spec.worldbody.add_light(name="render_key", pos=[1.0, -1.0, 3.0], dir=[-0.3, 0.3, -1.0],
-                                 diffuse=[0.6, 0.6, 0.58], specular=[0.15, 0.15, 0.15])
+        spec.worldbody.add_light(name="render_default_key", pos=[1.0, -1.0, 3.0],
+                                 dir=[-0.3, 0.3, -1.0], diffuse=[0.6, 0.6, 0.58],
+                                 specular=[0.15, 0.15, 0.15])
         spec.worldbody.add_light(name="render_fill", pos=[-2.0, 2.0, 4.0],
                                  dir=[0.4, -0.4, -1.0], diffuse=[0.3, 0.3, 0.32],
                                  specular=[0.0, 0.0, 0.0])
-    for k, light in enumerate(spec.lights):
-        light.castshadow = k == 0
+    lights = list(spec.lights)
+    for light in lights:
+        light.castshadow = False
+    key = lights[0]
+    chassis = spec.body(options.chassis_body)
+    if chassis is not None and key.mode == mujoco.mjtCamLight.mjCAMLIGHT_FIXED:
+        # The key light follows the vehicle at a fixed world offset (the scene's own key
+        # light is switched off), so lighting and the shadow map's resolution stay the
+        # same over the whole run however far the vehicle drives.
+        offset = np.asarray(key.pos) - np.asarray(chassis.pos)
+        chassis.add_light(name="render_key", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+                          pos=offset.tolist(), dir=list(key.dir), diffuse=list(key.diffuse),
+                          specular=list(key.specular), ambient=list(key.ambient),
+                          cutoff=key.cutoff, exponent=key.exponent, castshadow=True)
+        key.active = False
+    else:
+        key.castshadow = True
     ghost = spec.body(options.ghost_body)
     if ghost is not None:
         for geom in ghost.geoms:
@@ -340,8 +361,9 @@ class FrameRenderer:
             dyaw = _yaw(self.data.mocap_quat[self._ghost_mocap]) - _yaw(
                 self.data.xquat[self._chassis])
             dyaw = (dyaw + math.pi) % (2.0 * math.pi) - math.pi
+            degrees = round(math.degrees(dyaw), 2) + 0.0  # + 0.0 turns -0.0 into 0.0
             lines.append(f"ghost (reduced model): {1000.0 * dpos:6.1f} mm  "
-                         f"{math.degrees(dyaw):+6.2f} deg")
+                         f"{degrees:+6.2f} deg")
         return lines
 
     def close(self) -> None:
@@ -368,6 +390,56 @@ def frame_times(t: npt.ArrayLike, fps: float) -> np.ndarray:
     # A frame at the last sample survives rounding of k / fps by up to 1e-9 s.
     count = math.floor((t[-1] - t[0]) * fps + 1e-9) + 1
     return t[0] + np.arange(count) / fps
+
+
+def qpos_from_run(model: mujoco.MjModel, pos: npt.ArrayLike, quat: npt.ArrayLike,
+                  phi: npt.ArrayLike, roller_angle: npt.ArrayLike | None = None) -> np.ndarray:
+    """Full generalised positions of the vehicle from a recorded run, by joint name.
+
+    Everything else (e.g. the ghost, which is a mocap body) keeps ``model.qpos0``.
+
+    Args:
+      model: The vehicle scene (joints named as in :mod:`mecanum_mj.names`).
+      pos: Chassis frame origin G in {I}, shape (T, 3) [m].
+      quat: Chassis orientation (w, x, y, z), shape (T, 4).
+      phi: Wheel hinge angles, shape (T, 4) [rad], wheels in the seed's order 1..4.
+      roller_angle: Roller hinge angles, shape (T, 4, n) [rad]; None leaves them at 0.
+
+    Returns:
+      qpos, shape (T, nq), for :func:`render_frames` (a ``sim.ContactRun`` has every
+      argument as an attribute of the same name).
+    """
+    pos = np.asarray(pos, dtype=float)
+    count = pos.shape[0] if pos.ndim == 2 else 0
+    quat = np.asarray(quat, dtype=float)
+    phi = np.asarray(phi, dtype=float)
+    for name, arr, shape in (("pos", pos, (count, 3)), ("quat", quat, (count, 4)),
+                             ("phi", phi, (count, len(names.WHEEL_NAMES)))):
+        if arr.shape != shape or count < 1:
+            raise ParameterError(name, arr.shape, f"must have shape {shape} with T >= 1")
+
+    def adr(joint: str) -> int:
+        jid = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint))
+        if jid < 0:
+            raise ParameterError("model", joint, "the model has no joint of this name; "
+                                 "render the vehicle scene built by mecanum_mj.model")
+        return int(model.jnt_qposadr[jid])
+
+    qpos = np.tile(model.qpos0, (count, 1))
+    root = adr(names.ROOT_JOINT)
+    qpos[:, root:root + 3] = pos
+    qpos[:, root + 3:root + 7] = quat
+    for i, wheel in enumerate(names.WHEEL_NAMES):
+        qpos[:, adr(names.wheel_joint(wheel))] = phi[:, i]
+    if roller_angle is not None:
+        rollers = np.asarray(roller_angle, dtype=float)
+        if rollers.ndim != 3 or rollers.shape[:2] != (count, len(names.WHEEL_NAMES)):
+            raise ParameterError("roller_angle", rollers.shape,
+                                 f"must have shape ({count}, {len(names.WHEEL_NAMES)}, n)")
+        for i, wheel in enumerate(names.WHEEL_NAMES):
+            for k in range(rollers.shape[2]):
+                qpos[:, adr(names.roller_joint(wheel, k))] = rollers[:, i, k]
+    return qpos
 
 
 def _check_run(model: mujoco.MjModel, qpos: npt.ArrayLike, t: npt.ArrayLike
@@ -469,9 +541,15 @@ def _check_target(path: str | os.PathLike[str], suffixes: tuple[str, ...], name:
 
 def _temporary(path: Path) -> Path:
     """A new empty file beside ``path`` with the same suffix (so encoders know the format)."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
-    os.close(fd)
-    return Path(tmp)
+    for _ in range(100):
+        tmp = path.parent / f".{path.stem}.{secrets.token_hex(4)}{path.suffix}"
+        try:
+            # Mode 0o666 less the umask, like the file a plain open() would create.
+            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+        except FileExistsError:
+            continue
+        return tmp
+    raise FileExistsError(f"no free temporary name beside {path}")
 
 
 @contextlib.contextmanager
@@ -560,10 +638,11 @@ class _GifSink:
             return
         if not self._frames:
             raise ParameterError("frames", "empty", "need at least one frame for a GIF")
-        # GIF delays count in 10 ms; browsers slow anything under 20 ms down to 100 ms.
-        delays = [max(20, round(1000.0 * (b - a)))
-                  for a, b in zip(self._times, self._times[1:], strict=False)]
-        delays.append(delays[-1] if delays else round(1000.0 / self._fps))
+        # GIF delays count in 10 ms: differences of times rounded to 10 ms keep the total
+        # duration right (e.g. 15 frames/s alternates 60 and 70 ms).
+        ticks = np.round(100.0 * (np.asarray(self._times) - self._times[0])).astype(int)
+        delays = [10 * int(d) for d in np.diff(ticks)]
+        delays.append(delays[-1] if delays else round(100.0 / self._fps) * 10)
         with _atomic(self._path) as tmp:
             self._frames[0].save(tmp, format="GIF", save_all=True,
                                  append_images=self._frames[1:], duration=delays, loop=0,

@@ -323,7 +323,7 @@ def simulate_contact(
         max_roller[j] = per.max()
 
     for k in range(nstep):
-        u = ctrl[k] if ctrl is not None else np.asarray(torque(d.time), dtype=float)  # type: ignore[operator]
+        u = ctrl[k] if ctrl is not None else np.asarray(torque(d.time), dtype=float)
         if k % every == 0:
             if u.shape != (NUM_WHEELS,) or not np.all(np.isfinite(u)):
                 raise ParameterError("torque", u, f"must give {NUM_WHEELS} finite N m at "
@@ -334,7 +334,7 @@ def simulate_contact(
         if (k + 1) % every == 0:
             _check(m, d, params, "simulate_contact")
     if nstep % every == 0:
-        u_end = ctrl[-1] if ctrl is not None else np.asarray(torque(d.time), dtype=float)  # type: ignore[operator]
+        u_end = ctrl[-1] if ctrl is not None else np.asarray(torque(d.time), dtype=float)
         record(nrec - 1, np.asarray(u_end))
     t = np.arange(nrec) * every * dt
     q = planar_pose(rec_q)

@@ -347,7 +347,7 @@ def _known_metrics(forms: Sequence[str]) -> tuple[str, ...] | None:
 
 def _known_forms() -> tuple[str, ...] | None:
     try:
-        from analytic.integrate import FORMS
+        from analytic.forms import FORMS
     except ImportError:
         return None
     return tuple(FORMS)

@@ -32,10 +32,23 @@ W, H = 160, 120
 OPTIONS = render.RenderOptions(width=W, height=H, fps=10.0, overlay=False)
 
 
+SCENE = Path(__file__).resolve().parents[1] / "models" / "scene.xml"
+
+
 @pytest.fixture(scope="module")
 def model() -> mujoco.MjModel:
-    """The real vehicle scene with its ghost, styled for rendering."""
-    return render.load_scene(build_spec(VehicleParams(), ContactParams(ghost=True)), OPTIONS)
+    """The committed vehicle scene (with its ghost), styled for rendering."""
+    return render.load_scene(SCENE, OPTIONS)
+
+
+def test_scene_file_and_built_spec_both_render(model: mujoco.MjModel) -> None:
+    built = render.load_scene(build_spec(VehicleParams(), ContactParams(ghost=True)), OPTIONS)
+    for scene in (model, built):
+        assert scene.body(names.GHOST).mocapid[0] >= 0
+        assert {names.TRACK_CAMERA, names.OVERVIEW_CAMERA} <= set(render.camera_names(scene))
+        with render.FrameRenderer(scene, OPTIONS) as renderer:
+            image = renderer.render(scene.key(names.HOME_KEY).qpos)
+        assert len(np.unique(image.reshape(-1, 3), axis=0)) > 200  # not blank
 
 
 @pytest.fixture(scope="module")
@@ -344,3 +357,41 @@ def test_backend_probe_names_backends() -> None:
     with pytest.raises(ParameterError, match="egl"):
         gl.probe("vulkan")
     assert gl.probe(_BACKEND) is None
+
+
+def test_qpos_from_run_places_every_joint_by_name(model: mujoco.MjModel) -> None:
+    rng = np.random.default_rng(1)
+    count, n = 3, VehicleParams().n_rollers
+    pos = rng.normal(size=(count, 3))
+    quat = rng.normal(size=(count, 4))
+    quat /= np.linalg.norm(quat, axis=1, keepdims=True)
+    phi = rng.normal(size=(count, 4))
+    rollers = rng.normal(size=(count, 4, n))
+    qpos = render.qpos_from_run(model, pos, quat, phi, rollers)
+    assert qpos.shape == (count, model.nq)
+    data = mujoco.MjData(model)
+    for k in range(count):
+        data.qpos[:] = qpos[k]
+        mujoco.mj_kinematics(model, data)
+        chassis = model.body(names.CHASSIS).id
+        # Exact copies and unit quaternions: only float rounding separates them.
+        np.testing.assert_allclose(data.xpos[chassis], pos[k], atol=1e-12)
+        np.testing.assert_allclose(data.xquat[chassis], quat[k], atol=1e-12)
+        for i, wheel in enumerate(names.WHEEL_NAMES):
+            assert data.joint(names.wheel_joint(wheel)).qpos[0] == phi[k, i]
+            assert data.joint(names.roller_joint(wheel, n - 1)).qpos[0] == rollers[k, i, -1]
+    with pytest.raises(ParameterError, match="phi"):
+        render.qpos_from_run(model, pos, quat, phi[:, :3])
+
+
+def test_no_backend_error_names_both_and_what_to_install(monkeypatch: pytest.MonkeyPatch
+                                                         ) -> None:
+    failed = gl.BackendChoice(backend="egl", user_set=False, mujoco_first=False,
+                              problems={"egl": "libEGL missing", "osmesa": "libOSMesa missing"})
+    monkeypatch.setattr(gl, "CHOICE", failed)
+    with pytest.raises(gl.GLBackendError) as err:
+        gl.require_backend()
+    message = str(err.value)
+    for needed in ("libEGL missing", "libOSMesa missing", "libegl1", "libosmesa6",
+                   "PyOpenGL", "MUJOCO_GL"):
+        assert needed in message

@@ -14,17 +14,22 @@ from mecanum_mj import gl  # chooses MUJOCO_GL before mujoco loads
 # isort: split
 import argparse
 import dataclasses
+import importlib
 import math
 import time
-from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import mujoco
 import numpy as np
 
+from analytic.params import VehicleParams
+from analytic.profiles import TorqueProfile
 from mecanum_mj import names, render
+from mecanum_mj.contact_params import ContactParams
+from mecanum_mj.model import build_spec
+from mecanum_mj.sim import simulate_contact
 
-SCENE = Path(__file__).resolve().parents[1] / "models" / "scene.xml"
 TOUR_SECONDS = 25.0
 TOUR_FPS = 30.0
 
@@ -38,9 +43,9 @@ class RenderBench:
       size: (width, height) [px].
       fps: Frames per second by configuration name, e.g. ``{"no shadows": 80.0}``.
       tour_frames: Frames of the tour at TOUR_FPS.
-      tour_render_s: Estimated wall time to render the tour without shadows [s].
-      tour_sim_s: Measured or estimated wall time to simulate the tour [s], or None.
-      sim_note: How the simulation time was obtained, or why it is missing.
+      tour_render_s: Wall time to render the tour without shadows, overlay on [s].
+      tour_sim_s: Wall time to simulate the tour with the contact model [s].
+      sim_note: What was simulated and rendered, and any scaling.
     """
 
     backend: str
@@ -48,7 +53,7 @@ class RenderBench:
     fps: dict[str, float]
     tour_frames: int
     tour_render_s: float
-    tour_sim_s: float | None
+    tour_sim_s: float
     sim_note: str
 
 
@@ -83,44 +88,92 @@ def frames_per_second(model: mujoco.MjModel, options: render.RenderOptions, fram
         return frames / (time.perf_counter() - start)
 
 
-def _tour_sim() -> tuple[Callable[[float], None] | None, str]:
-    """A function simulating the tour for a given span [s], or None and why not."""
-    return None, "contact-model simulation of the tour not available (mecanum_mj.sim missing)"
+_LEGS = (
+    ("forward", (-1.0, 1.0, 1.0, -1.0)),
+    ("right", (1.0, 1.0, -1.0, -1.0)),
+    ("backward", (1.0, -1.0, -1.0, 1.0)),
+    ("left", (-1.0, -1.0, 1.0, 1.0)),
+    ("rotate ccw", (-1.0, -1.0, -1.0, -1.0)),
+)
+"""Wheel-torque signs of the seed's modes (Table 2 with its rotation rows swapped,
+PHYSICS.md erratum 6)."""
 
 
-def bench(scene: Path = SCENE, *, width: int = 640, height: int = 480, frames: int = 120,
-          sim_seconds: float | None = None) -> RenderBench:
+def stand_in_tour(seconds: float = TOUR_SECONDS, torque: float = 0.15) -> TorqueProfile:
+    """A tour-like torque profile: legs of 1 s push, 1 s brake, 0.5 s rest, cycling
+    through the seed's modes, for ``seconds`` [s] (torque magnitude ``torque`` [N m])."""
+    times: list[float] = []
+    taus: list[tuple[float, ...]] = []
+    start, leg = 0.0, 0
+    while start < seconds:
+        signs = np.asarray(_LEGS[leg % len(_LEGS)][1])
+        for dt, level in ((0.0, 0.0), (0.1, 1.0), (0.9, 1.0), (1.1, -1.0), (1.9, -1.0),
+                          (2.0, 0.0), (2.5, 0.0)):
+            if times and start + dt <= times[-1]:
+                continue
+            times.append(start + dt)
+            taus.append(tuple(torque * level * signs))
+        start += 2.5
+        leg += 1
+    return TorqueProfile(t=np.asarray(times), tau=np.asarray(taus))
+
+
+def _tour_profile() -> tuple[Any, float, str]:
+    """The seed's tour from ``mecanum_mj.scenarios`` if present, else the stand-in."""
+    try:
+        scenarios = importlib.import_module("mecanum_mj.scenarios")
+        tour = scenarios.tour()
+        torque = getattr(tour, "torque", None) or getattr(tour, "profile", None)
+        duration = getattr(tour, "t_end", None) or getattr(tour, "duration", None)
+        if torque is not None and duration is not None:
+            return torque, float(duration), "the seed's tour (mecanum_mj.scenarios.tour)"
+    except (ImportError, AttributeError, TypeError):
+        pass
+    return stand_in_tour(), TOUR_SECONDS, "a stand-in tour (mecanum_mj.scenarios not found)"
+
+
+def bench(scene: Path | None = None, *, width: int = 640, height: int = 480,
+          frames: int = 120, sim_seconds: float | None = None) -> RenderBench:
     """Run the benchmark.
 
     Args:
-      scene: MJCF scene to render.
+      scene: MJCF scene to render; None builds the vehicle with its ghost.
       width, height: Image size [px].
-      frames: Frames rendered per configuration.
-      sim_seconds: Simulated span used to time the contact model [s] (scaled to the
-        25 s tour); None simulates the whole tour.
+      frames: Frames rendered per configuration for the frame rates.
+      sim_seconds: Simulated span of the tour [s]; None simulates and renders the whole
+        tour, otherwise both costs are measured on this span and scaled to the tour.
     """
-    model = render.load_scene(scene, render.RenderOptions(width=width, height=height))
+    params = VehicleParams()
+    size_options = render.RenderOptions(width=width, height=height)
+    source = scene if scene is not None else build_spec(params, ContactParams(ghost=True))
+    model = render.load_scene(source, size_options)
     fps = {}
     for label, shadows, overlay in (("no shadows", False, False),
                                     ("no shadows + overlay", False, True),
-                                    ("shadows", True, False)):
+                                    ("shadows", True, False),
+                                    ("shadows + overlay", True, True)):
         options = render.RenderOptions(width=width, height=height, shadows=shadows,
                                        overlay=overlay, fps=TOUR_FPS)
         fps[label] = frames_per_second(model, options, frames)
-    tour_frames = math.floor(TOUR_SECONDS * TOUR_FPS) + 1
-    tour_render = tour_frames / fps["no shadows + overlay"]
-    simulate, note = _tour_sim()
-    tour_sim = None
-    if simulate is not None:
-        span = TOUR_SECONDS if sim_seconds is None else min(sim_seconds, TOUR_SECONDS)
-        start = time.perf_counter()
-        simulate(span)
-        tour_sim = (time.perf_counter() - start) * TOUR_SECONDS / span
-        note = (f"contact model simulated for {span:g} s" +
-                ("" if span == TOUR_SECONDS else f", scaled to {TOUR_SECONDS:g} s"))
+
+    torque, duration, what = _tour_profile()
+    span = duration if sim_seconds is None else min(sim_seconds, duration)
+    start = time.perf_counter()
+    run = simulate_contact(params, None, torque, span, record_dt=0.01)
+    sim_s = time.perf_counter() - start
+    qpos = render.qpos_from_run(model, run.pos, run.quat, run.phi, run.roller_angle)
+    options = render.RenderOptions(width=width, height=height, fps=TOUR_FPS, overlay=True)
+    start = time.perf_counter()
+    rendered = sum(1 for _ in render.render_frames(model, qpos, run.t, None, options))
+    render_s = time.perf_counter() - start
+    scale = duration / span
+    tour_frames = math.floor(duration * TOUR_FPS + 1e-9) + 1
+    note = f"{what}, contact model simulated for {span:g} s, {rendered} frames rendered"
+    if scale != 1.0:
+        note += f"; both scaled to {duration:g} s"
     return RenderBench(backend=gl.loaded_backend(), size=(width, height), fps=fps,
-                       tour_frames=tour_frames, tour_render_s=tour_render,
-                       tour_sim_s=tour_sim, sim_note=note)
+                       tour_frames=tour_frames, tour_render_s=render_s * scale,
+                       tour_sim_s=sim_s * scale, sim_note=note)
 
 
 def report(result: RenderBench) -> str:
@@ -129,29 +182,28 @@ def report(result: RenderBench) -> str:
     lines = [f"backend: {result.backend}   image: {width}x{height}", "",
              f"{'configuration':<24}{'frames/s':>10}"]
     lines += [f"{label:<24}{value:>10.1f}" for label, value in result.fps.items()]
-    lines += ["", f"tour: {TOUR_SECONDS:g} s at {TOUR_FPS:g} frames/s = {result.tour_frames} "
-              "frames (no shadows, overlay on)",
-              f"  render   {result.tour_render_s:8.1f} s"]
-    if result.tour_sim_s is None:
-        lines.append(f"  simulate     n/a  ({result.sim_note})")
-    else:
-        lines.append(f"  simulate {result.tour_sim_s:8.1f} s  ({result.sim_note})")
-        lines.append(f"  render / simulate = {result.tour_render_s / result.tour_sim_s:.2f}")
+    lines += ["", f"tour at {TOUR_FPS:g} frames/s: {result.tour_frames} frames "
+              "(no shadows, overlay on)",
+              f"  simulate {result.tour_sim_s:8.1f} s",
+              f"  render   {result.tour_render_s:8.1f} s",
+              f"  render / simulate = {result.tour_render_s / result.tour_sim_s:.2f}",
+              f"  ({result.sim_note})"]
     return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--scene", type=Path, default=SCENE, help="MJCF scene to render")
+    parser.add_argument("--scene", type=Path, default=None,
+                        help="MJCF scene to render (default: the vehicle built with its ghost)")
     parser.add_argument("--width", type=int, default=640)
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument("--frames", type=int, default=150, help="frames per configuration")
     parser.add_argument("--quick", action="store_true",
-                        help="30 frames per configuration, 2 s of simulation scaled to 25 s")
+                        help="30 frames per configuration; 2.5 s of the tour, scaled to 25 s")
     args = parser.parse_args(argv)
     frames = 30 if args.quick else args.frames
     result = bench(args.scene, width=args.width, height=args.height, frames=frames,
-                   sim_seconds=2.0 if args.quick else None)
+                   sim_seconds=2.5 if args.quick else None)
     print(report(result))
     return 0
 

@@ -1,0 +1,438 @@
+"""Fixed-step integration of the reduced model for a batch of vehicles: :func:`simulate`.
+
+The state of each vehicle is integrated in robot-frame velocities nu = (u, v, w), where the
+mass matrix is constant (Eq. 2R of :mod:`analytic.dynamics`), plus the heading as a unit
+vector z = (cos theta, sin theta) and integrals::
+
+    nudot = M^-1 J^T tau(t) - M^-1 c(nu)      (a quadratic form in nu: no solve per step)
+    zdot  = w (-z_y, z_x)                       xdot = z_x u - z_y v,  ydot = z_y u + z_x v
+    thetadot = w,  sdot = (u, v)                phi = phi_0 + J (s_u, s_v, theta - theta_0)
+
+Every right-hand side is a polynomial, so a step needs no trigonometry. Classic RK4 is the
+integrator: the smooth dynamics has no stiffness (its only time scales are the torque
+profile's), and a fixed step is what a batch of vehicles can share with bit-identical
+results for each vehicle alone or in any batch (every operation is elementwise in the
+vehicle index, in one fixed order). Friction, when present, follows each RK4 step as the
+implicit Coulomb update of :mod:`analytic.friction` (first-order splitting); a vehicle that
+starts and ends a step exactly at rest keeps its pose exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import Any, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from analytic.dynamics import BodyModel, body_model
+from analytic.errors import ParameterError, SimulationError
+from analytic.forms import FORMS, ModelForm, get_form
+from analytic.friction import FrictionSystem, friction_update
+from analytic.params import NUM_WHEELS, VehicleParams
+from analytic.profiles import TorqueProfile
+from analytic.trajectory import Trajectory
+
+__all__ = ["FORMS", "TorqueInput", "simulate"]
+
+TorqueInput = Union[TorqueProfile, Callable[[float], Any], npt.ArrayLike, None]
+"""A :class:`TorqueProfile`, a callable t [s] -> (4,) or (B, 4) [N m], a constant array
+(4,) or (B, 4), or None (no torque)."""
+
+_MAX_SPEED = 1e6
+"""|u|, |v| [m/s] or |w| [rad/s] beyond which a run counts as diverged."""
+
+_MONOMIALS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
+"""uu, uv, uw, vv, vw, ww: the basis of the quadratic term of nudot."""
+
+Row = Any
+"""One state component: a Python float (one vehicle) or an array of shape (B,)."""
+
+
+def _quadratic_coefficients(model: BodyModel) -> np.ndarray:
+    """Q (3, 6) with -M^-1 c(nu) = Q (uu, uv, uw, vv, vw, ww) for p = M_rot nu.
+
+    With M_rot = [[a, b, d], [b, e, f], [d, f, g]]: c_u = -b uw - e vw - f ww,
+    c_v = a uw + b vw + d ww, c_w = b uu + (e - a) uv + f uw - b vv - d vw.
+    """
+    (a, b, d), (_, e, f), _ = model.M_rot
+    C = np.array([[0.0, 0.0, -b, 0.0, -e, -f],
+                  [0.0, 0.0, a, 0.0, b, d],
+                  [b, e - a, f, -b, -d, 0.0]])
+    return -(model.M_inv @ C)
+
+
+def _column(values: np.ndarray) -> Row:
+    """A per-vehicle coefficient: a float when equal for all vehicles, else a (B,) array."""
+    if np.all(values == values[0]):
+        return float(values[0])
+    return np.ascontiguousarray(values)
+
+
+def _terms(coef: np.ndarray) -> list[list[tuple[Row, int]]]:
+    """Per output row, the (coefficient, input index) pairs that are not identically 0."""
+    rows = []
+    for j in range(coef.shape[1]):
+        terms = []
+        for k in range(coef.shape[2]):
+            col = _column(coef[:, j, k])
+            if not (isinstance(col, float) and col == 0.0):
+                terms.append((col, k))
+        rows.append(terms)
+    return rows
+
+
+def _combine(terms: list[tuple[Row, int]], x: Sequence[Row], start: Row = 0.0) -> Row:
+    acc = start
+    for cf, k in terms:
+        acc = acc + cf * x[k]
+    return acc
+
+
+class _Torque:
+    """Torque rows (4 floats, or 4 arrays (B,)) at a time, from any :data:`TorqueInput`."""
+
+    def __init__(self, torque: TorqueInput) -> None:
+        self.batch: int | None = None
+        self._fn: Callable[[float], Any] | None = None
+        self._profile: TorqueProfile | None = None
+        self._table: np.ndarray | None = None
+        if torque is None:
+            torque = TorqueProfile.constant(np.zeros(NUM_WHEELS))
+        elif not isinstance(torque, TorqueProfile) and not callable(torque):
+            arr = np.asarray(torque, dtype=float)
+            if arr.ndim not in (1, 2) or arr.shape[-1] != NUM_WHEELS:
+                raise ParameterError("torque", arr.shape,
+                                     f"a constant torque must have shape ({NUM_WHEELS},) or "
+                                     f"(batch, {NUM_WHEELS}) [N m]")
+            torque = TorqueProfile.constant(arr)
+        if isinstance(torque, TorqueProfile):
+            self._profile = torque
+            self.batch = torque.batch
+            if torque.batch is not None:
+                self._table = np.ascontiguousarray(np.moveaxis(torque.tau, 0, -1))  # (K, 4, B)
+        else:
+            self._fn = torque
+            probe = self._call(0.0)
+            self.batch = None if probe.ndim == 1 else int(probe.shape[0])
+
+    def _call(self, t: float) -> np.ndarray:
+        assert self._fn is not None
+        arr = np.asarray(self._fn(t), dtype=float)
+        if arr.ndim not in (1, 2) or arr.shape[-1] != NUM_WHEELS or (
+                self.batch is not None and arr.shape != (self.batch, NUM_WHEELS)):
+            want = f"({NUM_WHEELS},) or (batch, {NUM_WHEELS})" if self.batch is None \
+                else f"({self.batch}, {NUM_WHEELS})"
+            raise ParameterError(f"torque(t={t:g})", arr.shape, f"must have shape {want}")
+        if not np.all(np.isfinite(arr)):
+            raise ParameterError(f"torque(t={t:g})", arr.tolist() if arr.size <= 8 else
+                                 "non-finite entries", "torques must be finite [N m]")
+        return arr
+
+    def rows(self, t: float, batch: int) -> tuple[Row, ...]:
+        """The four wheel torques at time t: floats if shared, else (B,) arrays."""
+        if self._profile is not None:
+            if self._table is None:
+                return tuple(float(x) for x in self._profile(t))
+            times, table = self._profile.t, self._table
+            if t <= times[0]:
+                tau = table[0]
+            elif t >= times[-1]:
+                tau = table[-1]
+            else:
+                k = int(np.searchsorted(times, t, side="right")) - 1
+                w = (t - times[k]) / (times[k + 1] - times[k])
+                tau = (1.0 - w) * table[k] + w * table[k + 1]
+            return tuple(tau[i] if batch > 1 else float(tau[i, 0]) for i in range(NUM_WHEELS))
+        arr = self._call(t)
+        if arr.ndim == 1:
+            return tuple(float(x) for x in arr)
+        cols = np.ascontiguousarray(arr.T)
+        return tuple(cols[i] if batch > 1 else float(cols[i, 0]) for i in range(NUM_WHEELS))
+
+
+def _as_list(name: str, value: Any, kind: type, convert: Callable[[Any], Any]) -> list[Any]:
+    if isinstance(value, (kind, str)):
+        return [convert(value)]
+    if isinstance(value, Sequence) and len(value) > 0:
+        return [convert(v) for v in value]
+    raise ParameterError(name, value, f"must be a {kind.__name__} or a non-empty sequence")
+
+
+def _params(value: Any) -> VehicleParams:
+    if not isinstance(value, VehicleParams):
+        raise ParameterError("params", type(value).__name__, "must be a VehicleParams")
+    return value
+
+
+def _vectors(name: str, value: npt.ArrayLike | None, width: int) -> np.ndarray:
+    arr = np.zeros(width) if value is None else np.asarray(value, dtype=float)
+    if arr.ndim not in (1, 2) or arr.shape[-1] != width:
+        raise ParameterError(name, arr.shape, f"must have shape ({width},) or (batch, {width})")
+    if not np.all(np.isfinite(arr)):
+        raise ParameterError(name, arr.tolist() if arr.size <= 8 else "non-finite entries",
+                             "every entry must be finite")
+    return arr
+
+
+def _broadcast_batch(sizes: dict[str, int | None], batch: int | None) -> int:
+    lengths = {k: v for k, v in sizes.items() if v is not None and v != 1}
+    if batch is not None:
+        if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
+            raise ParameterError("batch", batch, "must be an integer >= 1")
+        lengths["batch"] = batch
+    values = set(lengths.values())
+    if len(values) > 1:
+        desc = ", ".join(f"{k}: {v}" for k, v in lengths.items())
+        raise ParameterError("batch", desc, "all batched inputs must have the same length "
+                             "(or length 1)")
+    return values.pop() if values else 1
+
+
+def _step_count(t_end: float, dt: float, decimation: int) -> int:
+    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ParameterError("dt", dt, "must be a finite number > 0 [s]")
+    if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
+        raise ParameterError("t_end", t_end, "must be a finite number > 0 [s]")
+    if isinstance(decimation, bool) or not isinstance(decimation, int) or decimation < 1:
+        raise ParameterError("decimation", decimation, "must be an integer >= 1")
+    n = round(t_end / dt)
+    if n < 1 or abs(n * dt - t_end) > 1e-9 * max(t_end, dt):
+        raise ParameterError("t_end", t_end, f"must be a whole number of steps dt = {dt:g} s "
+                             f"(e.g. {max(n, 1) * dt:g} s)")
+    if n % decimation:
+        raise ParameterError("decimation", decimation,
+                             f"must divide the number of steps t_end / dt = {n}")
+    return n
+
+
+def simulate(
+    params: VehicleParams | Sequence[VehicleParams] = VehicleParams(),  # noqa: B008
+    form: str | ModelForm | Sequence[str | ModelForm] = "corrected",
+    torque: TorqueInput = None,
+    *,
+    t_end: float,
+    dt: float = 1e-3,
+    q0: npt.ArrayLike | None = None,
+    qdot0: npt.ArrayLike | None = None,
+    phi0: npt.ArrayLike | None = None,
+    decimation: int = 1,
+    batch: int | None = None,
+    squeeze: bool = False,
+) -> Trajectory:
+    """Integrate the reduced model for a batch of B vehicles with fixed-step RK4.
+
+    Every batched input has length B or 1 (broadcast): B is the common length.
+
+    Args:
+      params: One :class:`VehicleParams`, or one per vehicle.
+      form: A form name of :data:`FORMS` or a :class:`ModelForm`, or one per vehicle.
+      torque: Wheel torques: a :class:`TorqueProfile` (shared, or batch B), a callable
+        t [s] -> (4,) or (B, 4) [N m], a constant (4,) or (B, 4), or None for none.
+      t_end: Duration, a whole number of steps [s].
+      dt: Time step [s] (default 1 ms).
+      q0: Initial pose (x, y, theta), (3,) or (B, 3) [m, m, rad].
+      qdot0: Initial inertial velocity (xdot, ydot, thetadot), (3,) or (B, 3); the wheel
+        speeds follow from Eq. (1).
+      phi0: Initial wheel angles, (4,) or (B, 4) [rad].
+      decimation: Record every ``decimation``-th step (it must divide t_end / dt).
+      batch: Force B copies (every batched input must then have length 1 or B).
+      squeeze: With B = 1, return arrays without the batch axis.
+
+    Returns:
+      A :class:`Trajectory` with T = t_end / (dt decimation) + 1 samples.
+
+    Raises:
+      ParameterError: invalid input, naming it, its value and the valid range.
+      SimulationError: the state became non-finite or diverged (time and vehicle given).
+    """
+    n_steps = _step_count(t_end, dt, decimation)
+    plist = _as_list("params", params, VehicleParams, _params)
+    flist = _as_list("form", form, ModelForm, get_form)
+    q0a = _vectors("q0", q0, 3)
+    qd0a = _vectors("qdot0", qdot0, 3)
+    phi0a = _vectors("phi0", phi0, NUM_WHEELS)
+    tq = _Torque(torque)
+    B = _broadcast_batch({"params": len(plist), "form": len(flist),
+                          "q0": q0a.shape[0] if q0a.ndim == 2 else None,
+                          "qdot0": qd0a.shape[0] if qd0a.ndim == 2 else None,
+                          "phi0": phi0a.shape[0] if phi0a.ndim == 2 else None,
+                          "torque": tq.batch}, batch)
+    if squeeze and B != 1:
+        raise ParameterError("squeeze", squeeze, f"needs a single vehicle (batch is {B})")
+    plist = plist * B if len(plist) == 1 else plist
+    flist = flist * B if len(flist) == 1 else flist
+    models = [body_model(p, f) for p, f in zip(plist, flist, strict=True)]
+    q0a = np.broadcast_to(q0a, (B, 3))
+    qd0a = np.broadcast_to(qd0a, (B, 3))
+    phi0a = np.broadcast_to(phi0a, (B, NUM_WHEELS))
+    rec = _integrate(models, tq, q0a, qd0a, n_steps, float(dt), decimation)
+    return _trajectory(rec, models, q0a, phi0a, n_steps, float(dt), decimation, squeeze)
+
+
+def _integrate(models: list[BodyModel], tq: _Torque, q0: np.ndarray, qdot0: np.ndarray,
+               n_steps: int, h: float, decimation: int) -> np.ndarray:
+    """Run RK4 (+ friction); returns the records (14, T, B): u, v, w, x, y, theta, s_u,
+    s_v, z_x, z_y, tau_1..4."""
+    B = len(models)
+    G = np.stack([m.G for m in models])
+    Q = np.stack([_quadratic_coefficients(m) for m in models])
+    force_terms = _terms(G)
+    quad_terms = _terms(Q)
+    needed = sorted({k for row in quad_terms for _, k in row})
+
+    def accel(tau: Sequence[Row], u: Row, v: Row, w: Row) -> tuple[Row, Row, Row]:
+        x = (u, v, w)
+        mono: list[Row] = [0.0] * 6
+        for k in needed:
+            i, j = _MONOMIALS[k]
+            mono[k] = x[i] * x[j]
+        return tuple(_combine(quad_terms[j], mono, _combine(force_terms[j], tau))
+                     for j in range(3))  # type: ignore[return-value]
+
+    limits = np.stack([m.friction for m in models])
+    fric = None
+    if np.any(limits > 0):
+        fric = FrictionSystem(J=np.stack([m.J for m in models]),
+                              M=np.stack([m.M for m in models]), G=G,
+                              A=np.stack([m.A for m in models]),
+                              P=np.stack([m.P for m in models]),
+                              null=np.stack([m.null for m in models]), limit=limits)
+
+    th0 = q0[:, 2]
+    nu0 = np.empty((B, 3))
+    z0 = np.empty((B, 2))
+    for b in range(B):
+        c, s = math.cos(th0[b]), math.sin(th0[b])
+        z0[b] = (c, s)
+        nu0[b] = (c * qdot0[b, 0] + s * qdot0[b, 1], -s * qdot0[b, 0] + c * qdot0[b, 1],
+                  qdot0[b, 2])
+
+    def row(values: np.ndarray) -> Row:
+        return float(values[0]) if B == 1 else np.array(values, dtype=float)
+
+    u, v, w = row(nu0[:, 0]), row(nu0[:, 1]), row(nu0[:, 2])
+    zx, zy = row(z0[:, 0]), row(z0[:, 1])
+    x, y, th = row(q0[:, 0]), row(q0[:, 1]), row(th0)
+    su, sv = row(np.zeros(B)), row(np.zeros(B))
+
+    n_out = n_steps // decimation + 1
+    rec = np.empty((14, n_out, B))
+    h2, h6 = 0.5 * h, h / 6.0
+    tau0 = tq.rows(0.0, B)
+    for n in range(n_steps + 1):
+        if n % decimation == 0:
+            k = n // decimation
+            for idx, val in enumerate((u, v, w, x, y, th, su, sv, zx, zy, *tau0)):
+                rec[idx, k] = val
+            if k and not np.all(np.abs(rec[0:3, k]) <= _MAX_SPEED):
+                bad = int(np.flatnonzero(~np.all(np.abs(rec[0:3, k]) <= _MAX_SPEED,
+                                                 axis=0))[0])
+                raise SimulationError(
+                    f"reduced model diverged at t = {n * h:.6g} s in vehicle {bad} "
+                    f"({models[bad].form.name}): nu = {rec[0:3, k, bad].tolist()}")
+        if n == n_steps:
+            break
+        t = n * h
+        tau_mid = tq.rows((n + 0.5) * h, B)
+        tau1 = tq.rows((n + 1) * h, B)
+        # Stage 1.
+        a1 = accel(tau0, u, v, w)
+        wzy1, wzx1 = w * zy, w * zx
+        dx1, dy1 = zx * u - zy * v, zy * u + zx * v
+        u2, v2, w2 = u + h2 * a1[0], v + h2 * a1[1], w + h2 * a1[2]
+        zx2, zy2 = zx - h2 * wzy1, zy + h2 * wzx1
+        # Stage 2.
+        a2 = accel(tau_mid, u2, v2, w2)
+        wzy2, wzx2 = w2 * zy2, w2 * zx2
+        dx2, dy2 = zx2 * u2 - zy2 * v2, zy2 * u2 + zx2 * v2
+        u3, v3, w3 = u + h2 * a2[0], v + h2 * a2[1], w + h2 * a2[2]
+        zx3, zy3 = zx - h2 * wzy2, zy + h2 * wzx2
+        # Stage 3.
+        a3 = accel(tau_mid, u3, v3, w3)
+        wzy3, wzx3 = w3 * zy3, w3 * zx3
+        dx3, dy3 = zx3 * u3 - zy3 * v3, zy3 * u3 + zx3 * v3
+        u4, v4, w4 = u + h * a3[0], v + h * a3[1], w + h * a3[2]
+        zx4, zy4 = zx - h * wzy3, zy + h * wzx3
+        # Stage 4.
+        a4 = accel(tau1, u4, v4, w4)
+        wzy4, wzx4 = w4 * zy4, w4 * zx4
+        dx4, dy4 = zx4 * u4 - zy4 * v4, zy4 * u4 + zx4 * v4
+        old = (x, y, zx, zy, th, su, sv)
+        x = x + h6 * (dx1 + 2.0 * (dx2 + dx3) + dx4)
+        y = y + h6 * (dy1 + 2.0 * (dy2 + dy3) + dy4)
+        zx = zx - h6 * (wzy1 + 2.0 * (wzy2 + wzy3) + wzy4)
+        zy = zy + h6 * (wzx1 + 2.0 * (wzx2 + wzx3) + wzx4)
+        th = th + h6 * (w + 2.0 * (w2 + w3) + w4)
+        su = su + h6 * (u + 2.0 * (u2 + u3) + u4)
+        sv = sv + h6 * (v + 2.0 * (v2 + v3) + v4)
+        nu_old = (u, v, w)
+        u = u + h6 * (a1[0] + 2.0 * (a2[0] + a3[0]) + a4[0])
+        v = v + h6 * (a1[1] + 2.0 * (a2[1] + a3[1]) + a4[1])
+        w = w + h6 * (a1[2] + 2.0 * (a2[2] + a3[2]) + a4[2])
+        if fric is not None:
+            u, v, w, x, y, zx, zy, th, su, sv = _apply_friction(
+                fric, (u, v, w), nu_old, (x, y, zx, zy, th, su, sv), old, h, t + h, B)
+        total = u + v + w
+        if not math.isfinite(float(np.sum(total))):
+            _raise_nonfinite(models, (u, v, w), t + h, B)
+        tau0 = tau1
+    return rec
+
+
+def _apply_friction(fric: FrictionSystem, nu: tuple[Row, Row, Row],
+                    nu_old: tuple[Row, Row, Row], pose: tuple[Row, ...],
+                    pose_old: tuple[Row, ...], h: float, time: float,
+                    B: int) -> tuple[Row, ...]:
+    """Friction update of the velocities; pose kept where the vehicle stayed at rest."""
+    nu_free = np.empty((B, 3))
+    for j in range(3):
+        nu_free[:, j] = nu[j]
+    new, _ = friction_update(fric, nu_free, h, time=time)
+    old = np.empty((B, 3))
+    for j in range(3):
+        old[:, j] = nu_old[j]
+    rest = np.all(old == 0.0, axis=1) & np.all(new == 0.0, axis=1)
+    if B == 1:
+        nu_rows = tuple(float(new[0, j]) for j in range(3))
+        pose_rows = pose_old if rest[0] else pose
+    else:
+        nu_rows = tuple(np.ascontiguousarray(new[:, j]) for j in range(3))
+        pose_rows = tuple(np.where(rest, po, p) for p, po in zip(pose, pose_old, strict=True)) \
+            if np.any(rest) else pose
+    return (*nu_rows, *pose_rows)
+
+
+def _raise_nonfinite(models: list[BodyModel], nu: tuple[Row, Row, Row], time: float,
+                     B: int) -> None:
+    arr = np.empty((B, 3))
+    for j in range(3):
+        arr[:, j] = nu[j]
+    bad = int(np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[0])
+    raise SimulationError(
+        f"reduced model state became non-finite at t = {time:.6g} s in vehicle {bad} "
+        f"({models[bad].form.name}): nu = {arr[bad].tolist()}")
+
+
+def _trajectory(rec: np.ndarray, models: list[BodyModel], q0: np.ndarray, phi0: np.ndarray,
+                n_steps: int, h: float, decimation: int, squeeze: bool) -> Trajectory:
+    u, v, w, x, y, th, su, sv, zx, zy = (rec[i].T for i in range(10))  # each (B, T)
+    tau = np.moveaxis(rec[10:14], 0, -1).transpose(1, 0, 2)  # (B, T, 4)
+    J = np.stack([m.J for m in models])  # (B, 4, 3)
+    sw = th - q0[:, 2:3]
+    phi = np.empty((*u.shape, NUM_WHEELS))
+    phidot = np.empty((*u.shape, NUM_WHEELS))
+    for i in range(NUM_WHEELS):
+        j0, j1, j2 = (J[:, i, k][:, None] for k in range(3))
+        phi[..., i] = phi0[:, i:i + 1] + (j0 * su + j1 * sv + j2 * sw)
+        phidot[..., i] = j0 * u + j1 * v + j2 * w
+    q = np.stack([x, y, th], axis=-1)
+    nu = np.stack([u, v, w], axis=-1)
+    qdot = np.stack([zx * u - zy * v, zy * u + zx * v, w], axis=-1)
+    t = (np.arange(n_steps // decimation + 1) * decimation) * h
+    arrays = {"q": q, "qdot": qdot, "nu": nu, "phi": phi, "phidot": phidot, "tau": tau}
+    if squeeze:
+        arrays = {k: a[0] for k, a in arrays.items()}
+    return Trajectory(t=t, **arrays, forms=tuple(m.form for m in models),
+                      params=tuple(m.params for m in models), dt=h)

@@ -1,0 +1,171 @@
+"""Contact-model runs of many sweep points in one ``mujoco.rollout`` call.
+
+Points whose compiled models have the same structure (roller count, collision shape,
+timestep and the other build options, and the same number of steps) run together: one
+``MjModel`` per point (each with its own masses, friction, damping, roller phases) in a
+single rollout over ``nthread`` threads. Each run starts from ``sim.initial_data`` (the
+settled start of ``sim.simulate_contact``) and records the full physics state, from which
+a :class:`~mecanum_mj.tracks.Track` is built.
+
+Divergence is detected per run from the recorded states: NaN, a chassis speed above
+``sim.MAX_SPEED``, a tilt beyond ``sim.MAX_TILT``, or the clock jumping back (MuJoCo
+resets a run whose accelerations go bad). It fails only that point.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Sequence
+
+import mujoco
+import mujoco.rollout
+import numpy as np
+
+from analytic.errors import MecanumError, SimulationError
+from analytic.params import NUM_WHEELS
+from mecanum_mj import sim
+from mecanum_mj.sweep_space import PointSetup
+from mecanum_mj.tracks import Track
+
+STRUCTURE_FIELDS = ("collision", "timestep", "integrator", "solver", "jacobian", "cone",
+                    "iterations", "tolerance", "roller_sections", "profile_samples",
+                    "settle_time", "ghost")
+"""ContactParams fields that change the compiled model's sizes or its options.
+Points that agree on these, on the roller count and on the number of steps share a batch."""
+
+
+def structure_key(setup: PointSetup) -> tuple[object, ...]:
+    """The key under which points may share one rollout call."""
+    contact = setup.contact
+    nstep = int(round(float(setup.scenario.duration) / contact.timestep))
+    return (setup.vehicle.n_rollers, nstep,
+            *(getattr(contact, name) for name in STRUCTURE_FIELDS))
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ContactResult:
+    """One point's contact run, or why it has none.
+
+    Attributes:
+      track: The recorded run (name ``"contact"``), or None when it failed.
+      error: The failure, or None.
+    """
+
+    track: Track | None
+    error: MecanumError | None = None
+
+
+_STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
+
+
+def _world_yaw_rate(quat: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """z component of the world angular velocity from the free joint's local one."""
+    w, x, y, z = (quat[..., i] for i in range(4))
+    row = np.stack([2.0 * (x * z - w * y), 2.0 * (y * z + w * x),
+                    1.0 - 2.0 * (x * x + y * y)], axis=-1)
+    return np.sum(row * local, axis=-1)
+
+
+def _check_run(t: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, dt: float) -> None:
+    """Raise SimulationError at the first bad sample of one run."""
+    finite = np.all(np.isfinite(qpos), axis=1) & np.all(np.isfinite(qvel), axis=1)
+    if not np.all(finite):
+        k = int(np.flatnonzero(~finite)[0])
+        raise SimulationError(f"NaN at t={k * dt:.6g} s in the contact model")
+    expected = np.arange(t.size) * dt
+    jumped = np.abs(t - expected) > 0.5 * dt
+    if np.any(jumped):
+        k = int(np.flatnonzero(jumped)[0])
+        raise SimulationError(f"MuJoCo reset the run (bad accelerations) at t={k * dt:.6g} s")
+    speed = np.max(np.abs(qvel[:, :6]), axis=1)
+    if np.any(speed > sim.MAX_SPEED):
+        k = int(np.flatnonzero(speed > sim.MAX_SPEED)[0])
+        raise SimulationError(f"chassis diverged at t={k * dt:.6g} s: speed "
+                              f"{speed[k]:.3g} > {sim.MAX_SPEED:g}")
+    w, x, y = qpos[:, 3], qpos[:, 4], qpos[:, 5]
+    up = 1.0 - 2.0 * (x * x + y * y)
+    tipped = up < math.cos(sim.MAX_TILT)
+    if np.any(tipped):
+        k = int(np.flatnonzero(tipped)[0])
+        raise SimulationError(f"chassis tipped over at t={k * dt:.6g} s (z-axis "
+                              f"{math.degrees(math.acos(max(-1.0, min(1.0, up[k])))):.0f} deg "
+                              f"from vertical, w={w[k]:.3g})")
+
+
+def run_contact_batch(setups: Sequence[PointSetup], *, nthread: int = 1,
+                      record_dt: float = 0.01) -> list[ContactResult]:
+    """Run the contact model of points that share a structure (:func:`structure_key`).
+
+    Args:
+      setups: The points, B of them, all with the same structure key.
+      nthread: Rollout threads (1 runs on the calling thread's pool of one).
+      record_dt: Recording interval of the returned tracks [s], rounded to a multiple of
+        the timestep.
+
+    Returns:
+      One :class:`ContactResult` per point, in order; a point whose start or run fails
+      carries its error and does not affect the others.
+    """
+    keys = {structure_key(s) for s in setups}
+    if len(keys) > 1:
+        raise ValueError(f"points of {len(keys)} structures in one batch")
+    results: list[ContactResult | None] = [None] * len(setups)
+    models, inits, warms, controls, live = [], [], [], [], []
+    for b, setup in enumerate(setups):
+        try:
+            m = sim.compiled_model(setup.vehicle, setup.contact)
+            idx = sim.model_index(m, setup.vehicle)
+            scen = setup.scenario
+            d = sim.initial_data(setup.vehicle, setup.contact, scen.q0, scen.qdot0, model=m)
+            nstep = int(round(float(scen.duration) / m.opt.timestep))
+            init = np.zeros(mujoco.mj_stateSize(m, _STATE))
+            mujoco.mj_getState(m, d, init, _STATE)
+            ctrl = np.zeros((nstep, m.nu))
+            ctrl[:, idx.actuator] = scen.torque.sample(np.arange(nstep) * m.opt.timestep)
+        except MecanumError as exc:
+            results[b] = ContactResult(None, exc)
+            continue
+        models.append(m)
+        inits.append(init)
+        warms.append(np.array(d.qacc_warmstart))
+        controls.append(ctrl)
+        live.append((b, idx))
+    if live:
+        m0 = models[0]
+        datas = [mujoco.MjData(m0) for _ in range(max(1, nthread))]
+        with mujoco.rollout.Rollout(nthread=nthread if nthread > 1 else 0) as pool:
+            state, _ = pool.rollout(models, datas, np.array(inits), np.array(controls),
+                                    initial_warmstart=np.array(warms))
+        state = np.concatenate([np.array(inits)[:, None, :], state], axis=1)
+        for j, (b, idx) in enumerate(live):
+            results[b] = _track(setups[b], models[j], idx, state[j],
+                                np.array(controls[j]), record_dt)
+    return [r if r is not None else ContactResult(None, MecanumError("not run"))
+            for r in results]
+
+
+def _track(setup: PointSetup, m: mujoco.MjModel, idx: sim.ModelIndex, state: np.ndarray,
+           ctrl: np.ndarray, record_dt: float) -> ContactResult:
+    dt = m.opt.timestep
+    t = state[:, 0]
+    qpos = state[:, 1:1 + m.nq]
+    qvel = state[:, 1 + m.nq:1 + m.nq + m.nv]
+    try:
+        _check_run(t, qpos, qvel, dt)
+    except SimulationError as exc:
+        return ContactResult(None, exc)
+    every = max(1, int(round(record_dt / dt)))
+    sel = np.arange(0, t.size, every)
+    qp, qv = qpos[sel], qvel[sel]
+    q = sim.planar_pose(qp)
+    q[:, 2] = np.unwrap(q[:, 2])
+    yaw_rate = _world_yaw_rate(qp[:, 3:7], qv[:, 3:6])
+    qdot = np.column_stack([qv[:, 0], qv[:, 1], yaw_rate])
+    tau_steps = ctrl[:, idx.actuator]
+    tau = tau_steps[np.minimum(sel, tau_steps.shape[0] - 1)]
+    if tau.shape != (sel.size, NUM_WHEELS):
+        raise ValueError("torque record has the wrong shape")
+    track = Track(name="contact", t=sel * dt, q=q, qdot=qdot, phi=qp[:, idx.wheel_qpos],
+                  phidot=qv[:, idx.wheel_dof], tau=tau, pos=qp[:, :3], quat=qp[:, 3:7])
+    return ContactResult(track)

@@ -1,0 +1,144 @@
+"""The compiled MuJoCo vehicle: names, masses, kinetic energy, collisions, regeneration."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+from scipy.stats import qmc
+
+from analytic import VehicleParams
+from mecanum_mj import geometry, names, sim
+from mecanum_mj.contact_params import COLLISION_OPTIONS, ContactParams
+from mecanum_mj.model import build_model
+
+
+def _load_build_models():  # tools/ is scripts, not a package
+    import importlib.util
+    import pathlib
+
+    path = pathlib.Path(__file__).resolve().parents[1] / "tools" / "build_models.py"
+    spec = importlib.util.spec_from_file_location("build_models", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+build_models = _load_build_models()
+
+P = VehicleParams()
+C = ContactParams()
+
+
+@pytest.mark.parametrize("n", [8, 10, 12])
+@pytest.mark.parametrize("collision", COLLISION_OPTIONS)
+def test_steps_two_seconds_under_quasi_random_torques(n: int, collision: str) -> None:
+    params = P.replace(n_rollers=n)
+    m = build_model(params, C.replace(collision=collision))
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key(names.HOME_KEY).id)
+    torques = 2.0 * qmc.Halton(d=4, seed=n).random(20) - 1.0  # +-1 N m, 0.1 s each
+    for k in range(int(2.0 / m.opt.timestep)):
+        d.ctrl[:] = torques[int(k * m.opt.timestep / 0.1) % 20]
+        mujoco.mj_step(m, d)
+    assert all(w.number == 0 for w in d.warning)
+    assert np.all(np.isfinite(d.qpos))
+
+
+def test_masses_and_wheel_spin_inertia() -> None:
+    m = build_model(P, C)
+    total = P.m_b + 4 * P.m_w
+    # masses are copied from parameters: exact up to summation round-off
+    assert m.body(names.CHASSIS).subtreemass[0] == pytest.approx(total, rel=1e-12)
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    full = np.zeros((m.nv, m.nv))
+    mujoco.mj_fullM(m, d, full)
+    for w in names.WHEEL_NAMES:
+        assert m.body(names.wheel_body(w)).subtreemass[0] == pytest.approx(P.m_w, rel=1e-12)
+        dof = m.joint(names.wheel_joint(w)).dofadr[0]
+        # spin inertia of the whole assembly (hub + rollers + armature); the XML-free
+        # spec keeps full precision, so only round-off remains
+        assert full[dof, dof] == pytest.approx(P.I_w, rel=1e-9)
+
+
+def _reduced_kinetic_energy(params: VehicleParams, contact: ContactParams,
+                            qdot: np.ndarray) -> float:
+    """1/2 qdot^T (M + I_w J^T J) qdot of the corrected model plus contact-roller spin.
+
+    M = diag(m_b + 4 m_w, same, I_b + 4 m_w l^2 + 4 I_wz) (PHYSICS.md erratum 2, no CoM
+    offset), J from Eq. 1 at theta = 0. Each contact roller (at the bottom, psi = 0) spins
+    at omega = v_h . (u x z) / rho_mid so its contact point does not slip; its extra energy
+    is A omega (u . Omega_wheel) + A omega^2 / 2.
+    """
+    J = np.stack([sim.inverse_kinematics(params, 0.0, e) for e in np.eye(3)], axis=1)
+    m11 = params.m_b + 4 * params.m_w
+    m33 = params.I_b + 4 * params.m_w * params.l**2 + 4 * params.I_wz
+    M = np.diag([m11, m11, m33]) + params.I_w * J.T @ J
+    energy = 0.5 * qdot @ M @ qdot
+    A = geometry.wheel_mass(params, contact).roller_axial
+    phidot = J @ qdot
+    z = np.array([0.0, 0.0, 1.0])
+    for i, (x, y) in enumerate(params.wheel_positions):
+        side = 1.0 if i in (0, 3) else -1.0
+        rot = np.diag([side, side, 1.0])  # wheel frame -> {R}
+        s = geometry.HANDEDNESS[i]
+        u = rot @ np.array([math.cos(params.gamma), s * math.sin(params.gamma), 0.0])
+        axle = rot @ np.array([1.0, 0.0, 0.0])
+        vc = np.array([qdot[0] - qdot[2] * y, qdot[1] + qdot[2] * x, 0.0])
+        vh = vc + phidot[i] * np.cross(axle, -params.r * z)
+        omega = vh @ np.cross(u, z) / params.rho_mid
+        wheel_omega = phidot[i] * axle + qdot[2] * z
+        energy += A * omega * (u @ wheel_omega) + 0.5 * A * omega**2
+    return float(energy)
+
+
+@pytest.mark.parametrize("qdot", [(0.3, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 1.0),
+                                  (0.2, -0.3, 0.7)])
+def test_kinetic_energy_matches_the_corrected_reduced_model(qdot: tuple) -> None:
+    contact = C  # settled: a roller of each wheel is at the bottom (in phase)
+    d = sim.initial_data(P, contact, (0, 0, 0), qdot)
+    m = sim.compiled_model(P, contact)
+    mujoco.mj_energyVel(m, d)
+    expected = _reduced_kinetic_energy(P, contact, np.array(qdot))
+    # brief: within 0.1%; the fitted ellipsoid's radial semi-axis differs from rho_mid
+    # by 0.25%, which moves the (0.1%-sized) roller-spin term by far less than that
+    assert d.energy[1] == pytest.approx(expected, rel=1e-3)
+
+
+def test_contact_roller_axes_in_the_robot_frame() -> None:
+    m = build_model(P, C)
+    d = mujoco.MjData(m)
+    mujoco.mj_resetDataKeyframe(m, d, m.key(names.HOME_KEY).id)
+    mujoco.mj_forward(m, d)
+    s = math.sqrt(0.5)
+    expected = {"front_right": (s, -s), "front_left": (s, s), "rear_left": (s, -s),
+                "rear_right": (s, s)}
+    for w, (ex, ey) in expected.items():
+        axis = d.body(names.roller_body(w, 0)).xmat.reshape(3, 3)[:, 2]  # in phase: bottom
+        # parallel up to sign; 1e-12 is round-off of the composed rotations
+        assert abs(abs(axis[0] * ex + axis[1] * ey) - 1.0) < 1e-12
+        assert abs(axis[2]) < 1e-12
+
+
+def test_rollers_can_collide_with_the_floor_only() -> None:
+    m = build_model(P, C.replace(ghost=True))
+    floor = m.geom(names.FLOOR).id
+    can = []
+    for g1 in range(m.ngeom):
+        for g2 in range(g1 + 1, m.ngeom):
+            if (m.geom_contype[g1] & m.geom_conaffinity[g2]) or (
+                    m.geom_contype[g2] & m.geom_conaffinity[g1]):
+                can.append((g1, g2))
+    assert can, "nothing collides"
+    for g1, g2 in can:
+        assert floor in (g1, g2)
+        other = g2 if g1 == floor else g1
+        assert m.geom(other).name.endswith("_collision")
+
+
+def test_models_directory_is_reproduced_byte_for_byte() -> None:
+    files = build_models.generate()
+    assert build_models.differences(files) == []
+    m = mujoco.MjModel.from_xml_path(str(build_models.MODELS / "scene.xml"))
+    assert m.nbody == build_model(P, C.replace(ghost=True)).nbody

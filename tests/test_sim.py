@@ -1,0 +1,102 @@
+"""Running the contact model: Table 2 modes, determinism, rollout, errors."""
+
+import math
+
+import numpy as np
+import pytest
+
+from analytic import ParameterError, SimulationError, VehicleParams
+from analytic.profiles import TorqueProfile
+from mecanum_mj.contact_params import ContactParams
+from mecanum_mj.sim import inverse_kinematics, rollout_contact, simulate_contact
+
+P = VehicleParams()
+C = ContactParams(settle_time=0.1)
+
+# Table 2 with the rotation rows as Eq. 1 has them (PHYSICS.md erratum 6): direction in {R}
+MODES = {
+    "N": ((-1, 1, 1, -1), (0, 1, 0)), "S": ((1, -1, -1, 1), (0, -1, 0)),
+    "E": ((1, 1, -1, -1), (1, 0, 0)), "W": ((-1, -1, 1, 1), (-1, 0, 0)),
+    "NE": ((0, 1, 0, -1), (1, 1, 0)), "NW": ((-1, 0, 1, 0), (-1, 1, 0)),
+    "SW": ((0, -1, 0, 1), (-1, -1, 0)), "SE": ((1, 0, -1, 0), (1, -1, 0)),
+    "CCW": ((-1, -1, -1, -1), (0, 0, 1)), "CW": ((1, 1, 1, 1), (0, 0, -1)),
+}
+
+
+def test_eq1_signs_match_table_2() -> None:
+    for signs, direction in MODES.values():
+        phidot = inverse_kinematics(P, 0.0, np.array(direction, float))
+        nz = np.abs(phidot) > 1e-9
+        assert np.array_equal(np.sign(phidot[nz]), np.array(signs, float)[nz])
+
+
+@pytest.mark.parametrize("phase", ["in_phase", "random"])
+@pytest.mark.parametrize("mode", list(MODES))
+def test_modes_move_the_right_way(mode: str, phase: str) -> None:
+    signs, direction = MODES[mode]
+    run = simulate_contact(P, C.replace(roller_phase=phase, seed=3),
+                           TorqueProfile.constant(0.5 * np.array(signs, float)), 0.3)
+    move = run.q[-1] - run.q[0]
+    d = np.array(direction, float)
+    if d[2] != 0:
+        # yaw of the right sign, translation negligible against the wheel-circle travel
+        assert np.sign(move[2]) == d[2]
+        assert np.hypot(move[0], move[1]) < 0.1 * abs(move[2]) * P.l
+    else:
+        u = d[:2] / np.linalg.norm(d[:2])
+        along = move[:2] @ u
+        assert along > 0
+        # off-axis drift under 5% of the travel (random phases drift a little)
+        assert abs(move[0] * u[1] - move[1] * u[0]) < 0.05 * along
+    # one contact per touching roller, every sample
+    assert run.max_roller_contacts.max() == 1
+
+
+def test_same_inputs_give_bit_identical_runs() -> None:
+    tau = TorqueProfile(t=np.array([0.0, 0.2, 0.4]),
+                        tau=np.array([[0.3, -0.2, 0.5, 0.1], [-0.4, 0.4, 0.2, -0.1],
+                                      [0.0, 0.3, -0.3, 0.2]]))
+    c = C.replace(roller_phase="random", seed=7)
+    a = simulate_contact(P, c, tau, 0.4, qdot0=(0.1, 0.2, 0.3))
+    b = simulate_contact(P, c, tau, 0.4, qdot0=(0.1, 0.2, 0.3))
+    for field in ("q", "qdot", "phi", "phidot", "pos", "quat", "roller_angle", "contacts"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+
+
+def test_rollout_matches_simulate_contact_bit_for_bit() -> None:
+    tau = np.array([0.4, -0.1, 0.3, -0.5])
+    run = simulate_contact(P, C, TorqueProfile.constant(tau), 0.2, record_dt=C.timestep,
+                           q0=(0.1, -0.2, 0.3))
+    steps = len(run.t) - 1
+    q0 = np.array([[0.1, -0.2, 0.3], [0.0, 0.0, 0.0]])
+    t, q = rollout_contact(P, C, q0, np.zeros(3), np.tile(tau, (steps, 1)), nthread=2)
+    np.testing.assert_array_equal(t, run.t)
+    np.testing.assert_array_equal(q[0], run.q)
+    assert q.shape == (2, steps + 1, 3)
+
+
+def test_initial_velocity_is_kinematically_consistent() -> None:
+    qdot0 = np.array([0.2, -0.1, 0.4])
+    run = simulate_contact(P, C, TorqueProfile.constant(np.zeros(4)), 0.02, q0=(0, 0, 0.5),
+                           qdot0=qdot0)
+    np.testing.assert_allclose(run.q[0], (0, 0, 0.5), atol=1e-9)  # set exactly
+    # one 2 ms step of coasting cannot change a velocity by more than ~1e-3 of itself
+    np.testing.assert_allclose(run.qdot[0], qdot0, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(run.phidot[0], inverse_kinematics(P, 0.5, qdot0), rtol=1e-12)
+
+
+def test_bad_run_inputs() -> None:
+    with pytest.raises(ParameterError) as err:
+        simulate_contact(P, C, TorqueProfile.constant(np.zeros(4)), -1.0)
+    assert err.value.name == "t_end"
+    with pytest.raises(ParameterError) as err:
+        simulate_contact(P, C, lambda t: np.full(4, math.nan), 0.1)
+    assert err.value.name == "torque"
+    with pytest.raises(ParameterError) as err:
+        simulate_contact(P, C, TorqueProfile.constant(np.zeros(4)), 0.1, q0=(0, 0))
+    assert err.value.name == "q0"
+
+
+def test_divergence_becomes_a_simulation_error() -> None:
+    with pytest.raises(SimulationError, match=r"t="):
+        simulate_contact(P, C, TorqueProfile.constant(np.full(4, 1e6)), 0.5)
