@@ -21,24 +21,20 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from typing import Any, Union
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from analytic.dynamics import BodyModel, body_model
 from analytic.errors import ParameterError, SimulationError
+from analytic.forcing import Forcing, TorqueInput
 from analytic.forms import FORMS, ModelForm, get_form
 from analytic.friction import FrictionSystem, friction_update
 from analytic.params import NUM_WHEELS, VehicleParams
-from analytic.profiles import TorqueProfile
 from analytic.trajectory import Trajectory
 
 __all__ = ["FORMS", "TorqueInput", "simulate"]
-
-TorqueInput = Union[TorqueProfile, Callable[[float], Any], npt.ArrayLike, None]
-"""A :class:`TorqueProfile`, a callable t [s] -> (4,) or (B, 4) [N m], a constant array
-(4,) or (B, 4), or None (no torque)."""
 
 _MAX_SPEED = 1e6
 """|u|, |v| [m/s] or |w| [rad/s] beyond which a run counts as diverged."""
@@ -88,68 +84,6 @@ def _combine(terms: list[tuple[Row, int]], x: Sequence[Row], start: Row = 0.0) -
     for cf, k in terms:
         acc = acc + cf * x[k]
     return acc
-
-
-class _Torque:
-    """Torque rows (4 floats, or 4 arrays (B,)) at a time, from any :data:`TorqueInput`."""
-
-    def __init__(self, torque: TorqueInput) -> None:
-        self.batch: int | None = None
-        self._fn: Callable[[float], Any] | None = None
-        self._profile: TorqueProfile | None = None
-        self._table: np.ndarray | None = None
-        if torque is None:
-            torque = TorqueProfile.constant(np.zeros(NUM_WHEELS))
-        elif not isinstance(torque, TorqueProfile) and not callable(torque):
-            arr = np.asarray(torque, dtype=float)
-            if arr.ndim not in (1, 2) or arr.shape[-1] != NUM_WHEELS:
-                raise ParameterError("torque", arr.shape,
-                                     f"a constant torque must have shape ({NUM_WHEELS},) or "
-                                     f"(batch, {NUM_WHEELS}) [N m]")
-            torque = TorqueProfile.constant(arr)
-        if isinstance(torque, TorqueProfile):
-            self._profile = torque
-            self.batch = torque.batch
-            if torque.batch is not None:
-                self._table = np.ascontiguousarray(np.moveaxis(torque.tau, 0, -1))  # (K, 4, B)
-        else:
-            self._fn = torque
-            probe = self._call(0.0)
-            self.batch = None if probe.ndim == 1 else int(probe.shape[0])
-
-    def _call(self, t: float) -> np.ndarray:
-        assert self._fn is not None
-        arr = np.asarray(self._fn(t), dtype=float)
-        if arr.ndim not in (1, 2) or arr.shape[-1] != NUM_WHEELS or (
-                self.batch is not None and arr.shape != (self.batch, NUM_WHEELS)):
-            want = f"({NUM_WHEELS},) or (batch, {NUM_WHEELS})" if self.batch is None \
-                else f"({self.batch}, {NUM_WHEELS})"
-            raise ParameterError(f"torque(t={t:g})", arr.shape, f"must have shape {want}")
-        if not np.all(np.isfinite(arr)):
-            raise ParameterError(f"torque(t={t:g})", arr.tolist() if arr.size <= 8 else
-                                 "non-finite entries", "torques must be finite [N m]")
-        return arr
-
-    def rows(self, t: float, batch: int) -> tuple[Row, ...]:
-        """The four wheel torques at time t: floats if shared, else (B,) arrays."""
-        if self._profile is not None:
-            if self._table is None:
-                return tuple(float(x) for x in self._profile(t))
-            times, table = self._profile.t, self._table
-            if t <= times[0]:
-                tau = table[0]
-            elif t >= times[-1]:
-                tau = table[-1]
-            else:
-                k = int(np.searchsorted(times, t, side="right")) - 1
-                w = (t - times[k]) / (times[k + 1] - times[k])
-                tau = (1.0 - w) * table[k] + w * table[k + 1]
-            return tuple(tau[i] if batch > 1 else float(tau[i, 0]) for i in range(NUM_WHEELS))
-        arr = self._call(t)
-        if arr.ndim == 1:
-            return tuple(float(x) for x in arr)
-        cols = np.ascontiguousarray(arr.T)
-        return tuple(cols[i] if batch > 1 else float(cols[i, 0]) for i in range(NUM_WHEELS))
 
 
 def _as_list(name: str, value: Any, kind: type, convert: Callable[[Any], Any]) -> list[Any]:
@@ -253,7 +187,7 @@ def simulate(
     q0a = _vectors("q0", q0, 3)
     qd0a = _vectors("qdot0", qdot0, 3)
     phi0a = _vectors("phi0", phi0, NUM_WHEELS)
-    tq = _Torque(torque)
+    tq = Forcing(torque)
     B = _broadcast_batch({"params": len(plist), "form": len(flist),
                           "q0": q0a.shape[0] if q0a.ndim == 2 else None,
                           "qdot0": qd0a.shape[0] if qd0a.ndim == 2 else None,
@@ -267,29 +201,52 @@ def simulate(
     q0a = np.broadcast_to(q0a, (B, 3))
     qd0a = np.broadcast_to(qd0a, (B, 3))
     phi0a = np.broadcast_to(phi0a, (B, NUM_WHEELS))
-    rec = _integrate(models, tq, q0a, qd0a, n_steps, float(dt), decimation)
+    with np.errstate(over="ignore", invalid="ignore"):  # non-finite states are checked
+        rec = _integrate(models, tq, q0a, qd0a, n_steps, float(dt), decimation)
     return _trajectory(rec, models, q0a, phi0a, n_steps, float(dt), decimation, squeeze)
 
 
-def _integrate(models: list[BodyModel], tq: _Torque, q0: np.ndarray, qdot0: np.ndarray,
+_BLOCK_VALUES = 1 << 18
+"""Torque-table entries per block of steps (bounds the memory of the tables)."""
+
+
+def _force_table(tau: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """a_F = M^-1 J^T tau = G tau at every tabulated time: (T, 3, Bt or B).
+
+    Args:
+      tau: (T, 4, Bt) torques.
+      G: (B, 3, 4) per-vehicle M^-1 J^T.
+    """
+    out = []
+    for j in range(3):
+        acc: Any = 0.0
+        for i in range(NUM_WHEELS):
+            g = _column(G[:, j, i])
+            if not (isinstance(g, float) and g == 0.0):
+                acc = acc + g * tau[:, i, :]
+        out.append(np.broadcast_to(acc, (tau.shape[0], tau.shape[2])) if isinstance(
+            acc, float) else acc)
+    return np.ascontiguousarray(np.stack(np.broadcast_arrays(*out), axis=1))
+
+
+def _integrate(models: list[BodyModel], tq: Forcing, q0: np.ndarray, qdot0: np.ndarray,
                n_steps: int, h: float, decimation: int) -> np.ndarray:
     """Run RK4 (+ friction); returns the records (14, T, B): u, v, w, x, y, theta, s_u,
     s_v, z_x, z_y, tau_1..4."""
     B = len(models)
     G = np.stack([m.G for m in models])
     Q = np.stack([_quadratic_coefficients(m) for m in models])
-    force_terms = _terms(G)
     quad_terms = _terms(Q)
     needed = sorted({k for row in quad_terms for _, k in row})
 
-    def accel(tau: Sequence[Row], u: Row, v: Row, w: Row) -> tuple[Row, Row, Row]:
+    def accel(force: Sequence[Row], u: Row, v: Row, w: Row) -> tuple[Row, Row, Row]:
         x = (u, v, w)
         mono: list[Row] = [0.0] * 6
         for k in needed:
             i, j = _MONOMIALS[k]
             mono[k] = x[i] * x[j]
-        return tuple(_combine(quad_terms[j], mono, _combine(force_terms[j], tau))
-                     for j in range(3))  # type: ignore[return-value]
+        return (_combine(quad_terms[0], mono, force[0]), _combine(quad_terms[1], mono, force[1]),
+                _combine(quad_terms[2], mono, force[2]))
 
     limits = np.stack([m.friction for m in models])
     fric = None
@@ -317,68 +274,81 @@ def _integrate(models: list[BodyModel], tq: _Torque, q0: np.ndarray, qdot0: np.n
     x, y, th = row(q0[:, 0]), row(q0[:, 1]), row(th0)
     su, sv = row(np.zeros(B)), row(np.zeros(B))
 
-    n_out = n_steps // decimation + 1
-    rec = np.empty((14, n_out, B))
+    rec = np.empty((14, n_steps // decimation + 1, B))
     h2, h6 = 0.5 * h, h / 6.0
-    tau0 = tq.rows(0.0, B)
-    for n in range(n_steps + 1):
-        if n % decimation == 0:
-            k = n // decimation
-            for idx, val in enumerate((u, v, w, x, y, th, su, sv, zx, zy, *tau0)):
-                rec[idx, k] = val
-            if k and not np.all(np.abs(rec[0:3, k]) <= _MAX_SPEED):
-                bad = int(np.flatnonzero(~np.all(np.abs(rec[0:3, k]) <= _MAX_SPEED,
-                                                 axis=0))[0])
-                raise SimulationError(
-                    f"reduced model diverged at t = {n * h:.6g} s in vehicle {bad} "
-                    f"({models[bad].form.name}): nu = {rec[0:3, k, bad].tolist()}")
-        if n == n_steps:
-            break
-        t = n * h
-        tau_mid = tq.rows((n + 0.5) * h, B)
-        tau1 = tq.rows((n + 1) * h, B)
-        # Stage 1.
-        a1 = accel(tau0, u, v, w)
-        wzy1, wzx1 = w * zy, w * zx
-        dx1, dy1 = zx * u - zy * v, zy * u + zx * v
-        u2, v2, w2 = u + h2 * a1[0], v + h2 * a1[1], w + h2 * a1[2]
-        zx2, zy2 = zx - h2 * wzy1, zy + h2 * wzx1
-        # Stage 2.
-        a2 = accel(tau_mid, u2, v2, w2)
-        wzy2, wzx2 = w2 * zy2, w2 * zx2
-        dx2, dy2 = zx2 * u2 - zy2 * v2, zy2 * u2 + zx2 * v2
-        u3, v3, w3 = u + h2 * a2[0], v + h2 * a2[1], w + h2 * a2[2]
-        zx3, zy3 = zx - h2 * wzy2, zy + h2 * wzx2
-        # Stage 3.
-        a3 = accel(tau_mid, u3, v3, w3)
-        wzy3, wzx3 = w3 * zy3, w3 * zx3
-        dx3, dy3 = zx3 * u3 - zy3 * v3, zy3 * u3 + zx3 * v3
-        u4, v4, w4 = u + h * a3[0], v + h * a3[1], w + h * a3[2]
-        zx4, zy4 = zx - h * wzy3, zy + h * wzx3
-        # Stage 4.
-        a4 = accel(tau1, u4, v4, w4)
-        wzy4, wzx4 = w4 * zy4, w4 * zx4
-        dx4, dy4 = zx4 * u4 - zy4 * v4, zy4 * u4 + zx4 * v4
-        old = (x, y, zx, zy, th, su, sv)
-        x = x + h6 * (dx1 + 2.0 * (dx2 + dx3) + dx4)
-        y = y + h6 * (dy1 + 2.0 * (dy2 + dy3) + dy4)
-        zx = zx - h6 * (wzy1 + 2.0 * (wzy2 + wzy3) + wzy4)
-        zy = zy + h6 * (wzx1 + 2.0 * (wzx2 + wzx3) + wzx4)
-        th = th + h6 * (w + 2.0 * (w2 + w3) + w4)
-        su = su + h6 * (u + 2.0 * (u2 + u3) + u4)
-        sv = sv + h6 * (v + 2.0 * (v2 + v3) + v4)
-        nu_old = (u, v, w)
-        u = u + h6 * (a1[0] + 2.0 * (a2[0] + a3[0]) + a4[0])
-        v = v + h6 * (a1[1] + 2.0 * (a2[1] + a3[1]) + a4[1])
-        w = w + h6 * (a1[2] + 2.0 * (a2[2] + a3[2]) + a4[2])
-        if fric is not None:
-            u, v, w, x, y, zx, zy, th, su, sv = _apply_friction(
-                fric, (u, v, w), nu_old, (x, y, zx, zy, th, su, sv), old, h, t + h, B)
-        total = u + v + w
-        if not math.isfinite(float(np.sum(total))):
-            _raise_nonfinite(models, (u, v, w), t + h, B)
-        tau0 = tau1
+    block = max(1, _BLOCK_VALUES // (8 * B))
+    for start in range(0, n_steps, block):
+        ns = min(block, n_steps - start)
+        times = np.empty(2 * ns + 1)
+        times[0::2] = (start + np.arange(ns + 1)) * h
+        times[1::2] = (start + np.arange(ns) + 0.5) * h
+        tau = tq.torques(times)  # (2 ns + 1, 4, Bt)
+        table = _force_table(tau, G)  # (2 ns + 1, 3, Bt or B)
+        forces: Any = table[:, :, 0].tolist() if table.shape[2] == 1 else table
+        for s in range(ns):
+            n = start + s
+            if n % decimation == 0:
+                _record(rec, n // decimation, (u, v, w, x, y, th, su, sv, zx, zy), tau[2 * s],
+                        models, n * h)
+            f1, fm, f2 = forces[2 * s], forces[2 * s + 1], forces[2 * s + 2]
+            # Stage 1.
+            a1 = accel(f1, u, v, w)
+            wzy1, wzx1 = w * zy, w * zx
+            dx1, dy1 = zx * u - zy * v, zy * u + zx * v
+            u2, v2, w2 = u + h2 * a1[0], v + h2 * a1[1], w + h2 * a1[2]
+            zx2, zy2 = zx - h2 * wzy1, zy + h2 * wzx1
+            # Stage 2.
+            a2 = accel(fm, u2, v2, w2)
+            wzy2, wzx2 = w2 * zy2, w2 * zx2
+            dx2, dy2 = zx2 * u2 - zy2 * v2, zy2 * u2 + zx2 * v2
+            u3, v3, w3 = u + h2 * a2[0], v + h2 * a2[1], w + h2 * a2[2]
+            zx3, zy3 = zx - h2 * wzy2, zy + h2 * wzx2
+            # Stage 3.
+            a3 = accel(fm, u3, v3, w3)
+            wzy3, wzx3 = w3 * zy3, w3 * zx3
+            dx3, dy3 = zx3 * u3 - zy3 * v3, zy3 * u3 + zx3 * v3
+            u4, v4, w4 = u + h * a3[0], v + h * a3[1], w + h * a3[2]
+            zx4, zy4 = zx - h * wzy3, zy + h * wzx3
+            # Stage 4.
+            a4 = accel(f2, u4, v4, w4)
+            wzy4, wzx4 = w4 * zy4, w4 * zx4
+            dx4, dy4 = zx4 * u4 - zy4 * v4, zy4 * u4 + zx4 * v4
+            old = (x, y, zx, zy, th, su, sv)
+            x = x + h6 * (dx1 + 2.0 * (dx2 + dx3) + dx4)
+            y = y + h6 * (dy1 + 2.0 * (dy2 + dy3) + dy4)
+            zx = zx - h6 * (wzy1 + 2.0 * (wzy2 + wzy3) + wzy4)
+            zy = zy + h6 * (wzx1 + 2.0 * (wzx2 + wzx3) + wzx4)
+            th = th + h6 * (w + 2.0 * (w2 + w3) + w4)
+            su = su + h6 * (u + 2.0 * (u2 + u3) + u4)
+            sv = sv + h6 * (v + 2.0 * (v2 + v3) + v4)
+            nu_old = (u, v, w)
+            u = u + h6 * (a1[0] + 2.0 * (a2[0] + a3[0]) + a4[0])
+            v = v + h6 * (a1[1] + 2.0 * (a2[1] + a3[1]) + a4[1])
+            w = w + h6 * (a1[2] + 2.0 * (a2[2] + a3[2]) + a4[2])
+            if fric is not None:
+                u, v, w, x, y, zx, zy, th, su, sv = _apply_friction(
+                    fric, (u, v, w), nu_old, (x, y, zx, zy, th, su, sv), old, h,
+                    (n + 1) * h, B)
+            if not math.isfinite(float(np.sum(u + v + w))):
+                _raise_nonfinite(models, (u, v, w), (n + 1) * h, B)
+        last_tau = tau[-1]
+    _record(rec, n_steps // decimation, (u, v, w, x, y, th, su, sv, zx, zy), last_tau,
+            models, n_steps * h)
     return rec
+
+
+def _record(rec: np.ndarray, k: int, state: tuple[Row, ...], tau: np.ndarray,
+            models: list[BodyModel], time: float) -> None:
+    """Store sample k (and check for divergence)."""
+    for idx, val in enumerate(state):
+        rec[idx, k] = val
+    rec[10:14, k] = tau
+    nu = rec[0:3, k]
+    if not np.all(np.abs(nu) <= _MAX_SPEED):
+        bad = int(np.flatnonzero(~np.all(np.abs(nu) <= _MAX_SPEED, axis=0))[0])
+        raise SimulationError(
+            f"reduced model diverged at t = {time:.6g} s in vehicle {bad} "
+            f"({models[bad].form.name}): nu = {nu[:, bad].tolist()}")
 
 
 def _apply_friction(fric: FrictionSystem, nu: tuple[Row, Row, Row],
@@ -394,6 +364,7 @@ def _apply_friction(fric: FrictionSystem, nu: tuple[Row, Row, Row],
     for j in range(3):
         old[:, j] = nu_old[j]
     rest = np.all(old == 0.0, axis=1) & np.all(new == 0.0, axis=1)
+    nu_rows: tuple[Row, ...]
     if B == 1:
         nu_rows = tuple(float(new[0, j]) for j in range(3))
         pose_rows = pose_old if rest[0] else pose

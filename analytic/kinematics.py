@@ -151,7 +151,11 @@ def b_matrix(params: VehicleParams, theta: npt.ArrayLike) -> np.ndarray:
 
 
 def jacobian_gram(params: VehicleParams, *, lateral_scale: float = 1.0) -> np.ndarray:
-    """J^T J = diag(4 / kappa^2, 4, 4 (a + b/kappa)^2) / r^2 (theta-free), shape (3, 3)."""
+    """J_R^T J_R = diag(4 / kappa^2, 4, 4 (a + b/kappa)^2) / r^2, shape (3, 3).
+
+    J(theta)^T J(theta) = R^T (J_R^T J_R) R equals it for every theta when kappa = 1 (Eq. 1);
+    with the finite-roller scale only the robot-frame Gram matrix is constant.
+    """
     g = _check_scale(lateral_scale)
     return np.diag([4.0 * g * g, 4.0, 4.0 * (params.a + params.b * g) ** 2]) / params.r**2
 

@@ -1,8 +1,339 @@
-"""The ``mecanum-mj`` command line."""
+"""The ``mecanum-mj`` command line: compare the contact model with the reduced model.
+
+Subcommands: ``tour`` (the seed's 25 s tour, the default job), ``modes`` (the ten Table 2
+modes), ``coast`` (spin and translate with no torque), ``csv`` (a user torque profile),
+``render`` (frames, video and GIF of a saved run) and ``sweep`` (batch parameter sweeps).
+Errors in the input print one line and exit with status 2.
+"""
 
 from __future__ import annotations
 
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``mecanum-mj`` console script."""
-    raise SystemExit("mecanum-mj: not yet wired")
+from mecanum_mj import gl as _gl  # noqa: F401  (chooses the GL backend before mujoco loads)
+
+from analytic.errors import MecanumError, ParameterError, SimulationError  # noqa: I001
+from analytic.forms import FORMS
+from analytic.modes import MODE_NAMES
+from analytic.params import VehicleParams
+
+EXIT_FAILED = 1
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports a usage error in one line (no usage dump) and exits 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
+
+
+def _positive(kind: type = float):  # type: ignore[no-untyped-def]
+    def parse(text: str) -> Any:
+        try:
+            value = kind(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a {kind.__name__}") from None
+        if not value > 0 or value != value or value in (float("inf"),):
+            raise argparse.ArgumentTypeError(f"{text!r} must be a finite number > 0")
+        return value
+
+    return parse
+
+
+def _add_vehicle_options(p: argparse.ArgumentParser) -> None:
+    from mecanum_mj.contact_params import COLLISION_OPTIONS
+
+    g = p.add_argument_group("vehicle and contact model")
+    g.add_argument("--rollers", type=int, default=None, metavar="N",
+                   help="rollers per wheel (default %d)" % VehicleParams().n_rollers)
+    g.add_argument("--collision", choices=COLLISION_OPTIONS, default=None,
+                   help="roller collision shape")
+    g.add_argument("--roller-phase", choices=("in_phase", "random"), default=None,
+                   help="roller phase of the four wheels")
+    g.add_argument("--seed", type=int, default=None, help="seed of random roller phases")
+    g.add_argument("--timestep", type=_positive(), default=None, metavar="S",
+                   help="contact-model timestep [s]")
+
+
+def _add_output_options(p: argparse.ArgumentParser, default_out: str | None) -> None:
+    g = p.add_argument_group("outputs")
+    g.add_argument("--out", default=default_out, metavar="DIR",
+                   help="output folder (MCAP, summary.json, plots)"
+                   + (f"; default {default_out}" if default_out else "; default: print only"))
+    g.add_argument("--video", action="store_true",
+                   help="render an MP4 and a GIF (and log frames to the MCAP)")
+    g.add_argument("--log-rate", type=_positive(), default=100.0, metavar="HZ",
+                   help="MCAP logging rate [Hz] (default 100)")
+    g.add_argument("--forms", nargs="+", default=None, choices=tuple(FORMS), metavar="FORM",
+                   help=f"reduced-model forms to compare ({', '.join(FORMS)})")
+    g.add_argument("--json", action="store_true", help="print JSON instead of a table")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of ``mecanum-mj``."""
+    parser = _Parser(prog="mecanum-mj", description=__doc__,
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = True
+
+    p = sub.add_parser("tour", help="the seed's 25 s tour on both models (the default job)")
+    p.add_argument("--torque", type=_positive(), default=None, metavar="N_M",
+                   help="torque per driven wheel [N m] (default 0.2)")
+    p.add_argument("--friction", type=_positive(), default=None, metavar="N",
+                   help="wheel Coulomb friction f_i [N] (default 2.6)")
+    _add_vehicle_options(p)
+    _add_output_options(p, "runs/tour")
+
+    p = sub.add_parser("modes", help="the ten Table 2 modes from rest on both models")
+    p.add_argument("--torque", type=_positive(), default=0.5, metavar="N_M",
+                   help="torque per driven wheel [N m] (default 0.5)")
+    p.add_argument("--duration", type=_positive(), default=2.0, metavar="S",
+                   help="duration of each mode [s] (default 2)")
+    p.add_argument("--mode", nargs="+", choices=MODE_NAMES, default=None, metavar="MODE",
+                   help=f"run only these modes ({', '.join(MODE_NAMES)})")
+    p.add_argument("--reduced-only", action="store_true",
+                   help="run only the reduced-model forms (no contact model)")
+    _add_vehicle_options(p)
+    _add_output_options(p, None)
+
+    p = sub.add_parser("coast", help="spin and translate with no torque (gyroscopic term)")
+    p.add_argument("--speed", type=float, default=1.0, help="initial forward speed [m/s]")
+    p.add_argument("--spin", type=float, default=2.0, help="initial yaw rate [rad/s]")
+    p.add_argument("--duration", type=_positive(), default=3.0, metavar="S")
+    _add_vehicle_options(p)
+    _add_output_options(p, "runs/coast")
+
+    p = sub.add_parser("csv", help="a torque profile from a CSV file (t,tau1..tau4)")
+    p.add_argument("file", help="CSV with header t,tau1,tau2,tau3,tau4 (s, N m)")
+    p.add_argument("--duration", type=_positive(), default=None, metavar="S",
+                   help="run length [s] (default: the last time in the file)")
+    _add_vehicle_options(p)
+    _add_output_options(p, None)
+
+    p = sub.add_parser("render", help="frames, MP4 and GIF of a saved run")
+    p.add_argument("run", help="a run folder (or its run.npz) written with --out")
+    p.add_argument("--camera", default="track", help="camera name (track, overview)")
+    p.add_argument("--width", type=_positive(int), default=640)
+    p.add_argument("--height", type=_positive(int), default=480)
+    p.add_argument("--fps", type=_positive(), default=30.0)
+    p.add_argument("--shadows", action="store_true", help="cast shadows (about 4x slower)")
+    p.add_argument("--ghost", default="corrected_rollers",
+                   help="reduced-model form drawn as the ghost, or 'none'")
+    p.add_argument("--video", default=None, metavar="PATH", help="MP4 to write")
+    p.add_argument("--gif", default=None, metavar="PATH", help="GIF to write")
+    p.add_argument("--png-dir", default=None, metavar="DIR", help="folder for PNG frames")
+
+    p = sub.add_parser("sweep", help="a batch parameter sweep described in a TOML file")
+    p.add_argument("file", help="sweep TOML file, or the name of a shipped sweep")
+    p.add_argument("--out", required=True, metavar="DIR", help="results folder")
+    p.add_argument("--workers", type=_positive(int), default=None,
+                   help="worker processes (default: all cores)")
+    p.add_argument("--dask", action="store_true",
+                   help="run on Dask distributed (a LocalCluster unless --scheduler)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="address of a running Dask scheduler")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    return parser
+
+
+def _vehicle(args: argparse.Namespace) -> VehicleParams:
+    params = VehicleParams()
+    if getattr(args, "rollers", None) is not None:
+        params = params.replace(n_rollers=args.rollers)
+    return params
+
+
+def _contact(args: argparse.Namespace) -> Any:
+    from mecanum_mj.contact_params import ContactParams
+
+    changes = {}
+    for arg, field in (("collision", "collision"), ("roller_phase", "roller_phase"),
+                       ("seed", "seed"), ("timestep", "timestep")):
+        value = getattr(args, arg, None)
+        if value is not None:
+            changes[field] = value
+    if changes.get("seed") is not None and "roller_phase" not in changes:
+        changes["roller_phase"] = "random"
+    return ContactParams(**changes)
+
+
+def _pct(value: float) -> str:
+    return f"{100 * value:7.2f}"
+
+
+def _table(rows: Sequence[Sequence[str]], header: Sequence[str]) -> str:
+    widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
+    line = "  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))
+    out = [line, "-" * len(line)]
+    out += ["  ".join(str(c).rjust(w) if i else str(c).ljust(w)
+                      for i, (c, w) in enumerate(zip(r, widths, strict=True))) for r in rows]
+    return "\n".join(out)
+
+
+def _comparison_rows(comparison: Any) -> list[list[str]]:
+    rows = []
+    rot = comparison.is_rotation
+    for name, m in comparison.metrics.items():
+        rows.append([comparison.scenario.name, name, _pct(m.final_position_error_rel),
+                     _pct(m.final_velocity_error_rel), f"{m.final_heading_error:+.4f}",
+                     _pct(m.final_heading_error_rel), _pct(m.final_yaw_rate_error_rel),
+                     _pct(m.headline(rot))])
+    return rows
+
+
+_HEADER = ["scenario", "form", "pos err %", "vel err %", "dtheta rad", "head err %",
+           "yaw-rate err %", "headline %"]
+
+
+def _run_comparisons(args: argparse.Namespace, scenarios: Sequence[Any]) -> int:
+    from tqdm import tqdm
+
+    from mecanum_mj.compare import DEFAULT_FORMS, compare
+    from mecanum_mj.outputs import check_out_dir, write_json, write_outputs
+
+    params = _vehicle(args)
+    contact = _contact(args)
+    forms = tuple(args.forms) if args.forms else DEFAULT_FORMS
+    out = check_out_dir(args.out) if args.out else None
+    results = []
+    progress = tqdm(scenarios, desc="runs", unit="run", file=sys.stderr,
+                    disable=len(scenarios) < 2 or args.json)
+    for scenario in progress:
+        progress.set_postfix_str(scenario.name)
+        comparison = compare(params, contact, scenario, forms=forms)
+        if out is not None:
+            folder = out if len(scenarios) == 1 else out / scenario.name
+            write_outputs(comparison, folder, log_rate=args.log_rate, video=args.video,
+                          ghost=forms[-1])
+        results.append(comparison)
+    if out is not None and len(scenarios) > 1:
+        write_json(out / "summary.json", {c.scenario.name: c.summary() for c in results})
+    if args.json:
+        print(json.dumps([{"scenario": c.scenario.name, **c.summary()} for c in results],
+                         default=float, indent=1))
+        return 0
+    rows = [row for c in results for row in _comparison_rows(c)]
+    print(_table(rows, _HEADER))
+    bad = [f"{c.scenario.name}:{n}" for c in results for n, d in c.directions.items()
+           if not d.passed]
+    if any(c.directions for c in results):
+        print("Table 2 direction check:", "all models move the way the table names "
+              "(rotations by Eq. 1)" if not bad else "FAILED for " + ", ".join(bad))
+    if out is not None:
+        print(f"outputs in {out}")
+    return 0
+
+
+def _run_modes_reduced(args: argparse.Namespace) -> int:
+    from analytic.modes import run_modes
+
+    forms = tuple(args.forms) if args.forms else ("lin_shih", "corrected", "corrected_rollers")
+    records = run_modes(forms, params=_vehicle(args), torque=args.torque,
+                        duration=args.duration, modes=args.mode or MODE_NAMES)
+    if args.json:
+        print(json.dumps([r.as_dict() for r in records], indent=1))
+        return 0
+    rows = [[r.mode, r.label, r.form, f"{r.t_end:g}", f"{r.q[0]:+.4f}", f"{r.q[1]:+.4f}",
+             f"{r.q[2]:+.4f}", f"{r.qdot[0]:+.4f}", f"{r.qdot[1]:+.4f}", f"{r.qdot[2]:+.4f}"]
+            for r in records]
+    print(_table(rows, ["mode", "Table 2", "form", "t [s]", "x [m]", "y [m]", "theta",
+                        "xdot", "ydot", "thetadot"]))
+    return 0
+
+
+def _cmd_tour(args: argparse.Namespace) -> int:
+    from mecanum_mj.scenarios import TOUR_FRICTION, TOUR_TORQUE, tour
+
+    scenario = tour(args.torque or TOUR_TORQUE, args.friction or TOUR_FRICTION)
+    return _run_comparisons(args, [scenario])
+
+
+def _cmd_modes(args: argparse.Namespace) -> int:
+    if args.reduced_only:
+        return _run_modes_reduced(args)
+    from mecanum_mj.scenarios import mode_scenario
+
+    scenarios = [mode_scenario(m, args.torque, args.duration) for m in args.mode or MODE_NAMES]
+    return _run_comparisons(args, scenarios)
+
+
+def _cmd_coast(args: argparse.Namespace) -> int:
+    from mecanum_mj.scenarios import coast
+
+    return _run_comparisons(args, [coast(args.speed, args.spin, args.duration)])
+
+
+def _cmd_csv(args: argparse.Namespace) -> int:
+    from mecanum_mj.scenarios import csv_scenario
+
+    return _run_comparisons(args, [csv_scenario(args.file, args.duration)])
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from mecanum_mj import render
+    from mecanum_mj.outputs import load_arrays, render_comparison
+
+    tracks, rollers, params, contact, scenario = load_arrays(args.run)
+    ghost = None if args.ghost == "none" else args.ghost
+    if ghost is not None and ghost not in tracks:
+        raise ParameterError("--ghost", ghost, f"must be one of "
+                             f"{', '.join(n for n in tracks if n != 'contact')} or none")
+    if not (args.video or args.gif or args.png_dir):
+        base = Path(args.run) if Path(args.run).is_dir() else Path(args.run).parent
+        args.video = str(base / f"{scenario.get('name', 'run')}.mp4")
+    options = render.RenderOptions(width=args.width, height=args.height, fps=args.fps,
+                                   camera=args.camera, shadows=args.shadows,
+                                   ghost=ghost is not None)
+    render_comparison(tracks, rollers, params, contact, ghost=ghost,
+                      video=Path(args.video) if args.video else None,
+                      gif=Path(args.gif) if args.gif else None,
+                      png_dir=Path(args.png_dir) if args.png_dir else None, options=options)
+    for label, path in (("video", args.video), ("gif", args.gif), ("frames", args.png_dir)):
+        if path:
+            print(f"{label}: {path}")
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from mecanum_mj.sweep import run_sweep
+
+    scheduler = args.scheduler if args.scheduler else ("local" if args.dask else None)
+    result = run_sweep(args.file, args.out, workers=args.workers, scheduler=scheduler,
+                       progress=not args.no_progress)
+    print(result.describe() if hasattr(result, "describe") else result)
+    return 0
+
+
+_COMMANDS = {"tour": _cmd_tour, "modes": _cmd_modes, "coast": _cmd_coast, "csv": _cmd_csv,
+             "render": _cmd_render, "sweep": _cmd_sweep}
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``mecanum-mj`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return _COMMANDS[args.command](args)
+    except SimulationError as exc:
+        print(f"mecanum-mj {args.command}: simulation failed: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except MecanumError as exc:
+        print(f"mecanum-mj {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OSError as exc:
+        print(f"mecanum-mj {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print(f"mecanum-mj {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -45,11 +45,24 @@ class ContactParams:
       friction: Sliding friction coefficient roller-floor (MuJoCo takes the larger of the
         two geoms'; the floor's is set to the same value).
       timeconst: Contact time constant of ``solref`` [s]; MuJoCo needs it >= 2 timesteps.
-      dampratio: Contact damping ratio of ``solref`` (1 = critical). It is the contact
-        model's rolling resistance (see the models README for the measurement).
-      solimp: MuJoCo ``solimp`` (dmin, dmax, width [m], midpoint, power).
-      timestep: Integration step [s].
-      integrator: One of :data:`INTEGRATORS`.
+        With ``dampratio`` and ``solimp`` it sets the contact's rolling resistance
+        (coast-down, per wheel, forward at 1 / 0.3 m/s, 2 ms): 0.01 s 2.5 / 0.8 mN m,
+        0.02 s 7.2 / 5.1 mN m, 0.04 s 8.9 / 19 mN m. 0.02 is kept: 0.01 halves the
+        low-speed loss but wheels lose contact in 18 % of samples at 4.5 m/s.
+      dampratio: Contact damping ratio of ``solref`` (1 = critical). Measured rolling
+        resistance (as above): 0.25: 3.8 / 1.4, 0.5: 8.2 / 1.6, 1: 7.2 / 5.1,
+        2: 6.9 / 13 mN m; below 1 the normal load chatters (contact lost in 10-24 % of
+        samples), so 1 is kept.
+      solimp: MuJoCo ``solimp`` (dmin, dmax, width [m], midpoint, power). dmin = dmax =
+        0.99: MuJoCo's (0.9, 0.95) make the contact so soft that its rolling resistance
+        costs 5.5 % of forward speed at 0.5 N m and 15 % at 0.2 N m.
+      timestep: Integration step [s]. The contact model is not converged in it: forward
+        speed after 2 s at 0.5 N m is 0.6 % lower at 2 ms than at 0.5 ms (0.8 % at
+        0.2 N m); 3 ms would lose another 0.8 %, so 2 ms stays the default.
+      integrator: One of :data:`INTEGRATORS`. Default ``"euler"``: the vehicle has no
+        velocity-dependent force (motors are pure torque, rollers undamped by default, and
+        Euler integrates joint damping implicitly anyway), so ``implicitfast`` gives the
+        same trajectory (measured: 1e-12 m/s after 2 s) at 10 % more cost per step.
       solver: One of :data:`SOLVERS`.
       jacobian: Constraint Jacobian layout, one of :data:`JACOBIANS`.
       cone: Friction cone, one of :data:`CONES`.
@@ -74,7 +87,7 @@ class ContactParams:
     dampratio: float = 1.0
     solimp: tuple[float, float, float, float, float] = (0.99, 0.99, 0.001, 0.5, 2.0)
     timestep: float = 0.002
-    integrator: str = "implicitfast"
+    integrator: str = "euler"
     solver: str = "newton"
     jacobian: str = "sparse"
     cone: str = "pyramidal"

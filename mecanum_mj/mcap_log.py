@@ -604,6 +604,7 @@ def write_run(
     metadata: Mapping[str, str] | None = None,
     errors: Mapping[str, tuple[npt.ArrayLike, str]] | None = None,
     rate_hz: float = 100.0,
+    images: Sequence[ImageRecord] = (),
 ) -> str:
     """Log a finished comparison to one MCAP file at a chosen rate.
 
@@ -619,6 +620,8 @@ def write_run(
       metadata: The scenario (str -> str).
       errors: Further error signals: name -> (values on ``tracks[0].t``, shape (T,); unit).
       rate_hz: Logging rate [Hz], > 0.
+      images: Rendered frames to log as ``foxglove.CompressedImage``, interleaved with the
+        steps in time order (see :class:`ImageBuffer`).
 
     Returns:
       The path written.
@@ -648,14 +651,49 @@ def write_run(
     with McapRunWriter(path, models=[track.name for track in tracks], params=params,
                        meshes=meshes, metadata=metadata, extra_errors=extra_units) as writer:
         per_model = [_rows(track) for track in sampled]
+        pending = sorted(images, key=lambda im: im.t)
+        j = 0
         for k, t in enumerate(grid.tolist()):
+            while j < len(pending) and pending[j].t <= t:
+                im = pending[j]
+                writer.add_image(im.t, im.data, im.format, topic=im.topic, frame_id=im.frame_id)
+                j += 1
             writer._write_rows(t, [rows[k] for rows in per_model], extra_rows[k])
+        for im in pending[j:]:
+            writer.add_image(im.t, im.data, im.format, topic=im.topic, frame_id=im.frame_id)
     return writer.path
+
+
+@dataclasses.dataclass(frozen=True)
+class ImageRecord:
+    """One encoded frame waiting to be logged: time [s], bytes, ``"png"``/``"jpeg"``, the
+    image topic and the camera frame."""
+
+    t: float
+    data: bytes
+    format: str
+    topic: str
+    frame_id: str
+
+
+class ImageBuffer:
+    """Collects rendered frames through the writer's ``add_image`` signature, so a renderer
+    can run before the MCAP is written and :func:`write_run` interleaves them by time."""
+
+    def __init__(self) -> None:
+        self.images: list[ImageRecord] = []
+
+    def add_image(self, t: float, data: bytes, format: str, *, topic: str = "/camera/image",
+                  frame_id: str = "camera") -> None:
+        """Keep one frame (same arguments as :meth:`McapRunWriter.add_image`)."""
+        self.images.append(ImageRecord(float(t), bytes(data), format, topic, frame_id))
 
 
 __all__ = [
     "CHASSIS",
     "FRAME_SUFFIXES",
+    "ImageBuffer",
+    "ImageRecord",
     "WHEEL_FRAMES",
     "WORLD_FRAME",
     "McapRunWriter",

@@ -4,7 +4,8 @@ Body tree: ``chassis`` (free joint ``root``; frame origin at the geometric centr
 wheel-axle height) -> four ``<wheel>_wheel`` hub bodies on hinges about the outward axle
 (positive clockwise looking outward, PHYSICS.md) -> ``n`` passive ``<wheel>_roller_kk``
 bodies on hinges about their own axes. Only roller collision geoms touch anything, and only
-the floor (roller contype 1 / conaffinity 0, floor contype 0 / conaffinity 1).
+the floor: every geom has contype = conaffinity = 0 and each roller has one explicit
+``<pair>`` with the floor (:func:`add_floor_pairs`), so the broadphase does no work.
 
 Mass properties (all explicit inertials):
   - chassis: m_b at (com_x, com_y, 0) in {R}; yaw inertia I_b about the centre of mass;
@@ -53,6 +54,8 @@ _GEOM = {
     "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
     "mesh": mujoco.mjtGeom.mjGEOM_MESH,
 }
+DISABLED = int(mujoco.mjtDisableBit.mjDSBL_ISLAND) | int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
+"""``opt.disableflags`` of every build (island discovery, BVH midphase): no effect on results."""
 _LEFT = (2, 3)
 """Wheels (1-based) on the left side: their frames are turned 180 deg about z."""
 
@@ -102,7 +105,7 @@ def _add_defaults(spec: mujoco.MjSpec, contact: ContactParams) -> dict[str, mujo
     visual.geom.density = 0.0
     collision = spec.add_default(names.COLLISION_CLASS, spec.default)
     collision.geom.group = names.COLLISION_GROUP
-    collision.geom.contype = 1
+    collision.geom.contype = 0  # collisions come from explicit roller-floor <pair>s only
     collision.geom.conaffinity = 0
     collision.geom.condim = 3
     collision.geom.friction = [contact.friction, 0.0, 0.0]
@@ -127,6 +130,9 @@ def _set_options(spec: mujoco.MjSpec, contact: ContactParams) -> None:
     opt.cone = _CONE[contact.cone]
     opt.iterations = contact.iterations
     opt.tolerance = contact.tolerance
+    # Neither changes a result (measured bit-identical): one constraint island holds the
+    # whole vehicle anyway, and explicit pairs leave the mesh midphase no work.
+    opt.disableflags |= DISABLED
 
 
 def build_spec(params: VehicleParams, contact: ContactParams, *, scene: bool = True
@@ -226,6 +232,8 @@ def build_spec(params: VehicleParams, contact: ContactParams, *, scene: bool = T
                           trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=[1.0, 0, 0, 0, 0, 0],
                           ctrllimited=False, forcelimited=False)
 
+    if scene:
+        add_floor_pairs(spec, params, contact)
     if contact.ghost:
         _add_ghost(spec, params, contact, classes["ghost"], z0)
 
@@ -255,6 +263,22 @@ def _add_ghost(spec: mujoco.MjSpec, params: VehicleParams, contact: ContactParam
                        size=[params.r, half + params.rho_mid * math.sqrt(0.5), 0.0])
 
 
+def add_floor_pairs(spec: mujoco.MjSpec, params: VehicleParams, contact: ContactParams
+                    ) -> None:
+    """One explicit contact ``<pair>`` floor-roller per roller (named ``names.floor_pair``).
+
+    All geoms have contype = conaffinity = 0, so the broadphase has nothing to do and the
+    rollers can touch nothing but the floor. Each pair carries the contact's friction
+    (sliding only: torsional and rolling 0), solref and solimp.
+    """
+    for wname in WHEEL_NAMES:
+        for k in range(params.n_rollers):
+            spec.add_pair(name=names.floor_pair(wname, k), geomname1=names.FLOOR,
+                          geomname2=names.roller_collision(wname, k), condim=3,
+                          friction=[contact.friction, contact.friction, 0.0, 0.0, 0.0],
+                          solref=list(contact.solref), solimp=list(contact.solimp))
+
+
 def add_scene(spec: mujoco.MjSpec, contact: ContactParams) -> None:
     """Floor (checker), lights and the overview camera, as in ``models/scene.xml``."""
     spec.add_texture(name="grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
@@ -263,7 +287,7 @@ def add_scene(spec: mujoco.MjSpec, contact: ContactParams) -> None:
     mat = spec.add_material(name="grid", texrepeat=[2.0, 2.0], reflectance=0.1)
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "grid"
     spec.worldbody.add_geom(name=names.FLOOR, type=mujoco.mjtGeom.mjGEOM_PLANE,
-                            size=[0.0, 0.0, 0.05], material="grid", contype=0, conaffinity=1,
+                            size=[0.0, 0.0, 0.05], material="grid", contype=0, conaffinity=0,
                             condim=3, friction=[contact.friction, 0.0, 0.0],
                             solref=list(contact.solref), solimp=list(contact.solimp))
     spec.worldbody.add_light(name="key", pos=[1.0, -1.0, 3.0], dir=[-0.3, 0.3, -1.0],

@@ -89,9 +89,10 @@ def model_index(model: mujoco.MjModel, params: VehicleParams) -> ModelIndex:
     for i, w in enumerate(WHEEL_NAMES):
         for k in range(n):
             for gname in (names.roller_collision(w, k), names.roller_visual(w, k)):
-                gid = model.geom(gname).id
-                geom_wheel[gid] = i
-                geom_roller[gid] = k
+                gid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, gname)
+                if gid >= 0:  # a lean model (``visuals=False``) has no visual geoms
+                    geom_wheel[gid] = i
+                    geom_roller[gid] = k
     act = np.array([model.actuator(names.wheel_motor(w)).id for w in WHEEL_NAMES])
     return ModelIndex(wheel_qpos, wheel_dof, rq, rd, rb, geom_wheel, geom_roller, act)
 
@@ -157,7 +158,7 @@ def initial_data(params: VehicleParams, contact: ContactParams, q0: npt.ArrayLik
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key(names.HOME_KEY).id)
     d.ctrl[:] = 0.0
-    for _ in range(int(round(contact.settle_time / m.opt.timestep))):
+    for _ in range(round(contact.settle_time / m.opt.timestep)):
         mujoco.mj_step(m, d)
     _check(m, d, params, "settling")
     settled = np.array(d.qpos[3:7])
@@ -255,6 +256,30 @@ def _torque_steps(torque: TorqueInput, times: np.ndarray) -> np.ndarray | None:
     return None
 
 
+def _roller_contacts(data: mujoco.MjData, idx: ModelIndex, n: int) -> np.ndarray:
+    """Number of floor contacts of every roller, (4, n) (vectorised over ``data.contact``)."""
+    geoms = np.asarray(data.contact.geom[: data.ncon], dtype=int).reshape(-1)
+    wheel = idx.geom_wheel[geoms]
+    keep = wheel >= 0
+    flat = wheel[keep] * n + idx.geom_roller[geoms][keep]
+    return np.bincount(flat, minlength=NUM_WHEELS * n).reshape(NUM_WHEELS, n)
+
+
+def _step_profile(model: mujoco.MjModel, data: mujoco.MjData, idx: ModelIndex,
+                  ctrl: np.ndarray) -> None:
+    """Advance ``len(ctrl)`` steps, step k under ``ctrl[k]`` (shape (K, 4) [N m]).
+
+    Runs of equal rows go to MuJoCo as one ``mj_step(..., nstep)`` call: the same steps
+    as one call per row (bit-identical), without the Python loop.
+    """
+    change = np.flatnonzero(np.any(ctrl[1:] != ctrl[:-1], axis=1)) + 1
+    starts = np.concatenate([[0], change])
+    ends = np.concatenate([change, [len(ctrl)]])
+    for a, b in zip(starts, ends, strict=True):
+        data.ctrl[idx.actuator] = ctrl[a]
+        mujoco.mj_step(model, data, int(b - a))
+
+
 def simulate_contact(
     params: VehicleParams,
     contact: ContactParams | None,
@@ -287,10 +312,10 @@ def simulate_contact(
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
         raise ParameterError("t_end", t_end, "must be a finite number > 0 s")
     dt = contact.timestep
-    every = max(1, int(round(record_dt / dt)))
+    every = max(1, round(record_dt / dt))
     if not (isinstance(record_dt, (int, float)) and record_dt > 0):
         raise ParameterError("record_dt", record_dt, "must be > 0 s")
-    nstep = int(round(t_end / dt))
+    nstep = round(t_end / dt)
     m = compiled_model(params, contact)
     idx = model_index(m, params)
     d = initial_data(params, contact, q0, qdot0, model=m)
@@ -314,25 +339,30 @@ def simulate_contact(
         phidot[j] = d.qvel[idx.wheel_dof]
         tau[j] = u
         rollers[j] = d.qpos[idx.roller_qpos]
-        per = np.zeros((NUM_WHEELS, params.n_rollers), dtype=int)
-        for c in d.contact[: d.ncon]:
-            for gid in (c.geom1, c.geom2):
-                if idx.geom_wheel[gid] >= 0:
-                    per[idx.geom_wheel[gid], idx.geom_roller[gid]] += 1
+        per = _roller_contacts(d, idx, params.n_rollers)
         contacts[j] = per.sum(axis=1)
         max_roller[j] = per.max()
 
-    for k in range(nstep):
-        u = ctrl[k] if ctrl is not None else np.asarray(torque(d.time), dtype=float)
-        if k % every == 0:
-            if u.shape != (NUM_WHEELS,) or not np.all(np.isfinite(u)):
-                raise ParameterError("torque", u, f"must give {NUM_WHEELS} finite N m at "
-                                     f"t={d.time:g} s")
-            record(k // every, u)
-        d.ctrl[idx.actuator] = u
-        mujoco.mj_step(m, d)
-        if (k + 1) % every == 0:
-            _check(m, d, params, "simulate_contact")
+    for j in range(nrec - (1 if nstep % every == 0 else 0)):
+        k0 = j * every
+        k1 = min(nstep, k0 + every)
+        if ctrl is not None:
+            u = ctrl[k0]
+        else:
+            u = np.asarray(torque(d.time), dtype=float)
+        if u.shape != (NUM_WHEELS,) or not np.all(np.isfinite(u)):
+            raise ParameterError("torque", u, f"must give {NUM_WHEELS} finite N m at "
+                                 f"t={d.time:g} s")
+        record(j, u)
+        if ctrl is not None:
+            _step_profile(m, d, idx, ctrl[k0:k1])
+        else:
+            d.ctrl[idx.actuator] = u
+            mujoco.mj_step(m, d)
+            for _ in range(k1 - k0 - 1):
+                d.ctrl[idx.actuator] = np.asarray(torque(d.time), dtype=float)
+                mujoco.mj_step(m, d)
+        _check(m, d, params, "simulate_contact")
     if nstep % every == 0:
         u_end = ctrl[-1] if ctrl is not None else np.asarray(torque(d.time), dtype=float)
         record(nrec - 1, np.asarray(u_end))

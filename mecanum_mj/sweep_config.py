@@ -288,7 +288,7 @@ class SweepConfig:
                 values: list[Value] = []
                 for (key, low, high), u in zip(self.sample.ranges, row, strict=True):
                     x = low + float(u) * (high - low)
-                    values.append(int(round(x)) if specs[key].kind is int else x)
+                    values.append(round(x) if specs[key].kind is int else x)
                 samples.append(tuple(values))
         keys = self.swept_keys
         base = dict(self.base)
@@ -322,7 +322,7 @@ def _parse_grid_value(key: str, spec: ParamSpec, raw: Any) -> tuple[Value, ...]:
             if raw.get("log", False):
                 if start <= 0 or stop <= 0:
                     raise ParameterError(where, raw, "a log range needs start, stop > 0")
-                xs = np.geomspace(start, stop, num)
+                xs: np.ndarray = np.geomspace(start, stop, num)
             else:
                 xs = np.linspace(start, stop, num)
         else:
@@ -332,24 +332,20 @@ def _parse_grid_value(key: str, spec: ParamSpec, raw: Any) -> tuple[Value, ...]:
             count = math.floor((stop - start) / step + 1e-9) + 1
             xs = start + step * np.arange(count)
         if spec.kind is int:
-            return tuple(dict.fromkeys(int(round(x)) for x in xs))
+            return tuple(dict.fromkeys(round(x) for x in xs))
         return tuple(float(x) for x in xs)
     return (spec.coerce(raw, f"{where}"),)
 
 
-def _known_metrics(forms: Sequence[str]) -> tuple[str, ...] | None:
-    try:
-        from mecanum_mj.compare import metric_names
-    except ImportError:
-        return None
-    return tuple(metric_names(tuple(forms)))
+def _known_metrics(forms: Sequence[str]) -> tuple[str, ...]:
+    from mecanum_mj.sweep_eval import metric_names
+
+    return metric_names(tuple(forms))
 
 
-def _known_forms() -> tuple[str, ...] | None:
-    try:
-        from analytic.forms import FORMS
-    except ImportError:
-        return None
+def _known_forms() -> tuple[str, ...]:
+    from analytic.forms import FORMS
+
     return tuple(FORMS)
 
 
@@ -409,7 +405,7 @@ def config_from_dict(data: Mapping[str, Any]) -> SweepConfig:
                 raise ParameterError(where, raw, "must be [low, high]")
             low, high = (float(spec.coerce(v, where)) for v in raw)
             for value in (low, high):
-                _validate_value(base, key, int(round(value)) if spec.kind is int else value,
+                _validate_value(base, key, round(value) if spec.kind is int else value,
                                 where)
             ranges.append((key, low, high))
         sample = SampleSpec(str(table.get("method", "sobol")), table.get("n", 0),
@@ -420,17 +416,16 @@ def config_from_dict(data: Mapping[str, Any]) -> SweepConfig:
         raise ParameterError("sweep.forms", forms, "must be a list of form names")
     known_forms = _known_forms()
     for form in forms:
-        if known_forms is not None and form not in known_forms:
+        if form not in known_forms:
             raise ParameterError("sweep.forms", form, f"must be among {list(known_forms)}")
     metrics = head.get("metrics", ["*"])
     if not (isinstance(metrics, list) and all(isinstance(m, str) for m in metrics)):
         raise ParameterError("sweep.metrics", metrics, "must be a list of metric names")
     known = _known_metrics(forms)
-    if known is not None:
-        for pattern in metrics:
-            if not fnmatch.filter(known, pattern):
-                raise ParameterError("sweep.metrics", pattern,
-                                     f"matches no metric; valid metrics are {list(known)}")
+    for pattern in metrics:
+        if not fnmatch.filter(known, pattern):
+            raise ParameterError("sweep.metrics", pattern,
+                                 f"matches no metric; valid metrics are {list(known)}")
 
     swept = [a.key for a in axes] + ([k for k, _, _ in sample.ranges] if sample else [])
     plots = []
@@ -444,20 +439,21 @@ def config_from_dict(data: Mapping[str, Any]) -> SweepConfig:
         table = _table(where, raw)
         _check_keys(where, table, PLOT_KEYS)
         for role in ("x", "hue", "panel"):
-            key = table.get(role)
-            if (role == "x" or key is not None) and key not in swept:
-                raise ParameterError(f"{where}.{role}", key, f"must be a swept key: {swept}")
+            chosen = table.get(role)
+            if (role == "x" or chosen is not None) and chosen not in swept:
+                raise ParameterError(f"{where}.{role}", chosen,
+                                     f"must be a swept key: {swept}")
         metric = table.get("metric")
         if not isinstance(metric, str):
             raise ParameterError(f"{where}.metric", metric, "must name a kept metric")
-        if known is not None and metric not in select_metrics(metrics, known):
+        if metric not in select_metrics(metrics, known):
             raise ParameterError(f"{where}.metric", metric,
                                  f"must be a kept metric: {list(select_metrics(metrics, known))}")
         plots.append(PlotSpec(metric, table["x"], table.get("hue"), table.get("panel"),
                               str(table.get("file", f"plot_{i}.png")),
                               str(table.get("title", ""))))
 
-    return SweepConfig(
+    config = SweepConfig(
         name=str(head.get("name", "sweep")),
         description=str(head.get("description", "")),
         base=tuple((k, base[k]) for k in sorted(base)),
@@ -469,6 +465,36 @@ def config_from_dict(data: Mapping[str, Any]) -> SweepConfig:
         plots=tuple(plots),
         source_hash=_canonical_hash(data),
     )
+    _check_combinations(config)
+    return config
+
+
+def _check_combinations(config: SweepConfig) -> None:
+    """Reject a grid value that is invalid in every point it appears in (in combination
+    with the other axes, e.g. a scenario argument its kind does not take). Combinations
+    that fail only for some points are recorded as ``invalid`` points when the sweep runs.
+    """
+    valid_with: dict[tuple[str, Value], bool] = {}
+    first_error: dict[tuple[str, Value], ParameterError] = {}
+    grid_keys = {a.key for a in config.axes}
+    for point in config.points():
+        err: ParameterError | None = None
+        try:
+            resolve(point.mapping)
+        except ParameterError as exc:
+            err = exc
+        for key, value in point.varied:
+            if key not in grid_keys:
+                continue
+            valid_with[(key, value)] = valid_with.get((key, value), False) or err is None
+            if err is not None:
+                first_error.setdefault((key, value), err)
+    for (key, value), ok in valid_with.items():
+        if not ok:
+            first = first_error[(key, value)]
+            raise ParameterError(f"grid.{key}", value,
+                                 f"no point with this value is valid: {first.name}="
+                                 f"{first.value!r}: {first.valid}")
 
 
 def load_config(path: str | os.PathLike[str]) -> SweepConfig:

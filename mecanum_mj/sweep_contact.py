@@ -22,7 +22,7 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from analytic.errors import MecanumError, SimulationError
+from analytic.errors import MecanumError, ParameterError, SimulationError
 from analytic.params import NUM_WHEELS
 from mecanum_mj import sim
 from mecanum_mj.sweep_space import PointSetup
@@ -38,22 +38,31 @@ Points that agree on these, on the roller count and on the number of steps share
 def structure_key(setup: PointSetup) -> tuple[object, ...]:
     """The key under which points may share one rollout call."""
     contact = setup.contact
-    nstep = int(round(float(setup.scenario.duration) / contact.timestep))
+    nstep = round(float(setup.scenario.duration) / contact.timestep)
     return (setup.vehicle.n_rollers, nstep,
             *(getattr(contact, name) for name in STRUCTURE_FIELDS))
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class ContactResult:
-    """One point's contact run, or why it has none.
+    """One point's contact run, or why it has none (plain data: it crosses processes).
 
     Attributes:
       track: The recorded run (name ``"contact"``), or None when it failed.
-      error: The failure, or None.
+      status: ``"ok"``, ``"invalid"`` (a ``ParameterError``: the combination cannot be
+        built) or ``"failed"`` (a ``SimulationError`` or another project error).
+      error: ``"<exception type>: <message>"`` when not ok, else ``""``.
     """
 
     track: Track | None
-    error: MecanumError | None = None
+    status: str = "ok"
+    error: str = ""
+
+    @classmethod
+    def failure(cls, exc: MecanumError) -> ContactResult:
+        """The result of a point that raised ``exc``."""
+        status = "invalid" if isinstance(exc, ParameterError) else "failed"
+        return cls(None, status, f"{type(exc).__name__}: {exc}")
 
 
 _STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
@@ -118,13 +127,13 @@ def run_contact_batch(setups: Sequence[PointSetup], *, nthread: int = 1,
             idx = sim.model_index(m, setup.vehicle)
             scen = setup.scenario
             d = sim.initial_data(setup.vehicle, setup.contact, scen.q0, scen.qdot0, model=m)
-            nstep = int(round(float(scen.duration) / m.opt.timestep))
+            nstep = round(float(scen.duration) / m.opt.timestep)
             init = np.zeros(mujoco.mj_stateSize(m, _STATE))
             mujoco.mj_getState(m, d, init, _STATE)
             ctrl = np.zeros((nstep, m.nu))
             ctrl[:, idx.actuator] = scen.torque.sample(np.arange(nstep) * m.opt.timestep)
         except MecanumError as exc:
-            results[b] = ContactResult(None, exc)
+            results[b] = ContactResult.failure(exc)
             continue
         models.append(m)
         inits.append(init)
@@ -141,8 +150,7 @@ def run_contact_batch(setups: Sequence[PointSetup], *, nthread: int = 1,
         for j, (b, idx) in enumerate(live):
             results[b] = _track(setups[b], models[j], idx, state[j],
                                 np.array(controls[j]), record_dt)
-    return [r if r is not None else ContactResult(None, MecanumError("not run"))
-            for r in results]
+    return [r if r is not None else ContactResult(None, "failed", "not run") for r in results]
 
 
 def _track(setup: PointSetup, m: mujoco.MjModel, idx: sim.ModelIndex, state: np.ndarray,
@@ -154,8 +162,8 @@ def _track(setup: PointSetup, m: mujoco.MjModel, idx: sim.ModelIndex, state: np.
     try:
         _check_run(t, qpos, qvel, dt)
     except SimulationError as exc:
-        return ContactResult(None, exc)
-    every = max(1, int(round(record_dt / dt)))
+        return ContactResult.failure(exc)
+    every = max(1, round(record_dt / dt))
     sel = np.arange(0, t.size, every)
     qp, qv = qpos[sel], qvel[sel]
     q = sim.planar_pose(qp)

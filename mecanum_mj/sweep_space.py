@@ -85,10 +85,10 @@ def _kind_of(hint: Any) -> tuple[type, tuple[Value, ...] | None] | None:
     if isinstance(hint, type) and issubclass(hint, enum.Enum):
         return str, tuple(str(m.value) for m in hint)
     if origin in (typing.Union, types.UnionType):
-        args = [a for a in typing.get_args(hint) if a is not type(None)]
-        if len(args) == 1:
-            return _kind_of(args[0])
-        if set(args) <= {int, float}:
+        members = [a for a in typing.get_args(hint) if a is not type(None)]
+        if len(members) == 1:
+            return _kind_of(members[0])
+        if set(members) <= {int, float}:
             return float, None
     return None
 
@@ -122,10 +122,7 @@ def mode_names() -> tuple[str, ...]:
     """The Table 2 mode names of :mod:`analytic.modes`, in its order."""
     from analytic import modes
 
-    names = getattr(modes, "MODE_NAMES", None)
-    if names is None:
-        names = tuple(getattr(modes, "MODES"))
-    return tuple(str(n) for n in names)
+    return tuple(modes.MODE_NAMES)
 
 
 def param_specs() -> dict[str, ParamSpec]:
@@ -134,27 +131,32 @@ def param_specs() -> dict[str, ParamSpec]:
     contact = _contact_cls()
     if contact is not None:
         specs.update(_dataclass_specs("contact", contact))
-    try:
-        modes: tuple[Value, ...] | None = mode_names()
-    except (ImportError, AttributeError):
-        modes = None
+    modes: tuple[Value, ...] = mode_names()
     specs.update({
         "scenario.kind": ParamSpec("scenario.kind", str, SCENARIO_KINDS),
         "scenario.mode": ParamSpec("scenario.mode", str, modes),
         "scenario.torque": ParamSpec("scenario.torque", float),
         "scenario.duration": ParamSpec("scenario.duration", float),
+        "scenario.friction": ParamSpec("scenario.friction", float),
+        "scenario.speed": ParamSpec("scenario.speed", float),
+        "scenario.spin": ParamSpec("scenario.spin", float),
         "scenario.path": ParamSpec("scenario.path", str),
     })
     return specs
 
 
-SCENARIO_DEFAULTS: dict[str, Value] = {
-    "scenario.kind": "mode",
-    "scenario.mode": "N",
-    "scenario.torque": 0.1,
-    "scenario.duration": 2.0,
+SCENARIO_ARGS: dict[str, tuple[str, ...]] = {
+    "mode": ("mode", "torque", "duration"),
+    "tour": ("torque", "friction"),
+    "coast": ("speed", "spin", "duration"),
+    "csv": ("path", "duration"),
 }
-"""Scenario values used when a sweep file sets none: a 2 s push north at 0.1 N m per wheel."""
+"""The ``scenario.*`` arguments each kind takes (those of :mod:`mecanum_mj.scenarios`);
+arguments not given keep that module's defaults."""
+
+SCENARIO_DEFAULTS: dict[str, Value] = {"scenario.kind": "mode"}
+"""Scenario values used when a sweep file sets none (then ``mode_scenario``'s defaults:
+``north``, 0.5 N m per driven wheel, 2 s)."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -199,29 +201,34 @@ def build_contact(fields: Mapping[str, Value]) -> Any:
 
 
 def build_scenario(fields: Mapping[str, Value]) -> Any:
-    """A ``Scenario`` from ``kind`` and its arguments (``mode``, ``torque``, ``duration``,
-    ``path``); arguments the kind does not take are ignored only if left at their default."""
+    """A ``Scenario`` of ``kind`` (default ``"mode"``) from the arguments that kind takes
+    (:data:`SCENARIO_ARGS`); an argument the kind does not take is an error."""
     from mecanum_mj import scenarios
 
-    merged = {k.partition(".")[2]: v for k, v in SCENARIO_DEFAULTS.items()}
-    merged.update(fields)
-    kind = merged["kind"]
-    duration = float(merged["duration"])
+    kind = str(fields.get("kind", "mode"))
+    if kind not in SCENARIO_ARGS:
+        raise ParameterError("scenario.kind", kind, f"must be one of {list(SCENARIO_ARGS)}")
+    args = {k: v for k, v in fields.items() if k != "kind"}
+    for name in args:
+        if name not in SCENARIO_ARGS[kind]:
+            raise ParameterError(f"scenario.{name}", args[name],
+                                 f"a {kind!r} scenario takes only {list(SCENARIO_ARGS[kind])}")
     if kind == "mode":
-        return scenarios.mode_scenario(str(merged["mode"]), float(merged["torque"]), duration)
+        return scenarios.mode_scenario(str(args.pop("mode", "north")), **args)  # type: ignore[arg-type]
     if kind == "csv":
-        if "path" not in merged:
+        if "path" not in args:
             raise ParameterError("scenario.path", None, "a csv scenario needs a file path")
-        return scenarios.csv_scenario(str(merged["path"]))
+        return scenarios.csv_scenario(**args)  # type: ignore[arg-type]
     if kind == "tour":
-        return scenarios.tour()
-    if kind == "coast":
-        return scenarios.coast()
-    raise ParameterError("scenario.kind", kind, f"must be one of {list(SCENARIO_KINDS)}")
+        return scenarios.tour(**args)  # type: ignore[arg-type]
+    return scenarios.coast(**args)  # type: ignore[arg-type]
 
 
 def resolve(params: Mapping[str, Value]) -> PointSetup:
     """Build the vehicle, the contact model and the scenario of one point.
+
+    A scenario that carries its own wheel friction (the tour, coasting) sets ``vehicle.f``
+    unless the sweep sets ``vehicle.f`` itself.
 
     Args:
       params: Flat dotted values, e.g. ``{"vehicle.n_rollers": 10, "scenario.mode": "E"}``;
@@ -235,6 +242,8 @@ def resolve(params: Mapping[str, Value]) -> PointSetup:
         vehicle = build_vehicle(parts["vehicle"])
         contact = build_contact(parts["contact"])
         scenario = build_scenario(parts["scenario"])
+        if "f" not in parts["vehicle"]:
+            vehicle = scenario.vehicle(vehicle)
     except ParameterError:
         raise
     except (MecanumError, TypeError, ValueError) as exc:

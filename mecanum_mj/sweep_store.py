@@ -165,7 +165,7 @@ class ResultStore:
         tmp = manifest_path.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
         os.replace(tmp, manifest_path)
-        self._fh: TextIO = open(results_path, "a", encoding="utf-8", newline="")  # noqa: SIM115
+        self._fh: TextIO = open(results_path, "a", encoding="utf-8", newline="")
         self._writer = csv.writer(self._fh, lineterminator="\n")
 
     def _rewrite(self, path: Path, rows: list[dict[str, str]]) -> None:

@@ -1,7 +1,9 @@
 <mujoco model="mecanum">
   <compiler angle="radian" autolimits="true" meshdir="assets" inertiafromgeom="false"/>
 
-  <option tolerance="1e-10" integrator="implicitfast" jacobian="sparse" iterations="50"/>
+  <option tolerance="1e-10" jacobian="sparse" iterations="50">
+    <flag midphase="disable" island="disable"/>
+  </option>
 
   <size nkey="1"/>
 
@@ -10,7 +12,7 @@
       <geom contype="0" conaffinity="0" group="2" density="0"/>
     </default>
     <default class="collision">
-      <geom conaffinity="0" group="3" friction="1 0 0" solimp="0.99 0.99" rgba="0.8 0.3 0.2 0.5"/>
+      <geom contype="0" conaffinity="0" group="3" friction="1 0 0" solimp="0.99 0.99" rgba="0.8 0.3 0.2 0.5"/>
     </default>
     <default class="ghost">
       <geom contype="0" conaffinity="0" group="1" density="0" material="ghost"/>

@@ -123,22 +123,27 @@ def test_contact_roller_axes_in_the_robot_frame() -> None:
 
 def test_rollers_can_collide_with_the_floor_only() -> None:
     m = build_model(P, C.replace(ghost=True))
-    floor = m.geom(names.FLOOR).id
-    can = []
+    # no geom pair passes the contype/conaffinity filter: the broadphase finds nothing
     for g1 in range(m.ngeom):
         for g2 in range(g1 + 1, m.ngeom):
-            if (m.geom_contype[g1] & m.geom_conaffinity[g2]) or (
-                    m.geom_contype[g2] & m.geom_conaffinity[g1]):
-                can.append((g1, g2))
-    assert can, "nothing collides"
-    for g1, g2 in can:
+            assert not (m.geom_contype[g1] & m.geom_conaffinity[g2]
+                        or m.geom_contype[g2] & m.geom_conaffinity[g1])
+    # every contact comes from an explicit pair: the floor with one roller's collision geom
+    floor = m.geom(names.FLOOR).id
+    assert m.npair == 4 * P.n_rollers
+    seen = set()
+    for j in range(m.npair):
+        g1, g2 = int(m.pair_geom1[j]), int(m.pair_geom2[j])
         assert floor in (g1, g2)
         other = g2 if g1 == floor else g1
         assert m.geom(other).name.endswith("_collision")
+        seen.add(other)
+    assert len(seen) == m.npair
 
 
 def test_models_directory_is_reproduced_byte_for_byte() -> None:
     files = build_models.generate()
     assert build_models.differences(files) == []
     m = mujoco.MjModel.from_xml_path(str(build_models.MODELS / "scene.xml"))
-    assert m.nbody == build_model(P, C.replace(ghost=True)).nbody
+    built = build_model(P, C.replace(ghost=True))
+    assert (m.nbody, m.npair) == (built.nbody, built.npair)

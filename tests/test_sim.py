@@ -2,13 +2,21 @@
 
 import math
 
+import mujoco
 import numpy as np
 import pytest
 
 from analytic import ParameterError, SimulationError, VehicleParams
 from analytic.profiles import TorqueProfile
 from mecanum_mj.contact_params import ContactParams
-from mecanum_mj.sim import inverse_kinematics, rollout_contact, simulate_contact
+from mecanum_mj.sim import (
+    compiled_model,
+    initial_data,
+    inverse_kinematics,
+    model_index,
+    rollout_contact,
+    simulate_contact,
+)
 
 P = VehicleParams()
 C = ContactParams(settle_time=0.1)
@@ -100,3 +108,24 @@ def test_bad_run_inputs() -> None:
 def test_divergence_becomes_a_simulation_error() -> None:
     with pytest.raises(SimulationError, match=r"t="):
         simulate_contact(P, C, TorqueProfile.constant(np.full(4, 1e6)), 0.5)
+
+
+def test_batched_stepping_matches_a_plain_step_loop_bit_for_bit() -> None:
+    # a hold, a ramp (torque changes every step) and a hold: both paths of the stepper
+    prof = TorqueProfile(t=np.array([0.0, 0.05, 0.09, 0.2]),
+                         tau=np.array([[0.3, -0.2, 0.5, 0.1], [0.3, -0.2, 0.5, 0.1],
+                                       [-0.4, 0.4, 0.2, -0.1], [-0.4, 0.4, 0.2, -0.1]]))
+    run = simulate_contact(P, C, prof, 0.2, record_dt=0.01)
+    m = compiled_model(P, C)
+    idx = model_index(m, P)
+    d = initial_data(P, C, model=m)
+    every = round(0.01 / C.timestep)
+    ctrl = np.asarray(prof.sample(np.arange(len(run.t) * every) * C.timestep))
+    ref = [np.array(d.qpos[:7])]
+    for k in range((len(run.t) - 1) * every):
+        d.ctrl[idx.actuator] = ctrl[k]
+        mujoco.mj_step(m, d)
+        if (k + 1) % every == 0:
+            ref.append(np.array(d.qpos[:7]))
+    np.testing.assert_array_equal(run.pos, np.array(ref)[:, :3])
+    np.testing.assert_array_equal(run.quat, np.array(ref)[:, 3:7])

@@ -63,6 +63,14 @@ def threaded(model: mujoco.MjModel, data: mujoco.MjData, nstep: int, nthread: in
     return nbatch * nstep / wall
 
 
+def _row(label: str, model: mujoco.MjModel, data: mujoco.MjData, nstep: int
+         ) -> dict[str, float | str]:
+    """One model's measurements: single thread, rollout on 2 threads and on the caller."""
+    return {"model": label, "single": single_thread(model, data, nstep),
+            "two": threaded(model, data, nstep // 4, 2),
+            "one_pool": threaded(model, data, nstep // 4, 0)}
+
+
 def run(quick: bool = False) -> list[dict[str, float | str]]:
     """Measure every row; returns one dict per model."""
     nstep = 1000 if quick else 5000
@@ -73,14 +81,12 @@ def run(quick: bool = False) -> list[dict[str, float | str]]:
     fd = mujoco.MjData(fm)
     for _ in range(100):
         mujoco.mj_step(fm, fd)
-    rows.append({"model": "floor (no rollers)", "single": single_thread(fm, fd, nstep),
-                 "two": threaded(fm, fd, nstep // 4, 2), "one_pool": threaded(fm, fd, nstep // 4, 0)})
+    rows.append(_row("floor (no rollers)", fm, fd, nstep))
     for n in (8, 10, 12):
         p = params.replace(n_rollers=n)
         m = sim.compiled_model(p, contact)
         d = sim.initial_data(p, contact, model=m)
-        rows.append({"model": f"n = {n}", "single": single_thread(m, d, nstep),
-                     "two": threaded(m, d, nstep // 4, 2), "one_pool": threaded(m, d, nstep // 4, 0)})
+        rows.append(_row(f"n = {n}", m, d, nstep))
     for r in rows:
         r["realtime"] = float(r["single"]) * contact.timestep
         r["gain"] = float(r["two"]) / float(r["one_pool"])

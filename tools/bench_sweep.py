@@ -19,12 +19,14 @@ from mecanum_mj.sweep_config import SweepConfig, config_from_dict
 
 
 def bench_config(*, quick: bool) -> SweepConfig:
-    """The benchmark sweep: the ten Table 2 modes on two roller counts (8 rollers and 12),
-    0.5 s each when ``quick`` (20 points), else 1 s on three roller counts (30 points)."""
+    """The benchmark sweep: the ten Table 2 modes on two roller counts and two roller
+    masses, 1 s each (40 points) when ``quick``, else on three roller counts, 2 s each
+    (60 points)."""
     return config_from_dict({
-        "sweep": {"name": "bench", "metrics": ["*"], "batch": 5},
-        "base": {"scenario": {"duration": 0.5 if quick else 1.0}},
-        "grid": {"vehicle": {"n_rollers": [8, 12] if quick else [8, 10, 12]},
+        "sweep": {"name": "bench", "metrics": ["*"], "batch": 4},
+        "base": {"scenario": {"duration": 1.0 if quick else 2.0}},
+        "grid": {"vehicle": {"n_rollers": [8, 12] if quick else [8, 10, 12],
+                             "m_roller": [0.01, 0.02]},
                  "scenario": {"mode": "all"}},
     })
 
@@ -63,7 +65,7 @@ def bench(*, quick: bool = True, repeat: int = 1, dask: bool = True) -> dict[str
     """
     config = bench_config(quick=quick)
     _time(config, 2, None)  # warm caches (imports, page cache) before timing
-    cases = [("local", 1, None), ("local", 2, None)]
+    cases: list[tuple[str, int, str | None]] = [("local", 1, None), ("local", 2, None)]
     if dask:
         cases.append(("dask LocalCluster", 2, "local"))
     rows = []
@@ -96,7 +98,7 @@ def format_report(result: dict[str, Any]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="20 points of 0.5 s")
+    parser.add_argument("--quick", action="store_true", help="40 points of 1 s instead of 60 of 2 s")
     parser.add_argument("--repeat", type=int, default=1, help="best of N runs per case")
     parser.add_argument("--no-dask", action="store_true", help="skip the Dask case")
     args = parser.parse_args(argv)

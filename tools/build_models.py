@@ -35,10 +35,16 @@ SCENE = """<mujoco model="{model} scene">
   <worldbody>
     <light name="key" pos="1 -1 3" dir="-0.3 0.3 -1" diffuse="0.7 0.7 0.7" specular="0.1 0.1 0.1"/>
     <light name="fill" pos="-2 2 4" dir="0.4 -0.4 -1" diffuse="0.35 0.35 0.35" specular="0 0 0"/>
-    <geom name="{floor}" type="plane" size="0 0 0.05" material="grid" contype="0" conaffinity="1"
+    <geom name="{floor}" type="plane" size="0 0 0.05" material="grid" contype="0" conaffinity="0"
       condim="3" friction="{friction} 0 0" solref="{solref}" solimp="{solimp}"/>
     <camera name="{overview}" pos="0 -4 3" xyaxes="1 0 0 0 0.6 0.8"/>
   </worldbody>
+
+  <!-- every geom has contype = conaffinity = 0: the rollers touch the floor through these
+       explicit pairs only, so the broadphase does no work -->
+  <contact>
+{pairs}
+  </contact>
 </mujoco>
 """
 
@@ -50,7 +56,7 @@ def _fmt(values: tuple[float, ...]) -> str:
 def _readme(params: VehicleParams, contact: ContactParams) -> str:
     wm = geometry.wheel_mass(params, contact)
     shape = geometry.collision_shape(params, contact)
-    ixx, iyy, izz = model.chassis_inertia(params, contact)
+    ixx, iyy, _izz = model.chassis_inertia(params, contact)
     a_c, c_c = geometry.curvature_ellipsoid(params)
     rows = []
     for option in ("ellipsoid_fit", "ellipsoid", "mesh", "sphere"):
@@ -97,7 +103,9 @@ rho(psi) = sqrt((r cos psi - e)^2 + cos^2 gamma (r sin psi - e tan psi)^2), e = 
 their neighbours (checked; rho_mid = 0.010 m fits n = 8..12 on this wheel).
 
 ## Collision
-Each roller collides with the floor only (roller contype 1 / conaffinity 0, floor 0 / 1).
+Each roller collides with the floor only: every geom has contype = conaffinity = 0 and
+`scene.xml` lists one explicit `<pair>` floor-roller per roller (the broadphase then has
+nothing to do: 33 % more steps per second, identical results).
 Default `{contact.collision}`: an ellipsoid of revolution with semi-axes
 ({_fmt(shape.size)}) m, the minimax fit of the wheel envelope to r over a roller
 (curvature match at the middle would be a = {a_c:.6g}, c = {c_c:.6g}). MuJoCo's plane
@@ -113,9 +121,34 @@ angle, max - min) at n = {n}:
 timestep {contact.timestep:g} s, {contact.integrator}, {contact.solver}, jacobian
 {contact.jacobian}, cone {contact.cone}; contact solref ({_fmt(contact.solref)}), solimp
 ({_fmt(contact.solimp)}), friction {contact.friction:g}. solimp dmin = dmax = 0.99 (instead
-of MuJoCo's 0.9/0.95) cuts the soft-friction creep that otherwise acts as a 5 % traction
-loss; see the project report for the measurements.
+of MuJoCo's 0.9/0.95) stiffens the contact, whose rolling resistance otherwise costs
+5.5 % of forward speed at 0.5 N m per wheel and 15 % at 0.2 N m. Euler and implicitfast
+give the same trajectory here (no velocity-dependent forces); Euler is 10 % cheaper.
+Island discovery and the mesh midphase are disabled (no effect on results).
+
+### Contact artefacts (measured, 2 s from rest, against the corrected reduced model)
+- Rolling resistance of the contact (coast-down, per wheel, forward at 1 / 0.3 m/s):
+  7.2 / 5.1 mN m at the default (timeconst 0.02, dampratio 1); timeconst 0.01:
+  2.5 / 0.8; 0.04: 8.9 / 19; dampratio 0.5: 8.2 / 1.6; 2: 6.9 / 13 mN m. Stiffer or
+  less damped contacts make the wheels bounce off the floor at high speed.
+- Timestep: forward speed is 0.6 % (0.5 N m) to 0.8 % (0.2 N m) lower at 2 ms than at
+  0.5 ms.
+- Free rollers keep their spin after leaving the floor: in a strafe all n rollers of a
+  wheel spin at the contact rate, so the strafe needs n times the reduced model's
+  contact-roller spin inertia (with it, strafe and forward errors agree).
+- Finite roller count: wheel travel per body travel in a strafe is 1.038 / 1.025 / 1.016
+  of Eq. (1) for n = 8 / 10 / 12 (forward 1.003-1.007).
 """
+
+
+def _pairs(params: VehicleParams, contact: ContactParams) -> str:
+    """The ``<pair>`` lines of ``model.add_floor_pairs`` (same names and values)."""
+    f = f"{contact.friction:.12g}"
+    return "\n".join(
+        f'    <pair name="{names.floor_pair(w, k)}" geom1="{names.FLOOR}" '
+        f'geom2="{names.roller_collision(w, k)}" condim="3" friction="{f} {f} 0 0 0" '
+        f'solref="{_fmt(contact.solref)}" solimp="{_fmt(contact.solimp)}"/>'
+        for w in names.WHEEL_NAMES for k in range(params.n_rollers))
 
 
 def generate(params: VehicleParams | None = None,
@@ -132,7 +165,8 @@ def generate(params: VehicleParams | None = None,
     files["scene.xml"] = SCENE.format(
         model=names.MODEL, rgb1=_fmt(model.FLOOR_RGBA[0]), rgb2=_fmt(model.FLOOR_RGBA[1]),
         floor=names.FLOOR, friction=f"{contact.friction:.12g}", solref=_fmt(contact.solref),
-        solimp=_fmt(contact.solimp), overview=names.OVERVIEW_CAMERA).encode()
+        solimp=_fmt(contact.solimp), overview=names.OVERVIEW_CAMERA,
+        pairs=_pairs(params, contact)).encode()
     files["README.md"] = _readme(params, contact).encode()
     return files
 

@@ -1,0 +1,88 @@
+"""Wheel-torque inputs of :func:`analytic.simulate`, tabulated at the integrator's times.
+
+Any accepted torque input (a :class:`TorqueProfile`, shared or one per vehicle, a callable
+t -> (4,) or (B, 4), a constant array, or None) becomes a :class:`Forcing` that returns the
+torques at many times at once, so the integrator evaluates them per block of steps instead
+of per stage. Interpolation of a profile is (1 - w) tau_k + w tau_(k+1), held at the ends,
+elementwise in the vehicle index: a vehicle's torques do not depend on the batch it is in.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from analytic.errors import ParameterError
+from analytic.params import NUM_WHEELS
+from analytic.profiles import TorqueProfile
+
+TorqueInput = TorqueProfile | Callable[[float], Any] | npt.ArrayLike | None
+"""A :class:`TorqueProfile`, a callable t [s] -> (4,) or (B, 4) [N m], a constant array
+(4,) or (B, 4), or None (no torque)."""
+
+
+class Forcing:
+    """Torques of one :data:`TorqueInput` at arrays of times.
+
+    Attributes:
+      batch: Number of per-vehicle torque sets, or None when all vehicles share one.
+    """
+
+    def __init__(self, torque: TorqueInput) -> None:
+        self.batch: int | None = None
+        self._fn: Callable[[float], Any] | None = None
+        self._profile: TorqueProfile | None = None
+        if torque is None:
+            torque = TorqueProfile.constant(np.zeros(NUM_WHEELS))
+        elif not isinstance(torque, TorqueProfile) and not callable(torque):
+            arr = np.asarray(torque, dtype=float)
+            if arr.ndim not in (1, 2) or arr.shape[-1] != NUM_WHEELS:
+                raise ParameterError("torque", arr.shape,
+                                     f"a constant torque must have shape ({NUM_WHEELS},) or "
+                                     f"(batch, {NUM_WHEELS}) [N m]")
+            torque = TorqueProfile.constant(arr)
+        if isinstance(torque, TorqueProfile):
+            self._profile = torque
+            self.batch = torque.batch
+            # (K, 4, B): the vehicle index last, so each wheel's torques are contiguous.
+            self._table = np.ascontiguousarray(np.moveaxis(
+                torque.tau if torque.batch is not None else torque.tau[None], 0, -1))
+        else:
+            self._fn = torque
+            probe = self._call(0.0)
+            self.batch = None if probe.ndim == 1 else int(probe.shape[0])
+
+    def _call(self, t: float) -> np.ndarray:
+        assert self._fn is not None
+        arr = np.asarray(self._fn(t), dtype=float)
+        if arr.ndim not in (1, 2) or arr.shape[-1] != NUM_WHEELS or (
+                self.batch is not None and arr.shape != (self.batch, NUM_WHEELS)):
+            want = (f"({NUM_WHEELS},) or (batch, {NUM_WHEELS})" if self.batch is None
+                    else f"({self.batch}, {NUM_WHEELS})")
+            raise ParameterError(f"torque(t={t:g})", arr.shape, f"must have shape {want}")
+        if not np.all(np.isfinite(arr)):
+            raise ParameterError(f"torque(t={t:g})", arr.tolist() if arr.size <= 8 else
+                                 "non-finite entries", "torques must be finite [N m]")
+        return arr
+
+    def torques(self, times: np.ndarray) -> np.ndarray:
+        """Torques at increasing ``times`` (T,): shape (T, 4, Bt), Bt = batch or 1 [N m].
+
+        A callable is called once per time, in order.
+        """
+        if self._profile is None:
+            rows = [self._call(float(t)) for t in times]
+            arr = np.stack(rows)  # (T, 4) or (T, B, 4)
+            return arr[:, :, None] if arr.ndim == 2 else np.ascontiguousarray(
+                arr.transpose(0, 2, 1))
+        knots, table = self._profile.t, self._table
+        if knots.size == 1:
+            return np.broadcast_to(table[0], (times.size, *table.shape[1:]))
+        k = np.clip(np.searchsorted(knots, times, side="right") - 1, 0, knots.size - 2)
+        w = (times - knots[k]) / (knots[k + 1] - knots[k])
+        w = np.where(times <= knots[0], 0.0, np.where(times >= knots[-1], 1.0, w))
+        w = w[:, None, None]
+        return (1.0 - w) * table[k] + w * table[k + 1]

@@ -1,0 +1,265 @@
+"""Everything a comparison run leaves in its output folder.
+
+``run.mcap`` (Foxglove), ``summary.json``, ``figure6.png`` (torques and outputs against
+time), ``figure7.png`` (x-y path), ``errors.png``, ``run.npz`` (the recorded arrays, which
+``mecanum-mj render`` reads back), and with video on, ``<name>.mp4`` and ``<name>.gif`` with
+the frames also logged to the MCAP. Every file is written to a temporary name and renamed when
+complete, so an interrupted or failed run leaves no half-written file.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import trimesh
+
+from analytic.errors import ParameterError
+from analytic.params import WHEEL_NAMES, VehicleParams
+from mecanum_mj import geometry
+from mecanum_mj.compare import CONTACT, Comparison
+from mecanum_mj.contact_params import ContactParams
+from mecanum_mj.mcap_log import ImageBuffer, write_run
+from mecanum_mj.plots import plot_errors, plot_figure6, plot_figure7
+from mecanum_mj.tracks import Track
+
+RUN_ARRAYS = "run.npz"
+SUMMARY = "summary.json"
+MCAP = "run.mcap"
+
+
+def check_out_dir(out: str | os.PathLike[str]) -> Path:
+    """Create ``out`` if needed and make sure files can be written there.
+
+    Raises:
+      ParameterError: the folder cannot be created or written (names it and why).
+    """
+    path = Path(out)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        reason = exc.strerror or type(exc).__name__
+        raise ParameterError("--out", str(path), f"must be a writable folder ({reason})") from None
+    return path
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> None:
+    """Write ``data`` to ``path`` via a temporary file in the same folder and a rename."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def _json_default(value: Any) -> Any:
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, tuple):
+        return list(value)
+    raise TypeError(f"not JSON serialisable: {type(value).__name__}")
+
+
+def _finite(value: Any) -> Any:
+    """Replace non-finite floats by None so the JSON stays standard."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_finite(v) for v in value]
+    return value
+
+
+def write_json(path: Path, data: Any) -> None:
+    """Atomically write ``data`` as indented, standard JSON (NaN as null)."""
+    text = json.dumps(_finite(json.loads(json.dumps(data, default=_json_default))), indent=2)
+    atomic_write_bytes(path, (text + "\n").encode())
+
+
+def vehicle_meshes(params: VehicleParams, contact: ContactParams) -> dict[str, trimesh.Trimesh]:
+    """The vehicle's meshes for the MCAP scene, each in its own frame [m].
+
+    ``chassis``: the chassis box in {R} at G; ``wheel_<name>``: hub plus rollers in the
+    wheel frame {W} of :mod:`mecanum_mj.geometry`, with that wheel's roller handedness and
+    phase.
+    """
+    chassis = trimesh.creation.box(extents=contact.chassis_size)
+    out = {"chassis": chassis}
+    roller = geometry.roller_mesh(params, contact)
+    hub = geometry.hub_mesh(params, contact)
+    phases = geometry.roller_phases(params, contact)
+    for i, name in enumerate(WHEEL_NAMES):
+        centres, rots = geometry.roller_frames(params, geometry.HANDEDNESS[i], phases[i])
+        parts = [hub]
+        for c, rot in zip(centres, rots, strict=True):
+            tf = np.eye(4)
+            tf[:3, :3] = rot
+            tf[:3, 3] = c
+            parts.append(roller.copy().apply_transform(tf))
+        out[f"wheel_{name}"] = trimesh.util.concatenate(parts)
+    return out
+
+
+def save_arrays(path: Path, comparison: Comparison) -> None:
+    """Save the recorded arrays (every track and the contact run) to an ``.npz``."""
+    arrays: dict[str, np.ndarray] = {}
+    for name, tr in comparison.tracks.items():
+        for field in ("t", "q", "qdot", "phi", "phidot", "tau", "pos", "quat"):
+            value = getattr(tr, field)
+            if value is not None:
+                arrays[f"{name}/{field}"] = np.asarray(value)
+    arrays["contact_run/roller_angle"] = comparison.contact_run.roller_angle
+    meta = {"tracks": list(comparison.tracks), "params": _dataclass_dict(comparison.params),
+            "contact": _dataclass_dict(comparison.contact),
+            "scenario": comparison.scenario.metadata()}
+    arrays["meta"] = np.frombuffer(json.dumps(meta, default=_json_default).encode(), np.uint8)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
+    os.close(fd)
+    try:
+        np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+        raise
+
+
+def _dataclass_dict(obj: Any) -> dict[str, Any]:
+    import dataclasses
+
+    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+
+
+def load_arrays(path: str | os.PathLike[str]) -> tuple[dict[str, Track], np.ndarray,
+                                                       VehicleParams, ContactParams,
+                                                       dict[str, str]]:
+    """Read a ``run.npz`` back: tracks, contact roller angles (T, 4, n), the vehicle, the
+    contact numerics and the scenario metadata.
+
+    Raises:
+      ParameterError: the file is missing or is not a run of this tool.
+    """
+    p = Path(path)
+    if p.is_dir():
+        p = p / RUN_ARRAYS
+    try:
+        data = np.load(p)
+        meta = json.loads(bytes(data["meta"]).decode())
+        tracks = {}
+        for name in meta["tracks"]:
+            kw = {f: data[f"{name}/{f}"] for f in ("t", "q", "qdot", "phi", "phidot", "tau")}
+            pos = data[f"{name}/pos"] if f"{name}/pos" in data else None
+            quat = data[f"{name}/quat"] if f"{name}/quat" in data else None
+            tracks[name] = Track(name=name, pos=pos, quat=quat, **kw)
+        rollers = data["contact_run/roller_angle"]
+        pdict = dict(meta["params"])
+        pdict["f"] = tuple(pdict["f"])
+        params = VehicleParams(**pdict)
+        cdict = dict(meta["contact"])
+        for key in ("solimp", "chassis_size"):
+            cdict[key] = tuple(cdict[key])
+        contact = ContactParams(**cdict)
+    except (OSError, KeyError, ValueError, TypeError) as exc:
+        raise ParameterError("run", str(p), f"is not a readable {RUN_ARRAYS} of a "
+                             f"mecanum-mj run ({type(exc).__name__}: {exc})") from None
+    return tracks, rollers, params, contact, meta["scenario"]
+
+
+def render_comparison(
+    tracks: Mapping[str, Track],
+    roller_angle: np.ndarray,
+    params: VehicleParams,
+    contact: ContactParams,
+    *,
+    ghost: str | None,
+    video: Path | None = None,
+    gif: Path | None = None,
+    png_dir: Path | None = None,
+    mcap_rate: float = 5.0,
+    options: Any = None,
+) -> ImageBuffer:
+    """Render the contact run with the reduced model ``ghost`` as a translucent ghost.
+
+    Returns the frames logged for the MCAP (at ``mcap_rate`` per second).
+    """
+    from mecanum_mj import render
+    from mecanum_mj.model import build_spec
+
+    opts = options or render.RenderOptions()
+    spec = build_spec(params, contact.replace(ghost=True))
+    model = render.load_scene(spec, opts)
+    ref = tracks[CONTACT]
+    assert ref.pos is not None and ref.quat is not None
+    qpos = render.qpos_from_run(model, ref.pos, ref.quat, ref.phi, roller_angle)
+    buffer = ImageBuffer()
+    outputs = render.RenderOutputs(video=video, gif=gif, png_dir=png_dir, mcap=buffer,
+                                   mcap_rate=mcap_rate)
+    render.render_run(model, qpos, ref.t, tracks[ghost] if ghost else None, opts, outputs)
+    return buffer
+
+
+def write_outputs(
+    comparison: Comparison,
+    out: Path,
+    *,
+    log_rate: float = 100.0,
+    video: bool = False,
+    ghost: str = "corrected_rollers",
+    plots: bool = True,
+) -> dict[str, Path]:
+    """Write a comparison's files into ``out`` (see the module docstring).
+
+    Returns:
+      Output kind -> path written.
+    """
+    out = check_out_dir(out)
+    written: dict[str, Path] = {}
+    tracks = comparison.tracks
+    name = comparison.scenario.name
+    save_arrays(out / RUN_ARRAYS, comparison)
+    written["arrays"] = out / RUN_ARRAYS
+    images = ImageBuffer()
+    if video:
+        ghost_name = ghost if ghost in tracks else next(n for n in tracks if n != CONTACT)
+        images = render_comparison(tracks, comparison.contact_run.roller_angle,
+                                   comparison.params, comparison.contact, ghost=ghost_name,
+                                   video=out / f"{name}.mp4", gif=out / f"{name}.gif")
+        written["video"] = out / f"{name}.mp4"
+        written["gif"] = out / f"{name}.gif"
+    errors = {}
+    for form, series in comparison.errors.items():
+        errors[f"{form}_dpos"] = (series["dpos"], "m")
+        errors[f"{form}_dtheta"] = (series["dtheta"], "rad")
+    meta = comparison.scenario.metadata() | _contact_meta(comparison.contact)
+    write_run(out / MCAP, list(tracks.values()), params=comparison.params,
+              meshes=vehicle_meshes(comparison.params, comparison.contact), metadata=meta,
+              errors=errors, rate_hz=log_rate, images=images.images)
+    written["mcap"] = out / MCAP
+    if plots:
+        ordered = list(tracks.values())
+        title = comparison.scenario.description
+        written["figure6"] = Path(plot_figure6(ordered, out / "figure6.png", title=title))
+        written["figure7"] = Path(plot_figure7(ordered, out / "figure7.png", title=title))
+        written["errors"] = Path(plot_errors(ordered, out / "errors.png", title=title))
+    write_json(out / SUMMARY, comparison.summary())
+    written["summary"] = out / SUMMARY
+    return written
+
+
+def _contact_meta(contact: ContactParams) -> dict[str, str]:
+    return {f"contact_{k}": str(v) for k, v in _dataclass_dict(contact).items()}

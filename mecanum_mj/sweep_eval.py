@@ -1,0 +1,230 @@
+"""Evaluation of sweep points: both models on the same torques, then the metrics.
+
+Three steps, split so each runs where it is cheapest:
+
+1. :func:`prepare` builds every point's vehicle, contact model and scenario (invalid
+   combinations are recorded, not run).
+2. :func:`contact_batch` (on the workers) runs the contact model of a batch of points that
+   share a model structure in one ``mujoco.rollout`` (:mod:`mecanum_mj.sweep_contact`);
+   :func:`reduced_runs` (in the calling process) runs every point's reduced-model forms in
+   one vectorised :func:`analytic.integrate.simulate` call per (duration, torque knots).
+3. :func:`score` turns one point's tracks into the comparison metrics
+   (:mod:`mecanum_mj.compare`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections import defaultdict
+from collections.abc import Mapping, Sequence
+
+import numpy as np
+
+from analytic.errors import MecanumError, ParameterError
+from analytic.integrate import simulate
+from analytic.profiles import TorqueProfile
+from mecanum_mj import compare
+from mecanum_mj.sweep_config import Point
+from mecanum_mj.sweep_contact import ContactResult, run_contact_batch, structure_key
+from mecanum_mj.sweep_space import PointSetup, Value, resolve
+from mecanum_mj.sweep_store import Outcome, PointStatus
+from mecanum_mj.tracks import Track
+
+REDUCED_DT = compare.REDUCED_DT
+"""Reduced-model RK4 step [s], the one a single comparison uses."""
+RECORD_DT = 0.01
+"""Sampling interval of both models' tracks [s], as in a single comparison."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Batch:
+    """Points that share one contact-model structure, run in one rollout.
+
+    Attributes:
+      key: The shared :func:`~mecanum_mj.sweep_contact.structure_key`, as text.
+      jobs: (point id, parameters) of each point; workers rebuild the setups from these.
+    """
+
+    key: str
+    jobs: tuple[tuple[str, tuple[tuple[str, Value], ...]], ...]
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ContactOutcome:
+    """One point's contact run as it comes back from a worker."""
+
+    point_id: str
+    result: ContactResult
+
+
+def _status(exc: BaseException) -> PointStatus:
+    return PointStatus.INVALID if isinstance(exc, ParameterError) else PointStatus.FAILED
+
+
+def _message(exc: BaseException) -> str:
+    return f"{type(exc).__name__}: {exc}"
+
+
+def prepare(points: Sequence[Point]) -> tuple[dict[str, PointSetup], list[Outcome]]:
+    """Build every point's setup; invalid combinations become ``invalid`` outcomes."""
+    setups: dict[str, PointSetup] = {}
+    invalid: list[Outcome] = []
+    for p in points:
+        try:
+            setups[p.point_id] = resolve(p.mapping)
+        except ParameterError as exc:
+            invalid.append(Outcome(p.point_id, PointStatus.INVALID, _message(exc)))
+    return setups, invalid
+
+
+def plan_batches(points: Sequence[Point], setups: Mapping[str, PointSetup],
+                 size: int) -> list[Batch]:
+    """Group the valid points by structure and cut each group into batches of ``size``.
+
+    The batches depend only on the points and ``size``, never on the worker count, so
+    every point runs in the same batch whatever the parallelism.
+    """
+    groups: dict[tuple[object, ...], list[Point]] = defaultdict(list)
+    for p in points:
+        if p.point_id in setups:
+            groups[structure_key(setups[p.point_id])].append(p)
+    batches = []
+    for key, members in groups.items():
+        for i in range(0, len(members), size):
+            chunk = members[i:i + size]
+            batches.append(Batch(repr(key), tuple((p.point_id, p.params) for p in chunk)))
+    return batches
+
+
+def contact_batch(batch: Batch, *, nthread: int = 1) -> list[ContactOutcome]:
+    """Run one batch's contact model (a picklable worker function).
+
+    Nothing a point does escapes: if the batched rollout itself fails, each point is run
+    alone so that only the culprit is recorded as failed.
+    """
+    setups = [resolve(dict(params)) for _, params in batch.jobs]
+    try:
+        results = run_contact_batch(setups, nthread=nthread, record_dt=RECORD_DT)
+    except Exception:
+        results = []
+        for setup in setups:
+            try:
+                results.extend(run_contact_batch([setup], nthread=nthread,
+                                                 record_dt=RECORD_DT))
+            except MecanumError as exc:
+                results.append(ContactResult.failure(exc))
+            except Exception as exc:
+                results.append(ContactResult(None, "failed", f"{type(exc).__name__}: {exc}"))
+    return [ContactOutcome(pid, r) for (pid, _), r in zip(batch.jobs, results, strict=True)]
+
+
+def _decimation(n_steps: int) -> int:
+    want = max(1, round(RECORD_DT / REDUCED_DT))
+    return next(d for d in range(want, 0, -1) if n_steps % d == 0)
+
+
+def _reduced_key(setup: PointSetup) -> tuple[float, tuple[float, ...]]:
+    return (float(setup.scenario.duration), tuple(float(t) for t in setup.scenario.torque.t))
+
+
+def _tracks(traj: object, rows: Sequence[int], forms: Sequence[str]) -> dict[str, Track]:
+    out = {}
+    for row, form in zip(rows, forms, strict=True):
+        v = traj.vehicle(row)  # type: ignore[attr-defined]
+        out[form] = Track(name=form, t=v.t, q=v.q, qdot=v.qdot, phi=v.phi, phidot=v.phidot,
+                          tau=v.tau)
+    return out
+
+
+def _simulate(setups: Sequence[PointSetup], forms: Sequence[str]) -> object:
+    scen = [s.scenario for s in setups for _ in forms]
+    duration = float(scen[0].duration)
+    n_steps = round(duration / REDUCED_DT)
+    return simulate(
+        [s.vehicle for s in setups for _ in forms], list(forms) * len(setups),
+        TorqueProfile(scen[0].torque.t, np.stack([s.torque.tau for s in scen])),
+        t_end=duration, dt=REDUCED_DT,
+        q0=np.stack([s.q0 for s in scen]), qdot0=np.stack([s.qdot0 for s in scen]),
+        decimation=_decimation(n_steps),
+    )
+
+
+def reduced_runs(setups: Mapping[str, PointSetup], forms: Sequence[str]
+                 ) -> dict[str, dict[str, Track] | MecanumError]:
+    """Every point's reduced-model tracks, one per form.
+
+    All points with the same duration and torque-knot times (e.g. all Table 2 modes) and
+    all their forms go into one batched ``simulate`` call. If that call fails (one point
+    diverging stops a batch), its points are rerun one by one so only the culprit fails.
+
+    Returns:
+      point id -> {form: Track}, or the error of a point whose reduced run failed.
+    """
+    groups: dict[tuple[float, tuple[float, ...]], list[str]] = defaultdict(list)
+    for pid, setup in setups.items():
+        groups[_reduced_key(setup)].append(pid)
+    out: dict[str, dict[str, Track] | MecanumError] = {}
+    for ids in groups.values():
+        try:
+            traj = _simulate([setups[i] for i in ids], forms)
+        except MecanumError:
+            for pid in ids:
+                try:
+                    out[pid] = _tracks(_simulate([setups[pid]], forms), range(len(forms)),
+                                       forms)
+                except MecanumError as exc:
+                    out[pid] = exc
+            continue
+        for j, pid in enumerate(ids):
+            out[pid] = _tracks(traj, range(j * len(forms), (j + 1) * len(forms)), forms)
+    return out
+
+
+def metric_names(forms: Sequence[str]) -> tuple[str, ...]:
+    """Every metric a point records, in a fixed order, named as
+    ``Comparison.metrics_dict`` names them: ``<form>.<FormMetrics field>`` and
+    ``<form>.headline`` for each form, then ``<model>.direction_ok`` (1.0 when the model
+    moves the way Table 2 names; mode scenarios only) for the contact model and each form.
+    """
+    fields = [f.name for f in dataclasses.fields(compare.FormMetrics) if f.name != "form"]
+    names = [f"{form}.{key}" for form in forms for key in (*fields, "headline")]
+    names += [f"{model}.direction_ok" for model in (compare.CONTACT, *forms)]
+    return tuple(names)
+
+
+def point_metrics(setup: PointSetup, contact: Track, reduced: Mapping[str, Track]
+                  ) -> dict[str, float]:
+    """The metrics of one point (:func:`metric_names`) from its tracks, computed with
+    :func:`mecanum_mj.compare.form_metrics` and :func:`~mecanum_mj.compare.direction_check`
+    exactly as :meth:`~mecanum_mj.compare.Comparison.metrics_dict` does (without the
+    error budget)."""
+    mode = setup.scenario.mode
+    rotation = mode is not None and mode.yaw != 0
+    out: dict[str, float] = {}
+    for form, track in reduced.items():
+        m = compare.form_metrics(form, contact, track)
+        for key, value in dataclasses.asdict(m).items():
+            if key != "form":
+                out[f"{form}.{key}"] = float(value)
+        out[f"{form}.headline"] = float(m.headline(rotation))
+    for name, track in (("contact", contact), *reduced.items()):
+        check = compare.direction_check(track, setup.scenario)
+        if check is not None:
+            out[f"{name}.direction_ok"] = float(check.passed)
+    return out
+
+
+def score(setup: PointSetup, contact: ContactOutcome,
+          reduced: Mapping[str, Track] | MecanumError, forms: Sequence[str]) -> Outcome:
+    """The outcome of one point from its contact run and its reduced runs."""
+    pid = contact.point_id
+    if contact.result.track is None:
+        return Outcome(pid, PointStatus(contact.result.status),
+                       contact.result.error or "contact model produced no track")
+    if isinstance(reduced, MecanumError):
+        return Outcome(pid, _status(reduced), _message(reduced))
+    try:
+        metrics = point_metrics(setup, contact.result.track, reduced)
+    except MecanumError as exc:
+        return Outcome(pid, _status(exc), _message(exc))
+    return Outcome(pid, PointStatus.OK, "", metrics)

@@ -1,0 +1,81 @@
+"""Bad input: every case raises ParameterError naming the parameter, value and valid range."""
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+from analytic import (
+    ModelForm,
+    ParameterError,
+    TorqueProfile,
+    VehicleParams,
+    get_form,
+    get_mode,
+    inverse_kinematics,
+    roller_mass_properties,
+    roller_profile,
+    run_modes,
+    simulate,
+)
+
+P = VehicleParams()
+
+
+def _sim(**kw: object) -> Callable[[], object]:
+    args = {"t_end": 0.01, **kw}
+    return lambda: simulate(**args)  # type: ignore[arg-type]
+
+
+CASES: list[tuple[str, Callable[[], object], str, str]] = [
+    ("m_b", lambda: VehicleParams(m_b=-1.0), "-1.0", "> 0"),
+    ("m_w", lambda: VehicleParams(m_w=0.0), "0.0", "> 0"),
+    ("I_b", lambda: VehicleParams(I_b=math.nan), "nan", "> 0"),
+    ("r", lambda: VehicleParams(r=-0.06), "-0.06", "> 0"),
+    ("a", lambda: VehicleParams(a=0.0), "0.0", "> 0"),
+    ("com_x", lambda: VehicleParams(com_x=0.3), "0.3", "(-0.237, 0.237)"),
+    ("f[2]", lambda: VehicleParams(f=(0, 0, -1, 0)), "-1.0", "[0, inf)"),
+    ("n_rollers", lambda: VehicleParams(n_rollers=2), "2", ">= 3"),
+    ("tau[1, 0]", lambda: TorqueProfile(np.array([0.0, 1.0]),
+                                       np.array([[0, 0, 0, 0], [math.nan, 0, 0, 0]])),
+     "nan", "finite"),
+    ("tau[0, 0]", lambda: TorqueProfile.constant([math.inf, 0, 0, 0]), "inf", "finite"),
+    ("t[2]", lambda: TorqueProfile(np.array([0.0, 1.0, 1.0]), np.zeros((3, 4))), "1.0", "increase"),
+    ("tau", lambda: TorqueProfile(np.array([0.0, 1.0]), np.zeros((2, 3))), "(2, 3)", "(2, 4)"),
+    ("form", lambda: get_form("seed"), "'seed'", "lin_shih, corrected, corrected_rollers"),
+    ("yaw_inertia", lambda: ModelForm(yaw_inertia="printed"),  # type: ignore[arg-type]
+     "'printed'", "'lin_shih', 'exact'"),
+    ("gyroscopic", lambda: ModelForm(gyroscopic=1), "1", "True or False"),  # type: ignore
+    ("dt", _sim(dt=0.0), "0.0", "> 0"),
+    ("t_end", _sim(t_end=-1.0), "-1.0", "> 0"),
+    ("t_end", _sim(t_end=0.0105), "0.0105", "whole number of steps"),
+    ("decimation", _sim(decimation=3), "3", "divide"),
+    ("q0", _sim(q0=[0.0, 0.0]), "(2,)", "(3,) or (batch, 3)"),
+    ("qdot0", _sim(qdot0=[0.0, math.nan, 0.0]), "nan", "finite"),
+    ("torque", _sim(torque=np.zeros(5)), "(5,)", "(4,) or (batch, 4)"),
+    ("torque(t=0)", _sim(torque=lambda t: np.zeros(3)), "(3,)", "(4,) or (batch, 4)"),
+    ("torque(t=0.0005)", _sim(torque=lambda t: np.full(4, math.nan if t > 0 else 0.0)),
+     "nan", "finite"),
+    ("batch", _sim(params=[P, P], q0=np.zeros((3, 3))), "params: 2, q0: 3", "same length"),
+    ("params", _sim(params={"m_b": 9.0}), "{'m_b': 9.0}", "VehicleParams"),
+    ("psi", lambda: roller_profile(P, 0.5), "0.5", "[-pi/n, pi/n]"),
+    ("rho_mid", lambda: roller_profile(VehicleParams(n_rollers=3, rho_mid=0.02), 0.0),
+     "0.02", "must exceed R (1 - cos(pi/n))"),
+    ("nodes", lambda: roller_mass_properties(P, nodes=1), "1", ">= 2"),
+    ("qdot", lambda: inverse_kinematics(P, 0.0, [1.0, 2.0]), "(2,)", "(..., 3)"),
+    ("mode", lambda: get_mode("up"), "'up'", "north, south"),
+    ("torque", lambda: run_modes(torque=math.inf), "inf", "finite"),
+]
+
+
+@pytest.mark.parametrize(("name", "call", "value", "valid"), CASES,
+                         ids=[f"{i}-{c[0]}" for i, c in enumerate(CASES)])
+def test_bad_input_is_named(name: str, call: Callable[[], object], value: str,
+                            valid: str) -> None:
+    with pytest.raises(ParameterError) as info:
+        call()
+    err = info.value
+    msg = str(err)
+    assert err.name == name, msg
+    assert value in msg and valid in msg, msg

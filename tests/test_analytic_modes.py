@@ -1,0 +1,56 @@
+"""Table 2: the sign patterns against Eq. (1) and the ten modes run for several forms."""
+
+import json
+
+import numpy as np
+import pytest
+
+from analytic import MODE_NAMES, MODES, VehicleParams, body_jacobian, run_modes
+
+PARAMS = VehicleParams()
+
+
+def test_table_has_ten_modes_and_only_rotations_swapped() -> None:
+    assert len(MODE_NAMES) == 10 == len(set(MODE_NAMES))
+    swapped = [m.name for m in MODES.values() if m.swapped]
+    assert swapped == ["rotate_cw", "rotate_ccw"]
+    cw, ccw = MODES["rotate_cw"], MODES["rotate_ccw"]
+    assert cw.printed_signs == ccw.signs and ccw.printed_signs == cw.signs
+
+
+@pytest.mark.parametrize("name", MODE_NAMES)
+def test_corrected_signs_follow_eq1(name: str) -> None:
+    mode = MODES[name]
+    nu = np.array([*mode.direction, float(mode.yaw)])
+    phidot = body_jacobian(PARAMS) @ nu
+    # Wheels the motion does not turn are undriven (0) in the table.
+    expected = np.where(np.abs(phidot) < 1e-9, 0, np.sign(phidot))
+    np.testing.assert_array_equal(expected, mode.signs)
+
+
+def test_all_modes_move_as_named_for_all_forms() -> None:
+    records = run_modes(("lin_shih", "corrected", "corrected_rollers"), duration=1.0)
+    assert len(records) == 30
+    for rec in records:
+        mode = MODES[rec.mode]
+        if mode.yaw == 0:
+            assert rec.speed > 1.0
+            # Pure translation: the only departure from the named direction comes from the
+            # roller terms making the lateral inertia differ from the forward one (< 1 %),
+            # which tilts a diagonal by well under a degree.
+            assert rec.heading_error_deg is not None and rec.heading_error_deg < 1.0
+            # No yaw beyond rounding (the torques' yaw moments cancel exactly).
+            assert abs(rec.nu[2]) < 1e-9
+        else:
+            assert np.sign(rec.nu[2]) == mode.yaw and abs(rec.nu[2]) > 1.0
+            assert np.hypot(rec.nu[0], rec.nu[1]) < 1e-9
+    json.dumps([r.as_dict() for r in records])
+
+
+def test_printed_rotation_rows_turn_the_wrong_way() -> None:
+    rec = run_modes(("corrected",), modes=["rotate_cw"], duration=0.2)[0]
+    assert rec.nu[2] < 0  # corrected CW pattern (+,+,+,+) turns clockwise
+    printed = np.asarray(MODES["rotate_cw"].printed_signs, dtype=float)
+    # Eq. 1: yaw rate from the printed CW pattern is counter-clockwise.
+    w = np.linalg.pinv(body_jacobian(PARAMS))[2] @ printed
+    assert w > 0

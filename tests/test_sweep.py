@@ -1,0 +1,154 @@
+"""Sweeps end to end on the real contact and reduced models: tiny grids of short runs."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from analytic.errors import ParameterError
+from mecanum_mj import compare, sim
+from mecanum_mj.sweep import run_sweep
+from mecanum_mj.sweep_config import config_from_dict
+from mecanum_mj.sweep_eval import metric_names
+from mecanum_mj.sweep_space import resolve
+from mecanum_mj.sweep_store import RESULTS_FILE, read_results
+
+DURATION = 0.2
+"""Short runs: the vehicle moves a few millimetres, enough for every metric to be defined."""
+
+
+def _config(**overrides):
+    data = {
+        "sweep": {"name": "tiny", "batch": 3,
+                  "metrics": ["*.headline", "*.final_position_error", "contact.direction_ok"]},
+        "base": {"scenario": {"duration": DURATION}},
+        "grid": {"vehicle": {"n_rollers": [8, 10]},
+                 "scenario": {"mode": ["north", "east", "rotate_ccw"]}},
+    }
+    data.update(overrides)
+    return config_from_dict(data)
+
+
+def _rows(out_dir):
+    return sorted(read_results(out_dir).rows, key=lambda r: r["point_id"])
+
+
+@pytest.fixture(scope="module")
+def serial(tmp_path_factory):
+    out = tmp_path_factory.mktemp("serial")
+    return out, run_sweep(_config(), out, workers=1, progress=False)
+
+
+def test_every_point_runs_both_models_and_matches_a_single_comparison(serial):
+    out, result = serial
+    assert result.counts == {"ok": 6, "failed": 0, "invalid": 0}
+    rows = read_results(out).rows
+    assert len(rows) == 6
+    # The batched fast path against the plain one-point comparison of the same point.
+    row = next(r for r in rows if r["scenario.mode"] == "east")
+    point = next(p for p in _config().points() if p.point_id == row["point_id"])
+    setup = resolve(point.mapping)
+    ref = compare.compare(setup.vehicle, setup.contact, setup.scenario,
+                          budget=False).metrics_dict()
+    kept = [c for c in read_results(out).columns if c in ref]
+    assert len(kept) == 7
+    # The contact rollout is bit-identical to simulate_contact; the yaw rate is rotated to
+    # the world frame by a different formula and the reduced batch takes a vectorised
+    # torque path: both differ from the single comparison only by rounding (~1e-16).
+    np.testing.assert_allclose([float(row[c]) for c in kept], [ref[c] for c in kept],
+                               rtol=1e-12, atol=1e-15)
+
+
+def test_results_do_not_depend_on_the_number_of_workers(serial, tmp_path):
+    out, _ = serial
+    run_sweep(_config(), tmp_path, workers=2, progress=False)
+    assert _rows(tmp_path) == _rows(out)
+
+
+def test_a_killed_sweep_resumes_without_recomputing_or_losing_points(serial, tmp_path):
+    out, _ = serial
+    full = (out / RESULTS_FILE).read_text().splitlines(keepends=True)
+    (tmp_path / RESULTS_FILE).write_text("".join(full[:3]) + full[3][:20])  # torn 3rd row
+    (tmp_path / "sweep.json").write_text((out / "sweep.json").read_text())
+    result = run_sweep(_config(), tmp_path, workers=1, progress=False)
+    assert (result.reused, result.computed) == (2, 4)
+    assert _rows(tmp_path) == _rows(out)
+    again = run_sweep(_config(), tmp_path, workers=1, progress=False)
+    assert (again.reused, again.computed) == (6, 0)
+
+
+def test_another_sweep_into_the_same_folder_is_refused_unless_forced(serial, tmp_path):
+    other = _config(grid={"vehicle": {"n_rollers": [8]}, "scenario": {"mode": ["north"]}})
+    run_sweep(_config(), tmp_path, workers=1, progress=False, report=False)
+    with pytest.raises(ParameterError, match="another sweep"):
+        run_sweep(other, tmp_path, workers=1, progress=False)
+    forced = run_sweep(other, tmp_path, workers=1, progress=False, force=True)
+    # The one point of the new sweep has the same parameters as one already run.
+    assert (forced.reused, forced.computed) == (1, 0)
+
+
+def test_failing_points_are_recorded_and_do_not_stop_the_sweep(tmp_path, monkeypatch):
+    # 10 rollers of 35 g fit the wheel; 12 of 35 g exceed its spin inertia I_w, which only
+    # the contact-model build finds: an invalid combination of two valid values.
+    cfg = _config(grid={"vehicle": {"n_rollers": [10, 12], "m_roller": [0.01, 0.035]},
+                        "scenario": {"mode": ["north"]}})
+    result = run_sweep(cfg, tmp_path, workers=1, progress=False)
+    rows = {(r["vehicle.n_rollers"], r["vehicle.m_roller"]): r for r in read_results(tmp_path).rows}
+    assert rows[("12", "0.035")]["status"] == "invalid"
+    assert "m_roller" in rows[("12", "0.035")]["error"]
+    assert all(rows[k]["status"] == "ok" for k in rows if k != ("12", "0.035"))
+    assert result.counts == {"ok": 3, "failed": 0, "invalid": 1}
+    # The divergence check with its speed limit lowered below the run's speed: every point
+    # now "diverges", and each is recorded with the time it happened.
+    monkeypatch.setattr(sim, "MAX_SPEED", 1e-3)
+    diverged = run_sweep(_config(), tmp_path / "div", workers=1, progress=False)
+    assert diverged.counts["failed"] == 6
+    assert all("diverged at t=" in r["error"] for r in read_results(tmp_path / "div").rows)
+
+
+def test_summary_and_plots_describe_the_table(serial):
+    out, result = serial
+    summary = json.loads(result.summary.read_text())
+    assert summary["counts"] == {"ok": 6, "failed": 0, "invalid": 0}
+    rows = read_results(out).rows
+    for name in ("corrected.headline", "lin_shih.final_position_error"):
+        values = [float(r[name]) for r in rows]
+        stats = summary["metrics"][name]
+        assert stats["min"] == min(values) and stats["max"] == max(values)
+        assert math.isclose(stats["mean"], sum(values) / len(values), rel_tol=1e-12)
+        worst = max(rows, key=lambda r: abs(float(r[name])))
+        assert stats["worst"]["point_id"] == worst["point_id"]
+    metrics = [c for c in read_results(out).columns if "." in c and c in metric_names(
+        ("lin_shih", "corrected", "corrected_rollers"))]
+    assert len(result.plots) == len(metrics)
+    assert all(p.stat().st_size > 1000 and p.read_bytes()[:4] == b"\x89PNG" for p in result.plots)
+
+
+def test_an_invalid_file_fails_before_any_work(tmp_path):
+    with pytest.raises(ParameterError, match="no such sweep file"):
+        run_sweep(tmp_path / "missing.toml", tmp_path / "out", workers=1)
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[grid]\nvehicle.n_rollers = [8, 2]\n")
+    with pytest.raises(ParameterError, match=r"grid\.vehicle\.n_rollers"):
+        run_sweep(bad, tmp_path / "out", workers=1)
+    assert not (tmp_path / "out").exists()
+
+
+def test_the_dask_path_gives_the_same_rows(serial, tmp_path):
+    pytest.importorskip("dask.distributed")
+    out, _ = serial
+    run_sweep(_config(), tmp_path, workers=2, scheduler="local", progress=False, report=False)
+    assert _rows(tmp_path) == _rows(out)
+
+
+def test_rollout_threads_give_the_same_rows_as_one_thread(tmp_path):
+    # One structure group in one batch: two workers become two rollout threads.
+    cfg = _config(sweep={"name": "threads", "batch": 4, "metrics": ["*.headline"]},
+                  grid={"vehicle": {"m_roller": [0.01, 0.02]},
+                        "scenario": {"mode": ["north", "rotate_cw"]}})
+    run_sweep(cfg, tmp_path / "one", workers=1, progress=False, report=False)
+    run_sweep(cfg, tmp_path / "two", workers=2, progress=False, report=False)
+    assert _rows(tmp_path / "two") == _rows(tmp_path / "one")

@@ -1,0 +1,154 @@
+"""Sweep files: grids, samples, validation before any work, stable point keys."""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analytic.errors import ParameterError
+from analytic.modes import MODE_NAMES
+from mecanum_mj.sweep_config import config_from_dict, load_config, point_hash
+from mecanum_mj.sweep_space import resolve
+
+SWEEPS = Path(__file__).resolve().parents[1] / "mecanum_mj" / "sweeps"
+
+
+def _grid(**axes):
+    return {"sweep": {"name": "t"}, "grid": axes}
+
+
+def test_grid_is_the_cartesian_product_in_file_order():
+    cfg = config_from_dict(_grid(vehicle={"n_rollers": [8, 10], "m_roller": [0.01, 0.02]},
+                                 scenario={"mode": ["north", "east", "rotate_cw"]}))
+    pts = cfg.points()
+    assert cfg.n_points == len(pts) == 12
+    got = [tuple(v for _, v in p.varied) for p in pts]
+    assert got == list(itertools.product([8, 10], [0.01, 0.02], ["north", "east", "rotate_cw"]))
+    assert [p.index for p in pts] == list(range(12))
+    assert len({p.point_id for p in pts}) == 12
+
+
+def test_ranges_and_all_modes():
+    cfg = config_from_dict(_grid(
+        vehicle={"m_roller": {"start": 0.01, "stop": 0.03, "num": 3},
+                 "n_rollers": {"start": 8, "stop": 12, "step": 2}},
+        scenario={"mode": "all"}))
+    axes = {a.key: a.values for a in cfg.axes}
+    np.testing.assert_allclose(axes["vehicle.m_roller"], [0.01, 0.02, 0.03])
+    assert axes["vehicle.n_rollers"] == (8, 10, 12)
+    assert all(isinstance(n, int) for n in axes["vehicle.n_rollers"])
+    assert axes["scenario.mode"] == MODE_NAMES
+
+
+@pytest.mark.parametrize("method", ["sobol", "halton", "lhs"])
+def test_sample_is_reproducible_and_inside_its_ranges(method):
+    data = {"sweep": {"name": "s"},
+            "sample": {"method": method, "n": 16, "seed": 3,
+                       "ranges": {"contact": {"friction": [0.5, 1.5]},
+                                  "vehicle": {"n_rollers": [8, 14]}}}}
+    a = config_from_dict(data).points()
+    b = config_from_dict(data).points()
+    assert [p.params for p in a] == [p.params for p in b]
+    mu = np.array([dict(p.varied)["contact.friction"] for p in a])
+    n = [dict(p.varied)["vehicle.n_rollers"] for p in a]
+    assert np.all((mu >= 0.5) & (mu <= 1.5))
+    assert all(isinstance(k, int) and 8 <= k <= 14 for k in n)
+    # A space-filling sample of 16 points covers each half of the range.
+    assert np.any(mu < 1.0) and np.any(mu > 1.0)
+    other = config_from_dict({**data, "sample": {**data["sample"], "seed": 4}}).points()
+    assert [p.params for p in other] != [p.params for p in a]
+
+
+def test_grid_times_sample():
+    cfg = config_from_dict({"grid": {"scenario": {"mode": ["north", "east"]}},
+                            "sample": {"n": 4, "ranges": {"contact": {"dampratio": [0.5, 1]}}}})
+    pts = cfg.points()
+    assert len(pts) == 8
+    assert cfg.swept_keys == ("scenario.mode", "contact.dampratio")
+
+
+@pytest.mark.parametrize("data, key", [
+    (_grid(vehicle={"rollers": [8]}), "grid.vehicle.rollers"),
+    (_grid(chassis={"m_b": [8]}), "grid.chassis.m_b"),
+    ({"sweeep": {}}, "sweeep"),
+    ({"sweep": {"nmae": "x"}, "grid": {"vehicle": {"m_b": [9.0]}}}, "sweep.nmae"),
+    ({"base": {"vehicle": {"mb": 9.0}}, "grid": {"vehicle": {"m_b": [9.0]}}}, "base.vehicle.mb"),
+])
+def test_unknown_names_are_rejected_with_the_valid_ones(data, key):
+    with pytest.raises(ParameterError) as err:
+        config_from_dict(data)
+    assert err.value.name == key
+    assert "valid" in err.value.valid
+
+
+@pytest.mark.parametrize("axes, key, fragment", [
+    ({"vehicle": {"n_rollers": [8, 2]}}, "grid.vehicle.n_rollers", ">= 3"),
+    ({"vehicle": {"m_roller": [-0.01]}}, "grid.vehicle.m_roller", "> 0"),
+    ({"contact": {"collision": ["cube"]}}, "grid.contact.collision", "ellipsoid"),
+    ({"scenario": {"mode": ["up"]}}, "grid.scenario.mode[0]", "north"),
+    ({"vehicle": {"n_rollers": [8.5]}}, "grid.vehicle.n_rollers[0]", "int"),
+    ({"vehicle": {"n_rollers": []}}, "grid.vehicle.n_rollers", "at least one"),
+    ({"vehicle": {"n_rollers": [8, 8]}}, "grid.vehicle.n_rollers", "distinct"),
+    ({"vehicle": {"m_b": {"start": 1, "stop": 2}}}, "grid.vehicle.m_b", "num or step"),
+])
+def test_bad_values_name_the_key_and_the_valid_range(axes, key, fragment):
+    with pytest.raises(ParameterError) as err:
+        config_from_dict(_grid(**axes))
+    assert err.value.name == key
+    assert fragment in str(err.value)
+
+
+def test_a_sweep_needs_points_and_only_numeric_ranges_can_be_sampled():
+    with pytest.raises(ParameterError, match="grid"):
+        config_from_dict({"sweep": {"name": "empty"}})
+    with pytest.raises(ParameterError, match="numeric"):
+        config_from_dict({"sample": {"n": 2, "ranges": {"scenario": {"mode": [0, 1]}}}})
+    with pytest.raises(ParameterError, match="low < high"):
+        config_from_dict({"sample": {"n": 2, "ranges": {"contact": {"friction": [1, 1]}}}})
+    with pytest.raises(ParameterError, match="takes only"):
+        config_from_dict(_grid(scenario={"kind": ["coast"], "mode": ["north"]}))
+
+
+def test_point_keys_hash_the_parameters_not_their_order():
+    a = {"vehicle.n_rollers": 8, "scenario.mode": "north"}
+    b = dict(reversed(list(a.items())))
+    assert point_hash(a) == point_hash(b)
+    assert point_hash(a) != point_hash({**a, "vehicle.n_rollers": 10})
+    # 8 and 8.0 are different parameter texts: types are part of the key.
+    assert point_hash({"x": 8}) != point_hash({"x": 8.0})
+
+
+def test_file_hash_ignores_layout_but_not_values(tmp_path):
+    one = tmp_path / "one.toml"
+    two = tmp_path / "two.toml"
+    three = tmp_path / "three.toml"
+    one.write_text('[grid]\nvehicle.n_rollers = [8, 10]\n')
+    two.write_text('# a comment\n[grid]\nvehicle.n_rollers   =   [ 8,10 ]  # rollers\n')
+    three.write_text('[grid]\nvehicle.n_rollers = [8, 12]\n')
+    assert load_config(one).source_hash == load_config(two).source_hash
+    assert load_config(one).source_hash != load_config(three).source_hash
+
+
+def test_missing_or_broken_file(tmp_path):
+    with pytest.raises(ParameterError, match="no such"):
+        load_config(tmp_path / "nope.toml")
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[grid\n")
+    with pytest.raises(ParameterError, match="TOML"):
+        load_config(bad)
+
+
+def test_scenario_friction_applies_unless_the_sweep_sets_it():
+    tour = resolve({"scenario.kind": "tour"})
+    assert tour.vehicle.f[0] > 0
+    mine = resolve({"scenario.kind": "tour", "vehicle.f": 0.5})
+    assert mine.vehicle.f == (0.5,) * 4
+
+
+@pytest.mark.parametrize("path", sorted(SWEEPS.glob("*.toml")), ids=lambda p: p.name)
+def test_shipped_sweeps_are_valid(path):
+    cfg = load_config(path)
+    assert cfg.n_points >= 1
