@@ -38,6 +38,7 @@ from analytic.kinematics import (
     b_matrix,
     body_jacobian,
     internal_mode,
+    jacobian_gram,
     rotation,
     rotation_rate,
 )
@@ -155,20 +156,42 @@ class BodyModel:
         return 0.5 * np.einsum("...i,ij,...j->...", n, self.M, n)
 
 
+def structured_inverse(M: np.ndarray) -> np.ndarray:
+    """Inverse of a symmetric positive definite matrix that keeps its exact zeros.
+
+    The coordinates split into groups that M does not couple (connected components of the
+    graph of its nonzero entries); each diagonal block is inverted alone, so decoupled
+    entries of M^-1 are exactly 0 rather than rounding residue. Shape (n, n).
+    """
+    n = M.shape[0]
+    group = list(range(n))
+    for i in range(n):
+        for j in range(i + 1, n):
+            if M[i, j] != 0.0 or M[j, i] != 0.0:
+                gi, gj = group[i], group[j]
+                group = [gi if g == gj else g for g in group]
+    out = np.zeros_like(M)
+    for g in sorted(set(group)):
+        idx = [i for i in range(n) if group[i] == g]
+        block = np.linalg.inv(M[np.ix_(idx, idx)])
+        out[np.ix_(idx, idx)] = 0.5 * (block + block.T)
+    return out
+
+
 @functools.lru_cache(maxsize=256)
 def _body_model(params: VehicleParams, form: ModelForm) -> BodyModel:
     scale = lateral_scale(params) if form.roller_kinematics else 1.0
     J = body_jacobian(params, lateral_scale=scale)
+    gram = jacobian_gram(params, lateral_scale=scale)  # J^T J, exactly diagonal
     M_rb = rigid_mass_matrix(params, form)
-    M = M_rb + params.I_w * (J.T @ J)
+    M = M_rb + params.I_w * gram
     if form.roller_inertia:
         M = M + averaged_roller_spin_mass(params)
     M_rot = M_rb if form.gyroscopic else M
-    M_inv = np.linalg.inv(M)
-    M_inv = 0.5 * (M_inv + M_inv.T)
+    M_inv = structured_inverse(M)
     G = M_inv @ J.T
     A = J @ G
-    P = J @ np.linalg.inv(J.T @ J)
+    P = J / np.diag(gram)
     null = internal_mode()
     friction = params.r * np.asarray(params.f, dtype=float)
     return BodyModel(params=params, form=form, J=J, M=M, M_rot=M_rot.copy(), M_inv=M_inv,

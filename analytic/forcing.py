@@ -3,8 +3,11 @@
 Any accepted torque input (a :class:`TorqueProfile`, shared or one per vehicle, a callable
 t -> (4,) or (B, 4), a constant array, or None) becomes a :class:`Forcing` that returns the
 torques at many times at once, so the integrator evaluates them per block of steps instead
-of per stage. Interpolation of a profile is (1 - w) tau_k + w tau_(k+1), held at the ends,
-elementwise in the vehicle index: a vehicle's torques do not depend on the batch it is in.
+of per stage, together with the accelerations a_F = G tau they cause (G = M^-1 J^T, one
+per vehicle). For a profile a_F is linear between the same knots, so it is computed at the
+knots once and interpolated like the torques. Interpolation is (1 - w) y_k + w y_(k+1),
+held at the ends, elementwise in the vehicle index: a vehicle's inputs do not depend on the
+batch it is in.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from analytic.coefficients import column
 from analytic.errors import ParameterError
 from analytic.params import NUM_WHEELS
 from analytic.profiles import TorqueProfile
@@ -35,6 +39,8 @@ class Forcing:
         self.batch: int | None = None
         self._fn: Callable[[float], Any] | None = None
         self._profile: TorqueProfile | None = None
+        self._knot_forces: np.ndarray | None = None
+        self._knot_G: np.ndarray | None = None
         if torque is None:
             torque = TorqueProfile.constant(np.zeros(NUM_WHEELS))
         elif not isinstance(torque, TorqueProfile) and not callable(torque):
@@ -78,7 +84,31 @@ class Forcing:
             arr = np.stack(rows)  # (T, 4) or (T, B, 4)
             return arr[:, :, None] if arr.ndim == 2 else np.ascontiguousarray(
                 arr.transpose(0, 2, 1))
-        knots, table = self._profile.t, self._table
+        return self._interpolate(self._table, times)
+
+    def tabulate(self, times: np.ndarray, G: np.ndarray,
+                 record: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Accelerations a_F at ``times`` and torques at ``times[record]``.
+
+        Args:
+          times: Increasing times (T,) [s].
+          G: Per-vehicle M^-1 J^T, (B, 3, 4).
+          record: Indices into ``times`` where the torques are wanted.
+
+        Returns:
+          (a_F (T, 3, Bt or B), tau (R, 4, Bt)).
+        """
+        if self._profile is None:
+            tau = self.torques(times)
+            return force_table(tau, G), tau[record]
+        if self._knot_forces is None or self._knot_G is not G:
+            self._knot_forces, self._knot_G = force_table(self._table, G), G
+        return (self._interpolate(self._knot_forces, times),
+                self._interpolate(self._table, times[record]))
+
+    def _interpolate(self, table: np.ndarray, times: np.ndarray) -> np.ndarray:
+        assert self._profile is not None
+        knots = self._profile.t
         if knots.size == 1:
             return np.broadcast_to(table[0], (times.size, *table.shape[1:]))
         k = np.clip(np.searchsorted(knots, times, side="right") - 1, 0, knots.size - 2)
@@ -86,3 +116,24 @@ class Forcing:
         w = np.where(times <= knots[0], 0.0, np.where(times >= knots[-1], 1.0, w))
         w = w[:, None, None]
         return (1.0 - w) * table[k] + w * table[k + 1]
+
+
+def force_table(tau: np.ndarray, G: np.ndarray) -> np.ndarray:
+    """a_F = G tau at every tabulated time: shape (T, 3, Bt or B).
+
+    Summed in wheel order, skipping coefficients that are 0 for every vehicle.
+
+    Args:
+      tau: Torques (T, 4, Bt).
+      G: Per-vehicle M^-1 J^T, (B, 3, 4).
+    """
+    out = []
+    for j in range(3):
+        acc: Any = 0.0
+        for i in range(NUM_WHEELS):
+            g = column(G[:, j, i])
+            if not (isinstance(g, float) and g == 0.0):
+                acc = acc + g * tau[:, i, :]
+        out.append(np.broadcast_to(acc, (tau.shape[0], tau.shape[2])) if isinstance(
+            acc, float) else acc)
+    return np.ascontiguousarray(np.stack(np.broadcast_arrays(*out), axis=1))

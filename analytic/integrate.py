@@ -26,24 +26,20 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from analytic.coefficients import Row, column, nonzero_terms
 from analytic.dynamics import BodyModel, body_model
 from analytic.errors import ParameterError, SimulationError
 from analytic.forcing import Forcing, TorqueInput
 from analytic.forms import FORMS, ModelForm, get_form
 from analytic.friction import FrictionSystem, friction_update
 from analytic.params import NUM_WHEELS, VehicleParams
+from analytic.rk4 import make_stepper
 from analytic.trajectory import Trajectory
 
 __all__ = ["FORMS", "TorqueInput", "simulate"]
 
 _MAX_SPEED = 1e6
 """|u|, |v| [m/s] or |w| [rad/s] beyond which a run counts as diverged."""
-
-_MONOMIALS = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
-"""uu, uv, uw, vv, vw, ww: the basis of the quadratic term of nudot."""
-
-Row = Any
-"""One state component: a Python float (one vehicle) or an array of shape (B,)."""
 
 
 def _quadratic_coefficients(model: BodyModel) -> np.ndarray:
@@ -57,33 +53,6 @@ def _quadratic_coefficients(model: BodyModel) -> np.ndarray:
                   [0.0, 0.0, a, 0.0, b, d],
                   [b, e - a, f, -b, -d, 0.0]])
     return -(model.M_inv @ C)
-
-
-def _column(values: np.ndarray) -> Row:
-    """A per-vehicle coefficient: a float when equal for all vehicles, else a (B,) array."""
-    if np.all(values == values[0]):
-        return float(values[0])
-    return np.ascontiguousarray(values)
-
-
-def _terms(coef: np.ndarray) -> list[list[tuple[Row, int]]]:
-    """Per output row, the (coefficient, input index) pairs that are not identically 0."""
-    rows = []
-    for j in range(coef.shape[1]):
-        terms = []
-        for k in range(coef.shape[2]):
-            col = _column(coef[:, j, k])
-            if not (isinstance(col, float) and col == 0.0):
-                terms.append((col, k))
-        rows.append(terms)
-    return rows
-
-
-def _combine(terms: list[tuple[Row, int]], x: Sequence[Row], start: Row = 0.0) -> Row:
-    acc = start
-    for cf, k in terms:
-        acc = acc + cf * x[k]
-    return acc
 
 
 def _as_list(name: str, value: Any, kind: type, convert: Callable[[Any], Any]) -> list[Any]:
@@ -206,47 +175,20 @@ def simulate(
     return _trajectory(rec, models, q0a, phi0a, n_steps, float(dt), decimation, squeeze)
 
 
-_BLOCK_VALUES = 1 << 18
-"""Torque-table entries per block of steps (bounds the memory of the tables)."""
-
-
-def _force_table(tau: np.ndarray, G: np.ndarray) -> np.ndarray:
-    """a_F = M^-1 J^T tau = G tau at every tabulated time: (T, 3, Bt or B).
-
-    Args:
-      tau: (T, 4, Bt) torques.
-      G: (B, 3, 4) per-vehicle M^-1 J^T.
-    """
-    out = []
-    for j in range(3):
-        acc: Any = 0.0
-        for i in range(NUM_WHEELS):
-            g = _column(G[:, j, i])
-            if not (isinstance(g, float) and g == 0.0):
-                acc = acc + g * tau[:, i, :]
-        out.append(np.broadcast_to(acc, (tau.shape[0], tau.shape[2])) if isinstance(
-            acc, float) else acc)
-    return np.ascontiguousarray(np.stack(np.broadcast_arrays(*out), axis=1))
+_BLOCK_VALUES = 1 << 22
+"""Entries of the torque and force tables per block of steps (32 MB of float64)."""
 
 
 def _integrate(models: list[BodyModel], tq: Forcing, q0: np.ndarray, qdot0: np.ndarray,
                n_steps: int, h: float, decimation: int) -> np.ndarray:
-    """Run RK4 (+ friction); returns the records (14, T, B): u, v, w, x, y, theta, s_u,
-    s_v, z_x, z_y, tau_1..4."""
+    """Run RK4 (+ friction); returns the records (14, T, B): u, v, w, z_x, z_y, x, y,
+    theta, s_u, s_v, tau_1..4."""
     B = len(models)
     G = np.stack([m.G for m in models])
     Q = np.stack([_quadratic_coefficients(m) for m in models])
-    quad_terms = _terms(Q)
-    needed = sorted({k for row in quad_terms for _, k in row})
+    quad_terms = nonzero_terms(Q)
 
-    def accel(force: Sequence[Row], u: Row, v: Row, w: Row) -> tuple[Row, Row, Row]:
-        x = (u, v, w)
-        mono: list[Row] = [0.0] * 6
-        for k in needed:
-            i, j = _MONOMIALS[k]
-            mono[k] = x[i] * x[j]
-        return (_combine(quad_terms[0], mono, force[0]), _combine(quad_terms[1], mono, force[1]),
-                _combine(quad_terms[2], mono, force[2]))
+    step = make_stepper(h, quad_terms)
 
     limits = np.stack([m.friction for m in models])
     fric = None
@@ -269,72 +211,43 @@ def _integrate(models: list[BodyModel], tq: Forcing, q0: np.ndarray, qdot0: np.n
     def row(values: np.ndarray) -> Row:
         return float(values[0]) if B == 1 else np.array(values, dtype=float)
 
-    u, v, w = row(nu0[:, 0]), row(nu0[:, 1]), row(nu0[:, 2])
-    zx, zy = row(z0[:, 0]), row(z0[:, 1])
-    x, y, th = row(q0[:, 0]), row(q0[:, 1]), row(th0)
-    su, sv = row(np.zeros(B)), row(np.zeros(B))
-
+    state = (row(nu0[:, 0]), row(nu0[:, 1]), row(nu0[:, 2]), row(z0[:, 0]), row(z0[:, 1]),
+             row(q0[:, 0]), row(q0[:, 1]), row(th0), row(np.zeros(B)), row(np.zeros(B)))
     rec = np.empty((14, n_steps // decimation + 1, B))
-    h2, h6 = 0.5 * h, h / 6.0
-    block = max(1, _BLOCK_VALUES // (8 * B))
+    t_batch = 1 if tq.batch is None else B
+    f_batch = B if t_batch > 1 or any(not isinstance(column(G[:, j, i]), float)
+                                      for j in range(3) for i in range(NUM_WHEELS)) else 1
+    block = max(1, _BLOCK_VALUES // (2 * (NUM_WHEELS * t_batch + 3 * f_batch)))
     for start in range(0, n_steps, block):
         ns = min(block, n_steps - start)
         times = np.empty(2 * ns + 1)
         times[0::2] = (start + np.arange(ns + 1)) * h
         times[1::2] = (start + np.arange(ns) + 0.5) * h
-        tau = tq.torques(times)  # (2 ns + 1, 4, Bt)
-        table = _force_table(tau, G)  # (2 ns + 1, 3, Bt or B)
+        first = (-start) % decimation
+        record = np.arange(2 * first, 2 * ns + 1, 2 * decimation)
+        table, tau = tq.tabulate(times, G, record)  # (2 ns + 1, 3, .), (R, 4, Bt)
         forces: Any = table[:, :, 0].tolist() if table.shape[2] == 1 else table
         for s in range(ns):
             n = start + s
             if n % decimation == 0:
-                _record(rec, n // decimation, (u, v, w, x, y, th, su, sv, zx, zy), tau[2 * s],
-                        models, n * h)
-            f1, fm, f2 = forces[2 * s], forces[2 * s + 1], forces[2 * s + 2]
-            # Stage 1.
-            a1 = accel(f1, u, v, w)
-            wzy1, wzx1 = w * zy, w * zx
-            dx1, dy1 = zx * u - zy * v, zy * u + zx * v
-            u2, v2, w2 = u + h2 * a1[0], v + h2 * a1[1], w + h2 * a1[2]
-            zx2, zy2 = zx - h2 * wzy1, zy + h2 * wzx1
-            # Stage 2.
-            a2 = accel(fm, u2, v2, w2)
-            wzy2, wzx2 = w2 * zy2, w2 * zx2
-            dx2, dy2 = zx2 * u2 - zy2 * v2, zy2 * u2 + zx2 * v2
-            u3, v3, w3 = u + h2 * a2[0], v + h2 * a2[1], w + h2 * a2[2]
-            zx3, zy3 = zx - h2 * wzy2, zy + h2 * wzx2
-            # Stage 3.
-            a3 = accel(fm, u3, v3, w3)
-            wzy3, wzx3 = w3 * zy3, w3 * zx3
-            dx3, dy3 = zx3 * u3 - zy3 * v3, zy3 * u3 + zx3 * v3
-            u4, v4, w4 = u + h * a3[0], v + h * a3[1], w + h * a3[2]
-            zx4, zy4 = zx - h * wzy3, zy + h * wzx3
-            # Stage 4.
-            a4 = accel(f2, u4, v4, w4)
-            wzy4, wzx4 = w4 * zy4, w4 * zx4
-            dx4, dy4 = zx4 * u4 - zy4 * v4, zy4 * u4 + zx4 * v4
-            old = (x, y, zx, zy, th, su, sv)
-            x = x + h6 * (dx1 + 2.0 * (dx2 + dx3) + dx4)
-            y = y + h6 * (dy1 + 2.0 * (dy2 + dy3) + dy4)
-            zx = zx - h6 * (wzy1 + 2.0 * (wzy2 + wzy3) + wzy4)
-            zy = zy + h6 * (wzx1 + 2.0 * (wzx2 + wzx3) + wzx4)
-            th = th + h6 * (w + 2.0 * (w2 + w3) + w4)
-            su = su + h6 * (u + 2.0 * (u2 + u3) + u4)
-            sv = sv + h6 * (v + 2.0 * (v2 + v3) + v4)
-            nu_old = (u, v, w)
-            u = u + h6 * (a1[0] + 2.0 * (a2[0] + a3[0]) + a4[0])
-            v = v + h6 * (a1[1] + 2.0 * (a2[1] + a3[1]) + a4[1])
-            w = w + h6 * (a1[2] + 2.0 * (a2[2] + a3[2]) + a4[2])
+                _record(rec, n // decimation, state, tau[(s - first) // decimation], models,
+                        n * h)
+            new = step(state, forces[2 * s], forces[2 * s + 1], forces[2 * s + 2])
             if fric is not None:
-                u, v, w, x, y, zx, zy, th, su, sv = _apply_friction(
-                    fric, (u, v, w), nu_old, (x, y, zx, zy, th, su, sv), old, h,
-                    (n + 1) * h, B)
-            if not math.isfinite(float(np.sum(u + v + w))):
-                _raise_nonfinite(models, (u, v, w), (n + 1) * h, B)
-        last_tau = tau[-1]
-    _record(rec, n_steps // decimation, (u, v, w, x, y, th, su, sv, zx, zy), last_tau,
-            models, n_steps * h)
+                new = _apply_friction(fric, new, state, h, (n + 1) * h, B)
+            if not _finite(new[0], new[1], new[2]):
+                _raise_nonfinite(models, new[:3], (n + 1) * h, B)
+            state = new
+    # The last block always records its end, t_end (decimation divides n_steps).
+    _record(rec, n_steps // decimation, state, tau[-1], models, n_steps * h)
     return rec
+
+
+def _finite(u: Row, v: Row, w: Row) -> bool:
+    """True when every u, v, w is finite (a sum of squares is inf or nan otherwise)."""
+    if isinstance(u, float) and isinstance(v, float) and isinstance(w, float):
+        return math.isfinite(u + v + w)
+    return math.isfinite(float(np.dot(u, u) + np.dot(v, v) + np.dot(w, w)))
 
 
 def _record(rec: np.ndarray, k: int, state: tuple[Row, ...], tau: np.ndarray,
@@ -351,36 +264,37 @@ def _record(rec: np.ndarray, k: int, state: tuple[Row, ...], tau: np.ndarray,
             f"({models[bad].form.name}): nu = {nu[:, bad].tolist()}")
 
 
-def _apply_friction(fric: FrictionSystem, nu: tuple[Row, Row, Row],
-                    nu_old: tuple[Row, Row, Row], pose: tuple[Row, ...],
-                    pose_old: tuple[Row, ...], h: float, time: float,
-                    B: int) -> tuple[Row, ...]:
-    """Friction update of the velocities; pose kept where the vehicle stayed at rest."""
+def _apply_friction(fric: FrictionSystem, state: tuple[Row, ...], before: tuple[Row, ...],
+                    h: float, time: float, B: int) -> tuple[Row, ...]:
+    """Friction update of the velocities of ``state`` (after a smooth step from
+    ``before``); the pose of a vehicle at rest before and after stays that of ``before``."""
     nu_free = np.empty((B, 3))
-    for j in range(3):
-        nu_free[:, j] = nu[j]
-    new, _ = friction_update(fric, nu_free, h, time=time)
     old = np.empty((B, 3))
     for j in range(3):
-        old[:, j] = nu_old[j]
+        nu_free[:, j] = state[j]
+        old[:, j] = before[j]
+    new, _ = friction_update(fric, nu_free, h, time=time)
     rest = np.all(old == 0.0, axis=1) & np.all(new == 0.0, axis=1)
     nu_rows: tuple[Row, ...]
     if B == 1:
         nu_rows = tuple(float(new[0, j]) for j in range(3))
-        pose_rows = pose_old if rest[0] else pose
+        pose = before[3:] if rest[0] else state[3:]
     else:
         nu_rows = tuple(np.ascontiguousarray(new[:, j]) for j in range(3))
-        pose_rows = tuple(np.where(rest, po, p) for p, po in zip(pose, pose_old, strict=True)) \
-            if np.any(rest) else pose
-    return (*nu_rows, *pose_rows)
+        pose = (tuple(np.where(rest, po, p) for p, po in zip(state[3:], before[3:],
+                                                              strict=True))
+                if np.any(rest) else state[3:])
+    return (*nu_rows, *pose)
 
 
-def _raise_nonfinite(models: list[BodyModel], nu: tuple[Row, Row, Row], time: float,
+def _raise_nonfinite(models: list[BodyModel], nu: tuple[Row, ...], time: float,
                      B: int) -> None:
     arr = np.empty((B, 3))
     for j in range(3):
         arr[:, j] = nu[j]
-    bad = int(np.flatnonzero(~np.all(np.isfinite(arr), axis=1))[0])
+    with np.errstate(invalid="ignore"):
+        bad_rows = ~np.all(np.abs(arr) <= _MAX_SPEED, axis=1)
+    bad = int(np.flatnonzero(bad_rows)[0]) if np.any(bad_rows) else 0
     raise SimulationError(
         f"reduced model state became non-finite at t = {time:.6g} s in vehicle {bad} "
         f"({models[bad].form.name}): nu = {arr[bad].tolist()}")
@@ -388,7 +302,7 @@ def _raise_nonfinite(models: list[BodyModel], nu: tuple[Row, Row, Row], time: fl
 
 def _trajectory(rec: np.ndarray, models: list[BodyModel], q0: np.ndarray, phi0: np.ndarray,
                 n_steps: int, h: float, decimation: int, squeeze: bool) -> Trajectory:
-    u, v, w, x, y, th, su, sv, zx, zy = (rec[i].T for i in range(10))  # each (B, T)
+    u, v, w, zx, zy, x, y, th, su, sv = (rec[i].T for i in range(10))  # each (B, T)
     tau = np.moveaxis(rec[10:14], 0, -1).transpose(1, 0, 2)  # (B, T, 4)
     J = np.stack([m.J for m in models])  # (B, 4, 3)
     sw = th - q0[:, 2:3]

@@ -253,8 +253,16 @@ def averaged_constraint_rows(params: VehicleParams) -> np.ndarray:
 
 
 def averaged_roller_spin_mass(params: VehicleParams) -> np.ndarray:
-    """Sweep average of :func:`roller_spin_mass`, shape (3, 3): the ``roller_inertia`` term."""
+    """Sweep average of :func:`roller_spin_mass`, shape (3, 3): the ``roller_inertia`` term.
+
+    Only the u-u and w-w entries survive: v moves no wheel centre along its axle, and the
+    u-w terms of the front and rear wheels cancel. The cancelled entries come out of the
+    quadrature as rounding residue (~1e-21 against ~0.05); they are set to exactly 0 so the
+    model keeps its exact structure.
+    """
     psi, wts = sweep_nodes(params)
     masses = roller_spin_mass(params, psi[:, None])
     M = np.einsum("k,kij->ij", wts, masses)
-    return 0.5 * (M + M.T)
+    M = 0.5 * (M + M.T)
+    M[np.abs(M) < 1e-12 * np.abs(M).max()] = 0.0
+    return M

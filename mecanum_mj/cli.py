@@ -15,9 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from mecanum_mj import gl as _gl  # noqa: F401  (chooses the GL backend before mujoco loads)
-
-from analytic.errors import MecanumError, ParameterError, SimulationError  # noqa: I001
+from analytic.errors import MecanumError, ParameterError, SimulationError
 from analytic.forms import FORMS
 from analytic.modes import MODE_NAMES
 from analytic.params import VehicleParams
@@ -34,7 +32,9 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def _positive(kind: type = float):  # type: ignore[no-untyped-def]
+def _positive(kind: type = float) -> Any:
+    """An argparse type: a finite number > 0 of ``kind``."""
+
     def parse(text: str) -> Any:
         try:
             value = kind(text)
@@ -52,7 +52,7 @@ def _add_vehicle_options(p: argparse.ArgumentParser) -> None:
 
     g = p.add_argument_group("vehicle and contact model")
     g.add_argument("--rollers", type=int, default=None, metavar="N",
-                   help="rollers per wheel (default %d)" % VehicleParams().n_rollers)
+                   help=f"rollers per wheel (default {VehicleParams().n_rollers})")
     g.add_argument("--collision", choices=COLLISION_OPTIONS, default=None,
                    help="roller collision shape")
     g.add_argument("--roller-phase", choices=("in_phase", "random"), default=None,
@@ -188,6 +188,8 @@ def _comparison_rows(comparison: Any) -> list[list[str]]:
     return rows
 
 
+_BAR = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} {unit} [{elapsed}<{remaining}]"
+
 _HEADER = ["scenario", "form", "pos err %", "vel err %", "dtheta rad", "head err %",
            "yaw-rate err %", "headline %"]
 
@@ -207,7 +209,14 @@ def _run_comparisons(args: argparse.Namespace, scenarios: Sequence[Any]) -> int:
                     disable=len(scenarios) < 2 or args.json)
     for scenario in progress:
         progress.set_postfix_str(scenario.name)
-        comparison = compare(params, contact, scenario, forms=forms)
+        with tqdm(total=round(scenario.duration, 3), desc=scenario.name, unit="sim s",
+                  file=sys.stderr, leave=False, bar_format=_BAR,
+                  disable=len(scenarios) > 1 or args.json or scenario.duration < 5) as bar:
+
+            def advance(t: float, bar: Any = bar) -> None:
+                bar.update(round(min(t, bar.total) - bar.n, 3))
+
+            comparison = compare(params, contact, scenario, forms=forms, progress=advance)
         if out is not None:
             folder = out if len(scenarios) == 1 else out / scenario.name
             write_outputs(comparison, folder, log_rate=args.log_rate, video=args.video,

@@ -305,7 +305,7 @@ def reduced_tracks(
     """All ``forms`` of the reduced model on ``scenario`` in one batched call, sampled on
     ``grid`` (a multiple of :data:`REDUCED_DT`; shape (T,), from 0)."""
     record = float(grid[1] - grid[0]) if grid.size > 1 else REDUCED_DT
-    decimation = max(1, int(round(record / REDUCED_DT)))
+    decimation = max(1, round(record / REDUCED_DT))
     t_end = float(grid[-1])
     traj = simulate(params, list(forms), scenario.torque, t_end=t_end, dt=REDUCED_DT,
                     q0=scenario.q0, qdot0=scenario.qdot0, decimation=decimation)
@@ -335,6 +335,7 @@ def compare(
     record_dt: float = 0.01,
     budget: bool = True,
     run: Callable[..., ContactRun] = simulate_contact,
+    progress: Callable[[float], None] | None = None,
 ) -> Comparison:
     """Run ``scenario`` on the contact model and on each reduced ``form``; measure.
 
@@ -346,6 +347,7 @@ def compare(
       record_dt: Recording interval of both models [s]; a multiple of 1 ms.
       budget: Also run the error-budget forms (:data:`BUDGET_STEPS`).
       run: The contact-model runner (``simulate_contact``'s signature).
+      progress: Called with the contact model's simulated time [s] as it advances.
 
     Returns:
       The :class:`Comparison`.
@@ -360,7 +362,7 @@ def compare(
     contact = contact or ContactParams()
     vehicle = scenario.vehicle(params)
     crun = run(vehicle, contact, scenario.torque, scenario.duration, record_dt=record_dt,
-               q0=scenario.q0, qdot0=scenario.qdot0)
+               q0=scenario.q0, qdot0=scenario.qdot0, progress=progress)
     ref = contact_track(crun)
     reduced = reduced_tracks(vehicle, scenario, list(forms), ref.t)
     metrics = {name: form_metrics(name, ref, tr) for name, tr in reduced.items()}

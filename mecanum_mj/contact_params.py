@@ -29,6 +29,10 @@ INTEGRATORS = ("euler", "implicit", "implicitfast", "rk4")
 SOLVERS = ("newton", "cg", "pgs")
 JACOBIANS = ("sparse", "dense", "auto")
 CONES = ("pyramidal", "elliptic")
+SOLREF_FORMS = ("direct", "timeconst")
+"""How ``solref`` is given to MuJoCo: ``"direct"`` = (-stiffness, -damping), which sets the
+contact's stiffness and damping independently; ``"timeconst"`` = (timeconst, dampratio),
+where stiffness = 1 / (dmax^2 timeconst^2 dampratio^2) rises as the damping ratio falls."""
 
 
 def _check_choice(name: str, value: object, options: tuple[str, ...]) -> None:
@@ -44,7 +48,22 @@ class ContactParams:
       collision: Roller collision shape, one of :data:`COLLISION_OPTIONS`.
       friction: Sliding friction coefficient roller-floor (MuJoCo takes the larger of the
         two geoms'; the floor's is set to the same value).
-      timeconst: Contact time constant of ``solref`` [s]; MuJoCo needs it >= 2 timesteps.
+      solref_form: One of :data:`SOLREF_FORMS`; which of (stiffness, damping) or
+        (timeconst, dampratio) builds ``solref``.
+      stiffness: Contact stiffness of the direct ``solref`` form [1/s^2] (reference
+        acceleration per metre of penetration). 2550 is the stiffness of the time-constant
+        form at timeconst 0.02 s, dampratio 1, dmax 0.99.
+      damping: Contact damping of the direct ``solref`` form [1/s]; critical is
+        2 sqrt(stiffness) = 101. Chosen by measurement (2 s from rest, n = 12, 2 ms, error
+        of final speed against the reduced model with all-roller spin inertia, forward /
+        strafe / diagonal / yaw, at 0.5 N m): 101: -1.7 / -1.9 / -1.4 / -2.2 %, wheels off
+        the floor in up to 28 % of samples; 30: -1.5 / -0.6 / -1.2 / -1.7 %, up to 11 %;
+        20: -1.4 / -0.6 / -1.3 / -2.1 %, up to 7 %; 15: -1.1 / -0.1 / -0.8 / -2.7 %.
+        At 0.2 N m 101 gives -3.1 / -3.5 / -6.0 / -4.5 % and 20 gives -2.7 / -1.6 /
+        -4.3 / -3.6 %. Lower damping at the same stiffness means less rolling
+        resistance *and* less bouncing, unlike a lower ``dampratio``, which also stiffens.
+      timeconst: Contact time constant of ``solref`` [s] (``solref_form="timeconst"``);
+        MuJoCo needs it >= 2 timesteps.
         With ``dampratio`` and ``solimp`` it sets the contact's rolling resistance
         (coast-down, per wheel, forward at 1 / 0.3 m/s, 2 ms): 0.01 s 2.5 / 0.8 mN m,
         0.02 s 7.2 / 5.1 mN m, 0.04 s 8.9 / 19 mN m. 0.02 is kept: 0.01 halves the
@@ -83,6 +102,9 @@ class ContactParams:
 
     collision: str = "ellipsoid_fit"
     friction: float = 1.0
+    solref_form: str = "direct"
+    stiffness: float = 2550.0
+    damping: float = 20.0
     timeconst: float = 0.02
     dampratio: float = 1.0
     solimp: tuple[float, float, float, float, float] = (0.99, 0.99, 0.001, 0.5, 2.0)
@@ -111,8 +133,11 @@ class ContactParams:
         _check_choice("solver", self.solver, SOLVERS)
         _check_choice("jacobian", self.jacobian, JACOBIANS)
         _check_choice("cone", self.cone, CONES)
+        _check_choice("solref_form", self.solref_form, SOLREF_FORMS)
         for name, unit in (
             ("friction", ""),
+            ("stiffness", "1/s^2"),
+            ("damping", "1/s"),
             ("timeconst", "s"),
             ("dampratio", ""),
             ("timestep", "s"),
@@ -158,7 +183,9 @@ class ContactParams:
 
     @property
     def solref(self) -> tuple[float, float]:
-        """MuJoCo ``solref`` = (timeconst [s], dampratio)."""
+        """MuJoCo ``solref``: (-stiffness, -damping) or (timeconst [s], dampratio)."""
+        if self.solref_form == "direct":
+            return (-self.stiffness, -self.damping)
         return (self.timeconst, self.dampratio)
 
     def replace(self, **changes: object) -> ContactParams:

@@ -692,10 +692,10 @@ class ImageBuffer:
 __all__ = [
     "CHASSIS",
     "FRAME_SUFFIXES",
-    "ImageBuffer",
-    "ImageRecord",
     "WHEEL_FRAMES",
     "WORLD_FRAME",
+    "ImageBuffer",
+    "ImageRecord",
     "McapRunWriter",
     "ModelState",
     "package_versions",

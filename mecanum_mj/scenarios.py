@@ -77,7 +77,7 @@ class Scenario:
     duration: float
     q0: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
     qdot0: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
-    friction: tuple[float, float, float, float] | None = None
+    friction: tuple[float, ...] | None = None
     mode: Mode | None = None
     description: str = ""
 
@@ -220,7 +220,7 @@ def read_torque_csv(path: str | Path) -> TorqueProfile:
                              f"is missing column(s) {', '.join(missing)}; needs "
                              f"{','.join(CSV_COLUMNS)}")
     cols = [header.index(c) for c in CSV_COLUMNS]
-    rows = []
+    rows: list[list[float]] = []
     for (lineno, _), row in zip(lines[1:], reader, strict=True):
         values = []
         for c, name in zip(cols, CSV_COLUMNS, strict=True):

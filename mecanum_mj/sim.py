@@ -34,6 +34,8 @@ MAX_SPEED = 100.0
 """Any chassis speed above this [m/s or rad/s] is divergence."""
 MAX_TILT = math.radians(60.0)
 """A chassis tilted further than this from upright has tipped over."""
+PROGRESS_INTERVAL = 0.1
+"""Simulated time between calls of ``simulate_contact``'s ``progress`` callback [s]."""
 
 
 def inverse_kinematics(params: VehicleParams, theta: float, qdot: npt.ArrayLike) -> np.ndarray:
@@ -289,6 +291,7 @@ def simulate_contact(
     record_dt: float = 0.01,
     q0: npt.ArrayLike = (0.0, 0.0, 0.0),
     qdot0: npt.ArrayLike = (0.0, 0.0, 0.0),
+    progress: Callable[[float], None] | None = None,
 ) -> ContactRun:
     """Simulate the contact model from a settled start under wheel torques.
 
@@ -300,6 +303,8 @@ def simulate_contact(
       record_dt: Recording interval [s], a multiple of the timestep (rounded to one).
       q0: Initial planar pose (x, y, theta) of G in {I}.
       qdot0: Initial planar velocity in {I} (wheels and contact rollers set to match).
+      progress: Called with the simulated time [s] about every
+        :data:`PROGRESS_INTERVAL` simulated and once at the end (e.g. to drive a bar).
 
     Returns:
       The recorded :class:`ContactRun`.
@@ -330,6 +335,7 @@ def simulate_contact(
     rollers = np.zeros((nrec, NUM_WHEELS, params.n_rollers))
     contacts = np.zeros((nrec, NUM_WHEELS), dtype=int)
     max_roller = np.zeros(nrec, dtype=int)
+    report_every = max(1, round(PROGRESS_INTERVAL / (every * dt)))
 
     def record(j: int, u: np.ndarray) -> None:
         rec_q[j] = d.qpos[:7]
@@ -363,9 +369,13 @@ def simulate_contact(
                 d.ctrl[idx.actuator] = np.asarray(torque(d.time), dtype=float)
                 mujoco.mj_step(m, d)
         _check(m, d, params, "simulate_contact")
+        if progress is not None and (j + 1) % report_every == 0:
+            progress(float(d.time))
     if nstep % every == 0:
         u_end = ctrl[-1] if ctrl is not None else np.asarray(torque(d.time), dtype=float)
         record(nrec - 1, np.asarray(u_end))
+    if progress is not None:
+        progress(float(d.time))
     t = np.arange(nrec) * every * dt
     q = planar_pose(rec_q)
     q[:, 2] = np.unwrap(q[:, 2])

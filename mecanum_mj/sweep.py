@@ -68,10 +68,6 @@ class SweepResult:
     wall_s: float
 
 
-def _varied_columns(config: SweepConfig, point: Point) -> dict[str, object]:
-    return dict(point.varied)
-
-
 def execute(
     config: SweepConfig,
     points: Sequence[Point],
@@ -96,7 +92,7 @@ def execute(
         nonlocal done
         point = by_id[outcome.point_id]
         kept = {k: v for k, v in outcome.metrics.items() if k in metrics}
-        store.write(point.index, _varied_columns(config, point),
+        store.write(point.index, dict(point.varied),
                     dataclasses.replace(outcome, metrics=kept))
         done += 1
         bar.update(1)
@@ -106,12 +102,12 @@ def execute(
         for outcome in invalid:
             record(outcome)
         batches = sweep_eval.plan_batches(points, setups, config.batch)
-        stream = run_tasks(sweep_eval.contact_batch, batches, plan)
-        reduced = sweep_eval.reduced_runs(setups, config.forms)
-        for _, runs in stream:
-            for run in runs:
-                record(sweep_eval.score(setups[run.point_id], run,
-                                        reduced[run.point_id], config.forms))
+        with run_tasks(sweep_eval.contact_batch, batches, plan) as stream:
+            reduced = sweep_eval.reduced_runs(setups, config.forms)
+            for _, runs in stream:
+                for run in runs:
+                    record(sweep_eval.score(setups[run.point_id], run,
+                                            reduced[run.point_id], config.forms))
     finally:
         bar.close()
     return done
@@ -162,6 +158,7 @@ def run_sweep(
         reused = len(store.done)
         todo = [p for p in points if p.point_id not in store.done]
         computed = execute(config, todo, store, plan, metrics=metrics, progress=progress)
+        store.sort()
     wall = time.perf_counter() - start
     if not report:
         return SweepResult(out, out / RESULTS_FILE, out / SUMMARY_FILE, (), {}, computed,
@@ -175,7 +172,8 @@ def run_sweep(
     }
     summary = summarize(results, config.swept_keys, metrics, extra)
     summary_path = write_summary(out, summary)
-    plots = plot_metrics(results, config.swept_keys, metrics, out)
+    plots = plot_metrics(results, config.swept_keys, metrics, out,
+                         grid_keys=[a.key for a in config.axes])
     for spec in config.plots:
         plots.append(plot_facets(results, metric=spec.metric, x=spec.x, hue=spec.hue,
                                  panel=spec.panel, path=out / PLOT_DIR / spec.file,

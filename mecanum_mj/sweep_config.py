@@ -40,27 +40,25 @@ from __future__ import annotations
 import dataclasses
 import fnmatch
 import hashlib
-import itertools
 import json
 import math
 import os
 import tomllib
-import warnings
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
-import numpy as np
-from scipy.stats import qmc
-
 from analytic.errors import ParameterError
+from mecanum_mj.sweep_grid import Axis, Point, SampleSpec, expand, parse_axis, point_hash
 from mecanum_mj.sweep_space import SCENARIO_DEFAULTS, ParamSpec, Value, param_specs, resolve
+
+__all__ = ["Axis", "PlotSpec", "Point", "SampleSpec", "SweepConfig", "config_from_dict",
+           "find_sweep", "load_config", "point_hash", "select_metrics", "shipped_sweeps"]
 
 TOP_KEYS = ("sweep", "base", "grid", "sample", "plot")
 SWEEP_KEYS = ("name", "description", "forms", "metrics", "batch")
 SAMPLE_KEYS = ("method", "n", "seed", "ranges")
 PLOT_KEYS = ("metric", "x", "hue", "panel", "file", "title")
-SAMPLE_METHODS = ("sobol", "halton", "lhs")
-RANGE_KEYS = ("start", "stop", "num", "step", "log")
 DEFAULT_FORMS = ("lin_shih", "corrected", "corrected_rollers")
 DEFAULT_BATCH = 8
 MAX_POINTS = 100_000
@@ -100,73 +98,6 @@ def _spec(specs: Mapping[str, ParamSpec], where: str, key: str, value: Any) -> P
 
 
 @dataclasses.dataclass(frozen=True)
-class Axis:
-    """One swept parameter of the grid.
-
-    Attributes:
-      key: Dotted parameter name.
-      values: The values it takes, in file order, at least one.
-    """
-
-    key: str
-    values: tuple[Value, ...]
-
-    def __post_init__(self) -> None:
-        if not self.values:
-            raise ParameterError(f"grid.{self.key}", list(self.values),
-                                 "an axis needs at least one value")
-        if len(set(self.values)) != len(self.values):
-            raise ParameterError(f"grid.{self.key}", list(self.values),
-                                 "values must be distinct")
-
-
-@dataclasses.dataclass(frozen=True)
-class SampleSpec:
-    """A space-filling sample over numeric ranges (``scipy.stats.qmc``).
-
-    Attributes:
-      method: ``"sobol"``, ``"halton"`` or ``"lhs"``.
-      n: Number of sample points (>= 1).
-      seed: Seed of the scrambling, so the sample is reproducible.
-      ranges: (key, low, high) per sampled parameter, low < high.
-    """
-
-    method: str
-    n: int
-    seed: int
-    ranges: tuple[tuple[str, float, float], ...]
-
-    def __post_init__(self) -> None:
-        if self.method not in SAMPLE_METHODS:
-            raise ParameterError("sample.method", self.method,
-                                 f"must be one of {list(SAMPLE_METHODS)}")
-        if isinstance(self.n, bool) or not isinstance(self.n, int) or self.n < 1:
-            raise ParameterError("sample.n", self.n, "must be an integer >= 1")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, int) or self.seed < 0:
-            raise ParameterError("sample.seed", self.seed, "must be an integer >= 0")
-        if not self.ranges:
-            raise ParameterError("sample.ranges", {}, "a sample needs at least one range")
-        for key, low, high in self.ranges:
-            if not low < high:
-                raise ParameterError(f"sample.ranges.{key}", [low, high], "needs low < high")
-
-    def unit_points(self) -> np.ndarray:
-        """The sample in the unit cube, shape (n, len(ranges))."""
-        d = len(self.ranges)
-        engine: qmc.QMCEngine
-        if self.method == "sobol":
-            engine = qmc.Sobol(d, scramble=True, rng=self.seed)
-        elif self.method == "halton":
-            engine = qmc.Halton(d, scramble=True, rng=self.seed)
-        else:
-            engine = qmc.LatinHypercube(d, rng=self.seed)
-        with warnings.catch_warnings():
-            # Sobol prefers powers of two; any n is still a valid low-discrepancy prefix.
-            warnings.simplefilter("ignore", UserWarning)
-            return np.asarray(engine.random(self.n))
-
-
-@dataclasses.dataclass(frozen=True)
 class PlotSpec:
     """An extra figure: ``metric`` against ``x``, a line per ``hue``, a panel per ``panel``.
 
@@ -189,34 +120,6 @@ class PlotSpec:
     def __post_init__(self) -> None:
         if not self.file.endswith(".png") or "/" in self.file or self.file.startswith("."):
             raise ParameterError("plot.file", self.file, "must be a plain name ending in .png")
-
-
-@dataclasses.dataclass(frozen=True)
-class Point:
-    """One parameter combination of a sweep.
-
-    Attributes:
-      index: Position in the sweep's deterministic order.
-      varied: The swept values of this point, (key, value) in axis order.
-      params: Every value set by the file for this point (base and swept), sorted by key.
-      point_id: Stable hash of ``params`` (16 hex digits): the point's key in the results.
-    """
-
-    index: int
-    varied: tuple[tuple[str, Value], ...]
-    params: tuple[tuple[str, Value], ...]
-    point_id: str
-
-    @property
-    def mapping(self) -> dict[str, Value]:
-        """``params`` as a dict."""
-        return dict(self.params)
-
-
-def point_hash(params: Mapping[str, Value]) -> str:
-    """Stable 16-hex-digit hash of a flat parameter set (independent of key order)."""
-    text = json.dumps({k: params[k] for k in sorted(params)}, separators=(",", ":"))
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
 def _canonical_hash(data: Any) -> str:
@@ -278,63 +181,7 @@ class SweepConfig:
 
     def points(self) -> tuple[Point, ...]:
         """All points, grid-major (the last axis varies fastest), then sample order."""
-        specs = param_specs()
-        grid = list(itertools.product(*(a.values for a in self.axes)))
-        samples: list[tuple[Value, ...]] = [()]
-        if self.sample is not None:
-            unit = self.sample.unit_points()
-            samples = []
-            for row in unit:
-                values: list[Value] = []
-                for (key, low, high), u in zip(self.sample.ranges, row, strict=True):
-                    x = low + float(u) * (high - low)
-                    values.append(round(x) if specs[key].kind is int else x)
-                samples.append(tuple(values))
-        keys = self.swept_keys
-        base = dict(self.base)
-        out = []
-        for i, (g, s) in enumerate(itertools.product(grid, samples)):
-            varied = tuple(zip(keys, g + s, strict=True))
-            params = {**base, **dict(varied)}
-            ordered = tuple((k, params[k]) for k in sorted(params))
-            out.append(Point(i, varied, ordered, point_hash(params)))
-        return tuple(out)
-
-
-def _parse_grid_value(key: str, spec: ParamSpec, raw: Any) -> tuple[Value, ...]:
-    where = f"grid.{key}"
-    if raw == "all" and spec.choices is not None:
-        return tuple(spec.choices)
-    if isinstance(raw, list):
-        return tuple(spec.coerce(v, f"{where}[{i}]") for i, v in enumerate(raw))
-    if isinstance(raw, dict):
-        if not spec.numeric:
-            raise ParameterError(where, raw, "ranges are only for numeric parameters")
-        _check_keys(where, raw, RANGE_KEYS)
-        start = float(spec.coerce(raw.get("start"), f"{where}.start"))
-        stop = float(spec.coerce(raw.get("stop"), f"{where}.stop"))
-        if ("num" in raw) == ("step" in raw):
-            raise ParameterError(where, raw, "give exactly one of num or step")
-        if "num" in raw:
-            num = raw["num"]
-            if isinstance(num, bool) or not isinstance(num, int) or num < 1:
-                raise ParameterError(f"{where}.num", num, "must be an integer >= 1")
-            if raw.get("log", False):
-                if start <= 0 or stop <= 0:
-                    raise ParameterError(where, raw, "a log range needs start, stop > 0")
-                xs: np.ndarray = np.geomspace(start, stop, num)
-            else:
-                xs = np.linspace(start, stop, num)
-        else:
-            step = float(spec.coerce(raw["step"], f"{where}.step"))
-            if step <= 0 or stop < start:
-                raise ParameterError(where, raw, "needs step > 0 and stop >= start")
-            count = math.floor((stop - start) / step + 1e-9) + 1
-            xs = start + step * np.arange(count)
-        if spec.kind is int:
-            return tuple(dict.fromkeys(round(x) for x in xs))
-        return tuple(float(x) for x in xs)
-    return (spec.coerce(raw, f"{where}"),)
+        return expand(dict(self.base), self.axes, self.sample)
 
 
 def _known_metrics(forms: Sequence[str]) -> tuple[str, ...]:
@@ -356,84 +203,98 @@ def _validate_value(base: Mapping[str, Value], key: str, value: Value, where: st
         raise ParameterError(where, value, f"{exc.name}={exc.value!r}: {exc.valid}") from exc
 
 
-def config_from_dict(data: Mapping[str, Any]) -> SweepConfig:
-    """Validate a parsed sweep file.
+def _anchor(key: str, value: Value, root: Path | None) -> Value:
+    """A relative ``scenario.path`` is relative to the sweep file's folder."""
+    if key == "scenario.path" and root is not None and isinstance(value, str) \
+            and not Path(value).is_absolute():
+        return str(root / value)
+    return value
 
-    Raises:
-      ParameterError: naming the key, its value and what is valid, for an unknown table
-        or parameter, a wrong type, a value out of range, an empty axis or sample.
-    """
-    _check_keys("", data, TOP_KEYS)
-    specs = param_specs()
-    head = _table("sweep", data.get("sweep", {}))
-    _check_keys("sweep", head, SWEEP_KEYS)
 
+def _parse_base(data: Mapping[str, Any], specs: Mapping[str, ParamSpec],
+                root: Path | None) -> dict[str, Value]:
     base: dict[str, Value] = dict(SCENARIO_DEFAULTS)
     for key, raw in _flatten("base", _table("base", data.get("base", {})),
                              leaf_tables=False).items():
-        base[key] = _spec(specs, "base", key, raw).coerce(raw, f"base.{key}")
+        value = _spec(specs, "base", key, raw).coerce(raw, f"base.{key}")
+        base[key] = _anchor(key, value, root)
     try:
         resolve(base)
     except ParameterError as exc:
         raise ParameterError(f"base.{exc.name}", exc.value, exc.valid) from exc
+    return base
 
+
+def _parse_grid(data: Mapping[str, Any], specs: Mapping[str, ParamSpec],
+                base: Mapping[str, Value], root: Path | None) -> tuple[Axis, ...]:
     axes = []
     for key, raw in _flatten("grid", _table("grid", data.get("grid", {})),
                              leaf_tables=True).items():
         spec = _spec(specs, "grid", key, raw)
-        axis = Axis(key, _parse_grid_value(key, spec, raw))
+        axis = Axis(key, tuple(_anchor(key, v, root) for v in parse_axis(key, spec, raw)))
         for value in axis.values:
             _validate_value(base, key, value, f"grid.{key}")
         axes.append(axis)
+    return tuple(axes)
 
-    sample = None
-    if "sample" in data:
-        table = _table("sample", data["sample"])
-        _check_keys("sample", table, SAMPLE_KEYS)
-        ranges = []
-        for key, raw in _flatten("sample.ranges", _table("sample.ranges",
-                                                         table.get("ranges", {})),
-                                 leaf_tables=False).items():
-            spec = _spec(specs, "sample.ranges", key, raw)
-            where = f"sample.ranges.{key}"
-            if not spec.numeric:
-                raise ParameterError(where, raw, "only numeric parameters can be sampled; "
-                                     "put categorical ones in [grid]")
-            if any(a.key == key for a in axes):
-                raise ParameterError(where, raw, "is already a grid axis")
-            if not (isinstance(raw, list) and len(raw) == 2):
-                raise ParameterError(where, raw, "must be [low, high]")
-            low, high = (float(spec.coerce(v, where)) for v in raw)
-            for value in (low, high):
-                _validate_value(base, key, round(value) if spec.kind is int else value,
-                                where)
-            ranges.append((key, low, high))
-        sample = SampleSpec(str(table.get("method", "sobol")), table.get("n", 0),
-                            table.get("seed", 0), tuple(ranges))
 
-    forms = head.get("forms", list(DEFAULT_FORMS))
-    if not (isinstance(forms, list) and all(isinstance(f, str) for f in forms)):
-        raise ParameterError("sweep.forms", forms, "must be a list of form names")
+def _parse_sample(data: Mapping[str, Any], specs: Mapping[str, ParamSpec],
+                  base: Mapping[str, Value], axes: tuple[Axis, ...]) -> SampleSpec | None:
+    if "sample" not in data:
+        return None
+    table = _table("sample", data["sample"])
+    _check_keys("sample", table, SAMPLE_KEYS)
+    ranges = []
+    for key, raw in _flatten("sample.ranges", _table("sample.ranges", table.get("ranges", {})),
+                             leaf_tables=False).items():
+        spec = _spec(specs, "sample.ranges", key, raw)
+        where = f"sample.ranges.{key}"
+        if not spec.numeric:
+            raise ParameterError(where, raw, "only numeric parameters can be sampled; "
+                                 "put categorical ones in [grid]")
+        if any(a.key == key for a in axes):
+            raise ParameterError(where, raw, "is already a grid axis")
+        if not (isinstance(raw, list) and len(raw) == 2):
+            raise ParameterError(where, raw, "must be [low, high]")
+        low, high = (float(spec.coerce(v, where)) for v in raw)
+        for value in (low, high):
+            _validate_value(base, key, round(value) if spec.kind is int else value, where)
+        ranges.append((key, low, high))
+    return SampleSpec(str(table.get("method", "sobol")), table.get("n", 0),
+                      table.get("seed", 0), tuple(ranges))
+
+
+def _string_list(where: str, value: Any) -> list[str]:
+    if not (isinstance(value, list) and all(isinstance(v, str) for v in value)):
+        raise ParameterError(where, value, "must be a list of names")
+    return value
+
+
+def _parse_forms_and_metrics(head: Mapping[str, Any]) -> tuple[list[str], list[str],
+                                                               tuple[str, ...]]:
+    """(forms, metric patterns, every metric name those forms record)."""
+    forms = _string_list("sweep.forms", head.get("forms", list(DEFAULT_FORMS)))
     known_forms = _known_forms()
     for form in forms:
         if form not in known_forms:
             raise ParameterError("sweep.forms", form, f"must be among {list(known_forms)}")
-    metrics = head.get("metrics", ["*"])
-    if not (isinstance(metrics, list) and all(isinstance(m, str) for m in metrics)):
-        raise ParameterError("sweep.metrics", metrics, "must be a list of metric names")
+    metrics = _string_list("sweep.metrics", head.get("metrics", ["*"]))
     known = _known_metrics(forms)
     for pattern in metrics:
         if not fnmatch.filter(known, pattern):
             raise ParameterError("sweep.metrics", pattern,
                                  f"matches no metric; valid metrics are {list(known)}")
+    return forms, metrics, known
 
-    swept = [a.key for a in axes] + ([k for k, _, _ in sample.ranges] if sample else [])
-    plots = []
+
+def _parse_plots(data: Mapping[str, Any], swept: Sequence[str],
+                 kept: Sequence[str]) -> tuple[PlotSpec, ...]:
     raw_plots = data.get("plot", [])
     if isinstance(raw_plots, dict):
         raw_plots = [raw_plots]
     if not isinstance(raw_plots, list):
         raise ParameterError("plot", raw_plots, "must be a table or an array of tables")
+    plots = []
     for i, raw in enumerate(raw_plots):
         where = f"plot[{i}]"
         table = _table(where, raw)
@@ -442,27 +303,49 @@ def config_from_dict(data: Mapping[str, Any]) -> SweepConfig:
             chosen = table.get(role)
             if (role == "x" or chosen is not None) and chosen not in swept:
                 raise ParameterError(f"{where}.{role}", chosen,
-                                     f"must be a swept key: {swept}")
+                                     f"must be a swept key: {list(swept)}")
         metric = table.get("metric")
-        if not isinstance(metric, str):
-            raise ParameterError(f"{where}.metric", metric, "must name a kept metric")
-        if metric not in select_metrics(metrics, known):
+        if metric not in kept:
             raise ParameterError(f"{where}.metric", metric,
-                                 f"must be a kept metric: {list(select_metrics(metrics, known))}")
+                                 f"must be a kept metric: {list(kept)}")
         plots.append(PlotSpec(metric, table["x"], table.get("hue"), table.get("panel"),
                               str(table.get("file", f"plot_{i}.png")),
                               str(table.get("title", ""))))
+    return tuple(plots)
 
+
+def config_from_dict(data: Mapping[str, Any], *, root: Path | None = None) -> SweepConfig:
+    """Validate a parsed sweep file.
+
+    Args:
+      data: The parsed TOML.
+      root: Folder that relative ``scenario.path`` values are relative to (the sweep
+        file's; None: the working directory).
+
+    Raises:
+      ParameterError: naming the key, its value and what is valid, for an unknown table
+        or parameter, a wrong type, a value out of range, an empty axis or sample, or a
+        grid value with which no point is valid.
+    """
+    _check_keys("", data, TOP_KEYS)
+    specs = param_specs()
+    head = _table("sweep", data.get("sweep", {}))
+    _check_keys("sweep", head, SWEEP_KEYS)
+    base = _parse_base(data, specs, root)
+    axes = _parse_grid(data, specs, base, root)
+    sample = _parse_sample(data, specs, base, axes)
+    forms, metrics, known = _parse_forms_and_metrics(head)
+    swept = [a.key for a in axes] + ([k for k, _, _ in sample.ranges] if sample else [])
     config = SweepConfig(
         name=str(head.get("name", "sweep")),
         description=str(head.get("description", "")),
         base=tuple((k, base[k]) for k in sorted(base)),
-        axes=tuple(axes),
+        axes=axes,
         sample=sample,
         forms=tuple(forms),
         metrics=tuple(metrics),
         batch=head.get("batch", DEFAULT_BATCH),
-        plots=tuple(plots),
+        plots=_parse_plots(data, swept, select_metrics(metrics, known)),
         source_hash=_canonical_hash(data),
     )
     _check_combinations(config)
@@ -497,13 +380,39 @@ def _check_combinations(config: SweepConfig) -> None:
                                  f"{first.value!r}: {first.valid}")
 
 
+SHIPPED_DIR = Path(__file__).resolve().parent / "sweeps"
+"""The example sweeps shipped with the package (``mecanum_mj/sweeps/*.toml``)."""
+
+
+def shipped_sweeps() -> dict[str, Path]:
+    """Name -> path of every shipped sweep file."""
+    return {p.stem: p for p in sorted(SHIPPED_DIR.glob("*.toml"))}
+
+
+def find_sweep(name_or_path: str | os.PathLike[str]) -> Path:
+    """A sweep file by path, or by the name of a shipped sweep (``"rollers_by_mode"``).
+
+    Raises:
+      ParameterError: neither a file nor a shipped name (the message lists the names).
+    """
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    shipped = shipped_sweeps()
+    if str(name_or_path) in shipped:
+        return shipped[str(name_or_path)]
+    raise ParameterError("path", os.fspath(name_or_path),
+                         f"no such sweep file, nor a shipped sweep: {sorted(shipped)}")
+
+
 def load_config(path: str | os.PathLike[str]) -> SweepConfig:
-    """Read and validate a sweep TOML file.
+    """Read and validate a sweep TOML file (a path, or a shipped sweep's name).
 
     Raises:
       ParameterError: for a missing file, invalid TOML or an invalid sweep (see
         :func:`config_from_dict`).
     """
+    path = find_sweep(path)
     try:
         with open(path, "rb") as fh:
             data = tomllib.load(fh)
@@ -511,7 +420,7 @@ def load_config(path: str | os.PathLike[str]) -> SweepConfig:
         raise ParameterError("path", os.fspath(path), "no such sweep file") from exc
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError("path", os.fspath(path), f"is not valid TOML: {exc}") from exc
-    return config_from_dict(data)
+    return config_from_dict(data, root=path.resolve().parent)
 
 
 def select_metrics(patterns: Sequence[str], names: Sequence[str]) -> tuple[str, ...]:

@@ -82,7 +82,8 @@ def plan_batches(points: Sequence[Point], setups: Mapping[str, PointSetup],
     """Group the valid points by structure and cut each group into batches of ``size``.
 
     The batches depend only on the points and ``size``, never on the worker count, so
-    every point runs in the same batch whatever the parallelism.
+    every point runs in the same batch whatever the parallelism. They are ordered by
+    estimated cost, longest first.
     """
     groups: dict[tuple[object, ...], list[Point]] = defaultdict(list)
     for p in points:
@@ -92,8 +93,17 @@ def plan_batches(points: Sequence[Point], setups: Mapping[str, PointSetup],
     for key, members in groups.items():
         for i in range(0, len(members), size):
             chunk = members[i:i + size]
-            batches.append(Batch(repr(key), tuple((p.point_id, p.params) for p in chunk)))
-    return batches
+            cost = sum(_cost(setups[p.point_id]) for p in chunk)
+            batches.append((cost, Batch(repr(key), tuple((p.point_id, p.params)
+                                                         for p in chunk))))
+    # Longest first, so the last batches to finish are short ones (less idle tail).
+    return [b for _, b in sorted(batches, key=lambda cb: -cb[0])]
+
+
+def _cost(setup: PointSetup) -> float:
+    """Rough cost of a contact run: steps x bodies (rollers dominate the body count)."""
+    steps = (float(setup.scenario.duration) + setup.contact.settle_time) / setup.contact.timestep
+    return steps * (5 + 4 * setup.vehicle.n_rollers)
 
 
 def contact_batch(batch: Batch, *, nthread: int = 1) -> list[ContactOutcome]:
@@ -123,8 +133,13 @@ def _decimation(n_steps: int) -> int:
     return next(d for d in range(want, 0, -1) if n_steps % d == 0)
 
 
-def _reduced_key(setup: PointSetup) -> tuple[float, tuple[float, ...]]:
-    return (float(setup.scenario.duration), tuple(float(t) for t in setup.scenario.torque.t))
+def _reduced_steps(setup: PointSetup) -> int:
+    """Reduced-model steps of a run: its duration rounded to whole steps."""
+    return max(1, round(float(setup.scenario.duration) / REDUCED_DT))
+
+
+def _reduced_key(setup: PointSetup) -> tuple[int, tuple[float, ...]]:
+    return (_reduced_steps(setup), tuple(float(t) for t in setup.scenario.torque.t))
 
 
 def _tracks(traj: object, rows: Sequence[int], forms: Sequence[str]) -> dict[str, Track]:
@@ -138,12 +153,11 @@ def _tracks(traj: object, rows: Sequence[int], forms: Sequence[str]) -> dict[str
 
 def _simulate(setups: Sequence[PointSetup], forms: Sequence[str]) -> object:
     scen = [s.scenario for s in setups for _ in forms]
-    duration = float(scen[0].duration)
-    n_steps = round(duration / REDUCED_DT)
+    n_steps = _reduced_steps(setups[0])
     return simulate(
         [s.vehicle for s in setups for _ in forms], list(forms) * len(setups),
         TorqueProfile(scen[0].torque.t, np.stack([s.torque.tau for s in scen])),
-        t_end=duration, dt=REDUCED_DT,
+        t_end=n_steps * REDUCED_DT, dt=REDUCED_DT,
         q0=np.stack([s.q0 for s in scen]), qdot0=np.stack([s.qdot0 for s in scen]),
         decimation=_decimation(n_steps),
     )
@@ -153,8 +167,9 @@ def reduced_runs(setups: Mapping[str, PointSetup], forms: Sequence[str]
                  ) -> dict[str, dict[str, Track] | MecanumError]:
     """Every point's reduced-model tracks, one per form.
 
-    All points with the same duration and torque-knot times (e.g. all Table 2 modes) and
-    all their forms go into one batched ``simulate`` call. If that call fails (one point
+    All points with the same duration (in whole steps of :data:`REDUCED_DT`) and
+    torque-knot times (e.g. all Table 2 modes) and all their forms go into one batched
+    ``simulate`` call. If that call fails (one point
     diverging stops a batch), its points are rerun one by one so only the culprit fails.
 
     Returns:

@@ -67,12 +67,44 @@ def _dask() -> Any:
     return distributed
 
 
+class TaskStream(Iterator[tuple[int, R]]):
+    """Results of started tasks, (task index, result) in completion order.
+
+    Use it as a context manager (or call :meth:`close`): closing cancels what has not
+    started and releases the pool or the Dask client and cluster, also when the caller
+    stops early.
+    """
+
+    def __init__(self, results: Iterator[tuple[int, R]],
+                 release: Callable[[], None] = lambda: None) -> None:
+        self._results = results
+        self._release = release
+        self._closed = False
+
+    def __next__(self) -> tuple[int, R]:
+        if self._closed:
+            raise StopIteration
+        return next(self._results)
+
+    def close(self) -> None:
+        """Cancel pending tasks and release the workers (idempotent)."""
+        if not self._closed:
+            self._closed = True
+            self._release()
+
+    def __enter__(self) -> TaskStream[R]:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
 def run_tasks(
     fn: Callable[..., R],
     tasks: Sequence[T],
     plan: ExecPlan,
-) -> Iterator[tuple[int, R]]:
-    """Start ``fn(task, nthread=...)`` for every task now; the returned iterator yields
+) -> TaskStream[R]:
+    """Start ``fn(task, nthread=...)`` for every task now; the returned stream yields
     (task index, result) as each finishes (in completion order).
 
     Pool tasks are submitted before this returns, so the caller can do other work (the
@@ -90,37 +122,34 @@ def run_tasks(
       MecanumError: Dask was asked for but is not installed.
     """
     if not tasks:
-        return iter(())
+        return TaskStream(iter(()))
     if plan.scheduler is not None:
         return _run_dask(fn, tasks, plan)
     nproc, nthread = plan.split(len(tasks))
     call = functools.partial(fn, nthread=nthread)
     if nproc == 1:
-        return ((i, call(task)) for i, task in enumerate(tasks))
+        return TaskStream((i, call(task)) for i, task in enumerate(tasks))
     ctx = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
     pool = concurrent.futures.ProcessPoolExecutor(nproc, mp_context=ctx)
     futures = {pool.submit(call, task): i for i, task in enumerate(tasks)}
-    return _drain_pool(pool, futures)
+    return TaskStream(_drain_pool(futures),
+                      lambda: pool.shutdown(wait=True, cancel_futures=True))
 
 
-def _drain_pool(pool: concurrent.futures.ProcessPoolExecutor,
-                futures: dict[concurrent.futures.Future[Any], int]) -> Iterator[tuple[int, Any]]:
-    try:
-        for future in concurrent.futures.as_completed(futures):
-            try:
-                result = future.result()
-            except concurrent.futures.process.BrokenProcessPool as exc:
-                raise SimulationError(
-                    f"a worker process died while running batch {futures[future]}; "
-                    "finished points are saved, run the sweep again to resume"
-                ) from exc
-            yield futures[future], result
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+def _drain_pool(futures: dict[concurrent.futures.Future[Any], int]
+                ) -> Iterator[tuple[int, Any]]:
+    for future in concurrent.futures.as_completed(futures):
+        try:
+            result = future.result()
+        except concurrent.futures.process.BrokenProcessPool as exc:
+            raise SimulationError(
+                f"a worker process died while running batch {futures[future]}; "
+                "finished points are saved, run the sweep again to resume"
+            ) from exc
+        yield futures[future], result
 
 
-def _run_dask(fn: Callable[..., R], tasks: Sequence[T], plan: ExecPlan) -> Iterator[
-        tuple[int, R]]:
+def _run_dask(fn: Callable[..., R], tasks: Sequence[T], plan: ExecPlan) -> TaskStream[R]:
     distributed = _dask()
     cluster = None
     if plan.scheduler == "local":
@@ -133,15 +162,12 @@ def _run_dask(fn: Callable[..., R], tasks: Sequence[T], plan: ExecPlan) -> Itera
         client = distributed.Client(plan.scheduler)
     call = functools.partial(fn, nthread=1)
     futures = {client.submit(call, task, pure=False): i for i, task in enumerate(tasks)}
-    return _drain_dask(distributed, client, cluster, futures)
 
-
-def _drain_dask(distributed: Any, client: Any, cluster: Any,
-                futures: dict[Any, int]) -> Iterator[tuple[int, Any]]:
-    try:
-        for future in distributed.as_completed(list(futures)):
-            yield futures[future], future.result()
-    finally:
+    def release() -> None:
+        client.cancel(list(futures))
         client.close()
         if cluster is not None:
             cluster.close()
+
+    results = ((futures[f], f.result()) for f in distributed.as_completed(list(futures)))
+    return TaskStream(results, release)

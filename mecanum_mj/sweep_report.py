@@ -20,11 +20,13 @@ SUMMARY_FILE = "summary.json"
 PLOT_DIR = "plots"
 
 
-def _value(text: str) -> float | str:
-    try:
-        return float(text)
-    except ValueError:
-        return text
+def _value(text: str) -> int | float | str:
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
 
 
 def summarize(results: StoredResults, swept: Sequence[str], metrics: Sequence[str],
@@ -91,9 +93,12 @@ def _safe(name: str) -> str:
 
 
 def plot_metrics(results: StoredResults, swept: Sequence[str], metrics: Sequence[str],
-                 out_dir: str | os.PathLike[str]) -> list[Path]:
-    """One PNG per metric with one panel per swept parameter: every ok point as a dot and
-    the mean over the other parameters as a line. Returns the files written."""
+                 out_dir: str | os.PathLike[str], *,
+                 grid_keys: Sequence[str] | None = None) -> list[Path]:
+    """One PNG per metric with one panel per swept parameter: every ok point as a dot and,
+    for grid axes (``grid_keys``; default all), the mean over the other parameters as a
+    line. Sampled parameters get dots only: their values are all different, so a mean per
+    value would only trace the noise. Returns the files written."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -114,7 +119,7 @@ def plot_metrics(results: StoredResults, swept: Sequence[str], metrics: Sequence
             x, labels = _axis_values(rows, key)
             ax.plot(x, y, ".", alpha=0.5, color="tab:blue")
             xs = np.unique(x)
-            if xs.size <= 40:
+            if grid_keys is None or key in grid_keys:
                 ax.plot(xs, [y[x == v].mean() for v in xs], "-", color="tab:red",
                         label="mean")
             if labels:
@@ -149,8 +154,9 @@ def plot_facets(results: StoredResults, *, metric: str, x: str, hue: str | None,
         if key is not None and key not in results.columns:
             raise ParameterError(f"plot.{role}", key,
                                  f"must be a results column: {list(results.columns)}")
-    ok = [r for r in results.rows if r["status"] == PointStatus.OK.value
-          and r[metric] != "" and math.isfinite(float(r[metric]))]
+    ok = sorted((r for r in results.rows if r["status"] == PointStatus.OK.value
+                 and r[metric] != "" and math.isfinite(float(r[metric]))),
+                key=lambda r: int(r["index"]))  # sweep order: values in file order
     panels = list(dict.fromkeys(r[panel] for r in ok)) if panel else [""]
     hues = list(dict.fromkeys(r[hue] for r in ok)) if hue else [""]
     ncol = min(5, len(panels))

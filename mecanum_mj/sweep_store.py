@@ -196,6 +196,17 @@ class ResultStore:
         os.fsync(self._fh.fileno())
         self.done[outcome.point_id] = dict(zip(self.columns, row, strict=True))
 
+    def sort(self) -> None:
+        """Rewrite the table in sweep order (by ``index``) instead of completion order, so
+        a finished sweep's file is the same however it was run. Atomic (a kill leaves the
+        old or the new file, both complete)."""
+        self._fh.close()
+        path = self.out_dir / RESULTS_FILE
+        rows = sorted(self.done.values(), key=lambda r: int(r["index"]))
+        self._rewrite(path, rows)
+        self._fh = open(path, "a", encoding="utf-8", newline="")
+        self._writer = csv.writer(self._fh, lineterminator="\n")
+
     def close(self) -> None:
         """Close the table."""
         self._fh.close()

@@ -91,7 +91,7 @@ def test_missing_csv(tmp_path):
 def test_named_scenarios_and_errors():
     for name in scenarios.scenario_names():
         assert scenarios.named(name).duration > 0
-    with pytest.raises(ParameterError, match="scenario='nowhere'.*tour"):
+    with pytest.raises(ParameterError, match=r"scenario='nowhere'.*tour"):
         scenarios.named("nowhere")
     with pytest.raises(ParameterError, match="torque"):
         scenarios.mode_scenario("north", torque=-1.0)

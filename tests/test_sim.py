@@ -129,3 +129,24 @@ def test_batched_stepping_matches_a_plain_step_loop_bit_for_bit() -> None:
             ref.append(np.array(d.qpos[:7]))
     np.testing.assert_array_equal(run.pos, np.array(ref)[:, :3])
     np.testing.assert_array_equal(run.quat, np.array(ref)[:, 3:7])
+
+
+def test_progress_reports_simulated_time_every_tenth_of_a_second() -> None:
+    seen: list[float] = []
+    run = simulate_contact(VehicleParams(), None, TorqueProfile.constant([0.1] * 4), 0.5,
+                           progress=seen.append)
+    # 0.1 s, 0.2 s, ... 0.5 s, then the final call at t_end: the calls are step times,
+    # exact multiples of the timestep, so 1e-9 s is rounding of their sum only.
+    np.testing.assert_allclose(seen, [0.1, 0.2, 0.3, 0.4, 0.5, 0.5], atol=1e-9)
+    assert seen[-1] == pytest.approx(run.t[-1], abs=1e-9)  # same rounding as above
+
+
+def test_direct_solref_form_reaches_the_model() -> None:
+    contact = ContactParams(stiffness=4000.0, damping=30.0)
+    assert contact.solref == (-4000.0, -30.0)
+    from mecanum_mj.model import build_model
+    np.testing.assert_array_equal(build_model(VehicleParams(), contact).pair_solref,
+                                  np.tile([-4000.0, -30.0], (4 * VehicleParams().n_rollers, 1)))
+    assert ContactParams(solref_form="timeconst").solref == (0.02, 1.0)
+    with pytest.raises(ParameterError, match="damping"):
+        ContactParams(damping=0.0)

@@ -66,6 +66,8 @@ def test_results_do_not_depend_on_the_number_of_workers(serial, tmp_path):
     out, _ = serial
     run_sweep(_config(), tmp_path, workers=2, progress=False)
     assert _rows(tmp_path) == _rows(out)
+    # A finished table is in sweep order, so the files are identical byte for byte.
+    assert (tmp_path / RESULTS_FILE).read_bytes() == (out / RESULTS_FILE).read_bytes()
 
 
 def test_a_killed_sweep_resumes_without_recomputing_or_losing_points(serial, tmp_path):
@@ -152,3 +154,20 @@ def test_rollout_threads_give_the_same_rows_as_one_thread(tmp_path):
     run_sweep(cfg, tmp_path / "one", workers=1, progress=False, report=False)
     run_sweep(cfg, tmp_path / "two", workers=2, progress=False, report=False)
     assert _rows(tmp_path / "two") == _rows(tmp_path / "one")
+
+
+def test_the_command_line_runs_and_resumes(tmp_path, capsys):
+    from mecanum_mj import sweep_cli
+
+    path = tmp_path / "tiny.toml"
+    path.write_text(f'[sweep]\nmetrics = ["*.headline"]\n'
+                    f'[base]\nscenario.duration = {DURATION}\n'
+                    '[grid]\nscenario.mode = ["north", "west"]\n')
+    args = [str(path), "--out", str(tmp_path / "out"), "--workers", "1", "--no-progress"]
+    assert sweep_cli.main(args) == 0
+    assert "2 computed, 0 reused" in capsys.readouterr().out
+    assert sweep_cli.main(args) == 0
+    assert "0 computed, 2 reused" in capsys.readouterr().out
+    path.write_text(path.read_text().replace('"west"', '"east"'))
+    assert sweep_cli.main(args) == 2
+    assert "--force" in capsys.readouterr().err

@@ -133,7 +133,7 @@ def test_file_hash_ignores_layout_but_not_values(tmp_path):
 
 
 def test_missing_or_broken_file(tmp_path):
-    with pytest.raises(ParameterError, match="no such"):
+    with pytest.raises(ParameterError, match="rollers_by_mode"):
         load_config(tmp_path / "nope.toml")
     bad = tmp_path / "bad.toml"
     bad.write_text("[grid\n")
@@ -149,6 +149,19 @@ def test_scenario_friction_applies_unless_the_sweep_sets_it():
 
 
 @pytest.mark.parametrize("path", sorted(SWEEPS.glob("*.toml")), ids=lambda p: p.name)
-def test_shipped_sweeps_are_valid(path):
+def test_shipped_sweeps_are_valid_and_found_by_name(path):
     cfg = load_config(path)
     assert cfg.n_points >= 1
+    assert load_config(path.stem).source_hash == cfg.source_hash
+
+
+def test_a_csv_scenario_path_is_relative_to_the_sweep_file(tmp_path):
+    from mecanum_mj.scenarios import write_torque_csv
+
+    write_torque_csv(tmp_path / "push.csv", [0.0, 0.5], [[0, 0, 0, 0], [-0.2, 0.2, 0.2, -0.2]])
+    sweep = tmp_path / "s.toml"
+    sweep.write_text('[base]\nscenario.kind = "csv"\nscenario.path = "push.csv"\n'
+                     '[grid]\nvehicle.n_rollers = [8, 10]\n')
+    cfg = load_config(sweep)
+    assert dict(cfg.base)["scenario.path"] == str(tmp_path / "push.csv")
+    assert resolve(cfg.points()[0].mapping).scenario.duration == 0.5

@@ -42,8 +42,17 @@ def test_spare_cores_become_threads():
 
 
 def test_a_dead_worker_is_a_simulation_error():
-    with pytest.raises(SimulationError, match="resume"):
-        list(run_tasks(_die, [1, 2], ExecPlan(2)))
+    with pytest.raises(SimulationError, match="resume"), run_tasks(_die, [1, 2],
+                                                                   ExecPlan(2)) as stream:
+        list(stream)
+
+
+def test_closing_early_cancels_the_rest():
+    with run_tasks(_square, list(range(50)), ExecPlan(2)) as stream:
+        first = next(stream)
+    assert first[1][:2] == (first[0], first[0] ** 2)
+    with pytest.raises(StopIteration):
+        next(stream)
 
 
 def test_missing_dask_names_the_extra(monkeypatch):

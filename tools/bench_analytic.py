@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import math
 import time
 from collections.abc import Callable, Sequence
@@ -86,6 +87,7 @@ def measure_throughput(batch: int, t_end: float, *, per_vehicle: bool,
 class Race:
     """simulate() against solve_ivp on one trajectory at equal final accuracy."""
 
+    name: str
     ivp_error: float
     ivp_seconds: float
     ivp_evaluations: int
@@ -108,16 +110,28 @@ def _best_time(fn: Callable[[], object], repeats: int) -> float:
     return best
 
 
-def race(t_end: float = 10.0, *, repeats: int = 3) -> Race:
-    """Integrate one smooth, turning trajectory both ways; see the module doc."""
+def race(kind: str, t_end: float, *, repeats: int = 3) -> Race:
+    """Integrate one turning trajectory both ways; see the module doc.
+
+    Args:
+      kind: ``"profile"``: the piecewise-linear :func:`seed_like_profile` (the seed's
+        use); ``"smooth"``: a smooth callable (sinusoids).
+      t_end: Duration [s].
+      repeats: Timings are the best of this many runs.
+    """
     params = VehicleParams(com_x=0.02, com_y=-0.03)
     model = body_model(params, "corrected")
-    amp = np.array([0.5, -0.3, 0.4, 0.2])
-    freq = np.array([0.7, 1.1, 0.5, 0.9])
+    torque: TorqueProfile | Callable[[float], np.ndarray]
+    if kind == "profile":
+        torque = seed_like_profile(t_end)
+        breaks = [float(t) for t in torque.t if 0 < t < t_end]
+    else:
+        amp, freq = np.array([0.5, -0.3, 0.4, 0.2]), np.array([0.7, 1.1, 0.5, 0.9])
 
-    def torque(t: float) -> np.ndarray:
-        return amp * np.sin(freq * t) + 0.1
+        def torque(t: float) -> np.ndarray:
+            return amp * np.sin(freq * t) + 0.1
 
+        breaks = []
     G, Minv, Mrot = model.G, model.M_inv, model.M_rot
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:
@@ -130,26 +144,44 @@ def race(t_end: float = 10.0, *, repeats: int = 3) -> Race:
         return np.array([cs * nu[0] - sn * nu[1], sn * nu[0] + cs * nu[1], nu[2], *nudot])
 
     y0 = np.array([0.0, 0.0, 0.0, 0.2, 0.5, 1.0])
-    ref = solve_ivp(rhs, (0, t_end), y0, method="DOP853", rtol=1e-13, atol=1e-13).y[:3, -1]
+    # Reference: DOP853 at rtol 1e-13, restarted at every kink of the torque profile.
+    y, edges = y0, [0.0, *breaks, t_end]
+    for t0, t1 in itertools.pairwise(edges):
+        y = solve_ivp(rhs, (t0, t1), y, method="DOP853", rtol=1e-13, atol=1e-13).y[:, -1]
+    ref = y[:3]
 
     def final_error(q: np.ndarray) -> float:
         return float(np.max(np.abs(q - ref)))
 
+    def ivp_run() -> object:
+        return solve_ivp(rhs, (0, t_end), y0, method="RK45", rtol=1e-9, atol=1e-12)
+
     ivp = solve_ivp(rhs, (0, t_end), y0, method="RK45", rtol=1e-9, atol=1e-12)
     ivp_error = final_error(ivp.y[:3, -1])
-    ivp_seconds = _best_time(lambda: solve_ivp(rhs, (0, t_end), y0, method="RK45",
-                                               rtol=1e-9, atol=1e-12), repeats)
+    ivp_seconds = _best_time(ivp_run, repeats)
 
     def run(n: int) -> np.ndarray:
         return simulate(params, "corrected", torque, t_end=t_end, dt=t_end / n,
                         qdot0=[0.2, 0.5, 1.0], decimation=n, squeeze=True).q[-1]
 
-    n = 50
+    # Step counts that keep the profile's knots (multiples of 0.1 s) on step boundaries.
+    n = round(t_end / 0.1)
     while final_error(run(n)) > ivp_error:
-        n = int(n * 1.25) + 1
-    rk4_error = final_error(run(n))
-    rk4_seconds = _best_time(lambda: run(n), repeats)
-    return Race(ivp_error, ivp_seconds, int(ivp.nfev), t_end / n, rk4_error, rk4_seconds)
+        n *= 2
+    lo, hi = n // 2, n
+    while hi - lo > max(1, hi // 20) and lo >= round(t_end / 0.1):
+        mid = (lo + hi) // 2
+        mid -= mid % round(t_end / 0.1)
+        if mid <= lo:
+            break
+        if final_error(run(mid)) <= ivp_error:
+            hi = mid
+        else:
+            lo = mid
+    rk4_error = final_error(run(hi))
+    rk4_seconds = _best_time(lambda: run(hi), repeats)
+    return Race(kind, ivp_error, ivp_seconds, int(ivp.nfev), t_end / hi, rk4_error,
+                rk4_seconds)
 
 
 def benchmark(*, quick: bool = False, batches: Sequence[int] = (1, 100, 10_000)) -> str:
@@ -165,18 +197,20 @@ def benchmark(*, quick: bool = False, batches: Sequence[int] = (1, 100, 10_000))
             verdict = ("  ok" if m.rate >= THROUGHPUT_TARGET else "  MISSED") if target else ""
             lines.append(f"{m.scenario:<12} {b:>7} {m.seconds:>9.3f} {m.rate:>14.3e}  "
                          f"{target}{verdict}")
-    r = race(5.0 if quick else 10.0)
-    lines += [
-        "",
-        "one trajectory at equal final accuracy (max |q - q_ref| at t_end, reference DOP853 "
-        "rtol 1e-13)",
-        f"  solve_ivp RK45 rtol 1e-9 : error {r.ivp_error:.2e}, {r.ivp_evaluations} RHS "
-        f"evaluations, {r.ivp_seconds * 1e3:.1f} ms",
-        f"  simulate RK4 dt {r.rk4_dt * 1e3:.3g} ms : error {r.rk4_error:.2e}, "
-        f"{r.rk4_seconds * 1e3:.1f} ms",
-        f"  speed-up {r.speedup:.1f}x  (target >= {RACE_TARGET:g}x"
-        f"{': ok' if r.speedup >= RACE_TARGET else ': MISSED'})",
-    ]
+    lines += ["", "one trajectory at equal final accuracy (max |q - q_ref| at t_end; reference "
+              "DOP853 rtol 1e-13 restarted at the profile's kinks)"]
+    for kind, label in (("profile", "seed-like piecewise-linear profile"),
+                        ("smooth", "smooth callable torque")):
+        r = race(kind, t_end)
+        lines += [
+            f"  {label}, {t_end:g} s:",
+            f"    solve_ivp RK45 rtol 1e-9 : error {r.ivp_error:.2e}, {r.ivp_evaluations} RHS "
+            f"evaluations, {r.ivp_seconds * 1e3:.1f} ms",
+            f"    simulate RK4 dt {r.rk4_dt * 1e3:.3g} ms : error {r.rk4_error:.2e}, "
+            f"{r.rk4_seconds * 1e3:.1f} ms",
+            f"    speed-up {r.speedup:.1f}x  (target >= {RACE_TARGET:g}x"
+            f"{': ok' if r.speedup >= RACE_TARGET else ': MISSED'})",
+        ]
     return "\n".join(lines)
 
 

@@ -57,21 +57,38 @@ def _time(config: SweepConfig, workers: int, scheduler: str | None) -> float:
 
 
 def bench(*, quick: bool = True, repeat: int = 1, dask: bool = True) -> dict[str, Any]:
-    """Time the sweep on 1 and 2 local workers and on a 2-worker Dask LocalCluster.
+    """Time the sweep on 1 and 2 local workers and on the Dask path with 2 workers.
+
+    The Dask path is timed twice: ``--dask`` (a ``LocalCluster`` started and stopped by
+    the sweep, as a user of ``--dask`` pays) and ``--scheduler ADDRESS`` against a
+    2-worker ``LocalCluster`` already running and warmed by one sweep (the per-sweep cost
+    on a standing cluster).
 
     Returns the rows and the derived ratios: ``efficiency`` = (2-worker points/s) /
-    (2 x 1-worker points/s), ``dask_overhead`` = Dask wall / local 2-worker wall - 1.
-    The best of ``repeat`` runs is kept for each (the machine is shared).
+    (2 x 1-worker points/s); ``dask_overhead`` and ``dask_address_overhead`` = Dask wall /
+    local 2-worker wall - 1. The best of ``repeat`` runs is kept for each (the machine is
+    shared).
     """
     config = bench_config(quick=quick)
     _time(config, 2, None)  # warm caches (imports, page cache) before timing
     cases: list[tuple[str, int, str | None]] = [("local", 1, None), ("local", 2, None)]
+    cluster = None
     if dask:
-        cases.append(("dask LocalCluster", 2, "local"))
-    rows = []
-    for label, workers, scheduler in cases:
-        wall = min(_time(config, workers, scheduler) for _ in range(repeat))
-        rows.append(BenchRow(label, workers, config.n_points, wall))
+        from dask.distributed import LocalCluster
+
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=40)
+        _time(config, 2, cluster.scheduler_address)  # its workers import the project once
+        cases += [("dask --dask", 2, "local"),
+                  ("dask --scheduler", 2, cluster.scheduler_address)]
+    try:
+        rows = []
+        for label, workers, scheduler in cases:
+            wall = min(_time(config, workers, scheduler) for _ in range(repeat))
+            rows.append(BenchRow(label, workers, config.n_points, wall))
+    finally:
+        if cluster is not None:
+            cluster.close()
     one, two = rows[0], rows[1]
     out: dict[str, Any] = {
         "rows": rows,
@@ -79,26 +96,31 @@ def bench(*, quick: bool = True, repeat: int = 1, dask: bool = True) -> dict[str
     }
     if dask:
         out["dask_overhead"] = rows[2].wall_s / two.wall_s - 1.0
+        out["dask_address_overhead"] = rows[3].wall_s / two.wall_s - 1.0
     return out
 
 
 def format_report(result: dict[str, Any]) -> str:
     """The benchmark as a text table."""
-    lines = [f"{'path':<20}{'workers':>8}{'points':>8}{'wall [s]':>10}{'points/s':>10}"]
+    lines = [f"{'path':<18}{'workers':>8}{'points':>8}{'wall [s]':>10}{'points/s':>10}"]
     for row in result["rows"]:
-        lines.append(f"{row.label:<20}{row.workers:>8}{row.points:>8}{row.wall_s:>10.2f}"
+        lines.append(f"{row.label:<18}{row.workers:>8}{row.points:>8}{row.wall_s:>10.2f}"
                      f"{row.points_per_s:>10.2f}")
     lines.append(f"2-worker parallel efficiency: {100 * result['efficiency']:.1f}% "
                  "(target >= 90%)")
     if "dask_overhead" in result:
-        lines.append(f"Dask LocalCluster overhead vs local pool (2 workers): "
-                     f"{100 * result['dask_overhead']:+.1f}%")
+        lines.append(f"Dask overhead vs local pool, 2 workers: "
+                     f"{100 * result['dask_overhead']:+.1f}% with --dask (LocalCluster "
+                     "start and stop included), "
+                     f"{100 * result['dask_address_overhead']:+.1f}% with --scheduler on a "
+                     "running LocalCluster")
     return "\n".join(lines)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="40 points of 1 s instead of 60 of 2 s")
+    parser.add_argument("--quick", action="store_true",
+                        help="40 points of 1 s instead of 60 of 2 s")
     parser.add_argument("--repeat", type=int, default=1, help="best of N runs per case")
     parser.add_argument("--no-dask", action="store_true", help="skip the Dask case")
     args = parser.parse_args(argv)

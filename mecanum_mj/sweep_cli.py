@@ -1,0 +1,61 @@
+"""The ``mecanum-mj sweep FILE --out DIR`` command: its options and what it runs."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from analytic.errors import MecanumError
+from mecanum_mj.sweep import run_sweep
+from mecanum_mj.sweep_exec import default_workers
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the sweep options to ``parser`` (a subcommand's parser)."""
+    parser.add_argument("file", help="sweep TOML file (see mecanum_mj/sweeps/ for examples)")
+    parser.add_argument("--out", required=True,
+                        help="results folder; running again into it resumes the sweep")
+    parser.add_argument("--workers", type=int, default=None,
+                        help=f"cores to use (default: all, here {default_workers()})")
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--dask", action="store_true",
+                       help="run on a Dask LocalCluster of --workers processes "
+                            "(needs: pip install 'mecanum-mj[cluster]')")
+    where.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                       help="run on the Dask scheduler at ADDRESS, e.g. tcp://host:8786")
+    parser.add_argument("--force", action="store_true",
+                        help="resume into a folder that holds a different sweep, reusing "
+                             "the points whose parameters are unchanged")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the sweep the parsed options describe; print where the results are.
+
+    Returns 0 when every point is ok, 1 when some failed or were invalid (the table says
+    which and why), 2 for an invalid sweep file or folder.
+    """
+    scheduler = "local" if args.dask else args.scheduler
+    try:
+        result = run_sweep(args.file, args.out, workers=args.workers, scheduler=scheduler,
+                           progress=not args.no_progress, force=args.force)
+    except MecanumError as exc:
+        print(f"mecanum-mj sweep: {exc}", file=sys.stderr)
+        return 2
+    counts = ", ".join(f"{n} {status}" for status, n in result.counts.items())
+    print(f"{result.results}: {counts} ({result.computed} computed, {result.reused} reused, "
+          f"{result.wall_s:.1f} s)")
+    print(f"{result.summary}; {len(result.plots)} plots in {result.out_dir / 'plots'}")
+    return 0 if result.counts.get("ok", 0) == sum(result.counts.values()) else 1
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Stand-alone entry point: ``python -m mecanum_mj.sweep_cli FILE --out DIR``."""
+    parser = argparse.ArgumentParser(prog="mecanum-mj sweep", description=run_sweep.__doc__
+                                     and run_sweep.__doc__.splitlines()[0])
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,123 @@
+"""The command line as a user runs it: outputs, JSON, bad input, interruption."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from mecanum_mj.cli import main
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def _run(capsys, *argv: str) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as exc:
+        code = main(list(argv))
+        raise SystemExit(code)
+    out, err = capsys.readouterr()
+    return int(exc.value.code or 0), out, err
+
+
+def test_modes_reduced_only_json_records(capsys):
+    code, out, _ = _run(capsys, "modes", "--reduced-only", "--json", "--duration", "0.5")
+    assert code == 0
+    records = json.loads(out)
+    assert len(records) == 10 * 3  # ten modes, three default forms
+    for r in records:
+        assert {"mode", "form", "t_end", "q", "qdot"} <= set(r)
+        assert r["t_end"] == 0.5 and len(r["q"]) == 3 and len(r["qdot"]) == 3
+
+
+def test_modes_table_with_contact_model(capsys):
+    code, out, _ = _run(capsys, "modes", "--mode", "north", "rotate_ccw", "--duration", "0.5")
+    assert code == 0
+    assert "mode_north" in out and "mode_rotate_ccw" in out and "corrected_rollers" in out
+    assert "all models move the way the table names" in out
+
+
+def test_coast_writes_every_output(capsys, tmp_path):
+    from mcap.reader import make_reader
+
+    out_dir = tmp_path / "coast"
+    code, out, _ = _run(capsys, "coast", "--duration", "1", "--out", str(out_dir))
+    assert code == 0, out
+    names = {p.name for p in out_dir.iterdir()}
+    assert {"run.mcap", "summary.json", "figure6.png", "figure7.png", "errors.png",
+            "run.npz"} <= names
+    assert not [n for n in names if n.endswith(".part")]
+    summary = json.loads((out_dir / "summary.json").read_text())
+    assert set(summary["models"]) == {"contact", "lin_shih", "corrected", "corrected_rollers"}
+    with open(out_dir / "run.mcap", "rb") as fh:
+        reader = make_reader(fh, validate_crcs=True)
+        topics = {ch.topic for ch in reader.get_summary().channels.values()}
+        count = sum(1 for _ in reader.iter_messages())
+    assert {"/tf", "/scene", "/contact/pose", "/corrected/pose", "/errors"} <= topics
+    assert count > 100
+
+
+@pytest.mark.parametrize(
+    ("argv", "needle"),
+    [
+        (["nowhere"], "invalid choice"),
+        (["modes", "--torque", "-1"], "--torque"),
+        (["modes", "--torque", "nan"], "--torque"),
+        (["modes", "--duration", "0"], "--duration"),
+        (["modes", "--rollers", "2"], "n_rollers"),
+        (["modes", "--mode", "up"], "invalid choice"),
+        (["tour", "--collision", "cube"], "invalid choice"),
+        (["render", "/nonexistent/run"], "run"),
+    ],
+)
+def test_bad_input_one_line_exit_2(capsys, argv, needle):
+    code, _, err = _run(capsys, *argv)
+    assert code == 2
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 1 and needle in lines[0], err
+    assert "Traceback" not in err
+
+
+def test_malformed_csv_one_line_no_output(capsys, tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t,tau1,tau2,tau3,tau4\n0,0,0,0,0\n0,1,1,1,1\n")
+    out_dir = tmp_path / "out"
+    code, _, err = _run(capsys, "csv", str(bad), "--out", str(out_dir))
+    assert code == 2 and "bad.csv:3 t" in err and len(err.strip().splitlines()) == 1
+    assert not out_dir.exists() or not any(out_dir.iterdir())
+
+
+def test_unwritable_output_folder(capsys, tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    code, _, err = _run(capsys, "coast", "--duration", "0.2", "--out", str(blocker / "sub"))
+    assert code == 2 and "--out" in err and len(err.strip().splitlines()) == 1
+
+
+def test_console_script_interrupt_leaves_no_partial_files(tmp_path):
+    exe = Path(sys.executable).with_name("mecanum-mj")
+    out_dir = tmp_path / "tour"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen([str(exe), "tour", "--out", str(out_dir)], cwd=REPO, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(4.0)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    if proc.returncode == 0:
+        pytest.skip("the tour finished before the interrupt arrived")
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    left = list(out_dir.iterdir()) if out_dir.exists() else []
+    assert not [p for p in left if p.name.endswith(".part") or p.name.startswith(".")]
+    mcap = out_dir / "run.mcap"
+    if mcap.exists():
+        from mcap.reader import make_reader
+
+        with open(mcap, "rb") as fh:
+            reader = make_reader(fh, validate_crcs=True)
+            list(reader.iter_messages())

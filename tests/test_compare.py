@@ -1,0 +1,131 @@
+"""The comparison's metrics: exact on constructed tracks, and the contact model against the
+reduced model on real runs."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from analytic.modes import MODE_NAMES
+from analytic.params import VehicleParams
+from mecanum_mj import compare as cmp
+from mecanum_mj import scenarios
+from mecanum_mj.tracks import Track
+
+
+def _line_track(name: str, speed: float, yaw_rate: float = 0.0, t_end: float = 2.0) -> Track:
+    """Uniform straight motion along +x at ``speed`` [m/s], turning at ``yaw_rate``."""
+    t = np.linspace(0.0, t_end, 201)
+    q = np.column_stack([speed * t, np.zeros_like(t), yaw_rate * t])
+    qdot = np.column_stack([np.full_like(t, speed), np.zeros_like(t), np.full_like(t, yaw_rate)])
+    zeros = np.zeros((t.size, 4))
+    return Track(name=name, t=t, q=q, qdot=qdot, phi=zeros, phidot=zeros, tau=zeros)
+
+
+def test_metrics_of_a_track_against_itself_are_zero():
+    ref = _line_track("contact", 0.5, 0.3)
+    m = cmp.form_metrics("same", ref, ref)
+    for field in dataclasses.fields(m):
+        if field.name != "form":
+            assert getattr(m, field.name) == 0.0, field.name
+
+
+def test_metrics_closed_form_for_a_faster_track():
+    # A track 2% faster along the same line: after 2 s at 0.5 m/s the gap is 0.02 m, which
+    # is 2% of the 1 m path, and the velocity gap 0.01 m/s is 2% of the peak speed.
+    ref = _line_track("contact", 0.5)
+    fast = _line_track("fast", 0.51)
+    m = cmp.form_metrics("fast", ref, fast)
+    # Linear motion sampled exactly: only rounding separates these from the closed form.
+    assert m.final_position_error == pytest.approx(0.02, rel=1e-12)
+    assert m.final_position_error_rel == pytest.approx(0.02, rel=1e-12)
+    assert m.final_velocity_error_rel == pytest.approx(0.02, rel=1e-12)
+    assert m.distance_ratio == pytest.approx(0.02, rel=1e-9)
+    assert m.max_position_error == pytest.approx(0.02, rel=1e-12)
+    # RMS of a linearly growing gap over uniform samples from 0: sqrt of the mean of k^2.
+    k = np.arange(201) / 200
+    assert m.rms_position_error == pytest.approx(0.02 * math.sqrt(np.mean(k**2)), rel=1e-12)
+    assert m.headline(rotation=False) == pytest.approx(0.02, rel=1e-12)
+
+
+def test_heading_metrics_closed_form():
+    ref = _line_track("contact", 0.0, 1.0)
+    slow = _line_track("slow", 0.0, 0.95)
+    m = cmp.form_metrics("slow", ref, slow)
+    # 5% less yaw rate: 0.1 rad short after 2 s of 1 rad/s, i.e. 5% of the turned angle.
+    assert m.final_heading_error == pytest.approx(-0.1, rel=1e-12)
+    assert m.final_heading_error_rel == pytest.approx(0.05, rel=1e-12)
+    assert m.final_yaw_rate_error_rel == pytest.approx(0.05, rel=1e-12)
+    assert m.headline(rotation=True) == pytest.approx(0.05, rel=1e-12)
+
+
+@pytest.mark.parametrize("mode", MODE_NAMES)
+def test_direction_check_on_the_reduced_model(mode):
+    sc = scenarios.mode_scenario(mode, 0.5, 1.0)
+    grid = np.linspace(0.0, 1.0, 101)
+    tracks = cmp.reduced_tracks(VehicleParams(), sc, ["lin_shih", "corrected"], grid)
+    for tr in tracks.values():
+        check = cmp.direction_check(tr, sc)
+        assert check is not None and check.passed, (mode, tr.name, check)
+        if check.angle_error_deg is not None:
+            # Ideal kinematics, no CoM offset: the reduced model moves exactly along the
+            # table's direction, to rounding.
+            assert check.angle_error_deg < 1e-6
+
+
+def test_direction_check_rejects_the_printed_rotation_rows():
+    # Driving the printed "CW rotation" signs (-,-,-,-) turns counter-clockwise (erratum 6).
+    from analytic.modes import get_mode
+    from analytic.profiles import TorqueProfile
+
+    cw = get_mode("rotate_cw")
+    printed = scenarios.Scenario(name="printed_cw", kind="mode", mode=cw, duration=1.0,
+                                 torque=TorqueProfile.constant(0.5 * np.array(cw.printed_signs)))
+    tr = cmp.reduced_tracks(VehicleParams(), printed, ["corrected"], np.linspace(0, 1, 11))
+    check = cmp.direction_check(tr["corrected"], printed)
+    assert check is not None and not check.passed and check.yaw_sign == 1
+
+
+@pytest.fixture(scope="module")
+def north() -> cmp.Comparison:
+    return cmp.compare(VehicleParams(), None, scenarios.mode_scenario("north", 0.5, 1.0))
+
+
+def test_comparison_on_one_grid_and_budget_ends_at_corrected_rollers(north):
+    t = north.tracks[cmp.CONTACT].t
+    for tr in north.tracks.values():
+        np.testing.assert_array_equal(tr.t, t)
+    assert next(iter(north.tracks)) == cmp.CONTACT
+    last_label, last = north.budget[-1]
+    assert last_label == cmp.BUDGET_STEPS[-1][0]
+    assert last.final_position_error == north.metrics["corrected_rollers"].final_position_error
+    assert all(d.passed for d in north.directions.values())
+
+
+def test_summary_is_json_ready(north):
+    import json
+
+    summary = north.summary()
+    text = json.dumps(summary)
+    back = json.loads(text)
+    assert set(back["models"]) == set(north.tracks)
+    assert back["scenario"]["name"] == "mode_north"
+    assert len(back["budget"]) == len(cmp.BUDGET_STEPS)
+    flat = north.metrics_dict()
+    assert all(isinstance(v, float) and math.isfinite(v) for v in flat.values())
+
+
+def test_forward_mode_contact_close_to_reduced(north):
+    # Straight-ahead driving needs no roller spin, so the reduced model differs from the
+    # contact model only by the contact's own losses (rolling resistance from contact
+    # damping, integration error of the roller handover): measured about 1.5-2% at 0.5 N m
+    # (models/README.md). 4% flags a regression in the contact model without claiming more
+    # than it delivers.
+    m = north.metrics["corrected"]
+    assert m.final_velocity_error_rel < 0.04
+    assert m.final_position_error_rel < 0.04
+    # And the contact model is slower, not faster: it only loses energy.
+    assert m.distance_ratio > 0

@@ -1,0 +1,177 @@
+"""Contact-model fidelity: final speed and travel after constant wheel torque from rest,
+per mode of Table 2, against the reduced model with and without the all-roller spin term.
+
+Reduced model (robot frame, Eq. 2R with errata 2, 3 and 5): M nudot + c(nu) = J^T tau with
+the ideal Jacobian J of Eq. (1) and either
+
+- ``corrected``: M = M_rb + I_w J^T J, or
+- ``all_rollers``: M = M_rb + I_w J^T J + n M_r(psi = 0), M_r the four contact rollers' spin
+  mass (``analytic.roller_spin_mass``): free rollers keep spinning after they leave the floor,
+  so in steady state all n rollers of a wheel spin at the contact roller's rate.
+
+The centripetal term c(nu) uses M_rb only (the spin inertias add to the accelerating mass,
+not to the momentum the rotating frame carries). Errors are (contact - reduced) / reduced in
+percent: of the final planar speed |(xdot, ydot)| and the distance from the start for
+translations, of the final yaw rate and yaw angle for rotations.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from analytic.dynamics import body_model, coadjoint
+from analytic.kinematics import inertial_velocity
+from analytic.modes import MODES
+from analytic.params import VehicleParams
+from analytic.profiles import TorqueProfile
+from analytic.roller_contact import roller_spin_mass
+from mecanum_mj.contact_params import ContactParams
+from mecanum_mj.sim import simulate_contact
+
+REDUCED_FORMS = ("corrected", "all_rollers")
+REDUCED_DT = 1e-3
+"""RK4 step of the reduced model [s]: its error at 2 s is below 1e-9 of the result."""
+
+
+@dataclasses.dataclass(frozen=True)
+class ModeFidelity:
+    """One mode's final state in the contact model and its errors against the reduced forms.
+
+    Attributes:
+      mode: Mode name (``analytic.MODES``).
+      rotation: Whether the headline quantities are yaw rate and yaw angle.
+      speed: Contact model's final speed [m/s] or yaw rate [rad/s].
+      travel: Contact model's final distance from the start [m] or yaw angle [rad].
+      speed_error, travel_error: Percent error against each reduced form, keyed by
+        :data:`REDUCED_FORMS`.
+      lost_contact: Fraction of recorded samples with a wheel off the floor.
+    """
+
+    mode: str
+    rotation: bool
+    speed: float
+    travel: float
+    speed_error: dict[str, float]
+    travel_error: dict[str, float]
+    lost_contact: float
+
+
+def reduced_mass(params: VehicleParams, form: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(J (4, 3), M (3, 3), M_rot (3, 3)) of a reduced form of :data:`REDUCED_FORMS`."""
+    bm = body_model(params, "corrected")
+    M = np.array(bm.M)
+    if form == "all_rollers":
+        M = M + params.n_rollers * roller_spin_mass(params, np.zeros(4))
+    elif form != "corrected":
+        raise ValueError(f"form must be one of {REDUCED_FORMS}, not {form!r}")
+    return np.array(bm.J), 0.5 * (M + M.T), np.array(bm.M_rot)
+
+
+def reduced_final(params: VehicleParams, form: str, tau: np.ndarray, t_end: float
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """Final inertial (q, qdot), (3,) each, of the reduced form under constant tau from rest.
+
+    Fixed-step RK4 on (x, y, theta, u, v, w) with step :data:`REDUCED_DT`.
+    """
+    J, M, M_rot = reduced_mass(params, form)
+    M_inv = np.linalg.inv(M)
+    force = J.T @ tau
+
+    def rate(s: np.ndarray) -> np.ndarray:
+        nu = s[3:]
+        nudot = M_inv @ (force - coadjoint(M_rot @ nu, nu))
+        return np.concatenate([inertial_velocity(s[2], nu), nudot])
+
+    s = np.zeros(6)
+    for _ in range(round(t_end / REDUCED_DT)):
+        k1 = rate(s)
+        k2 = rate(s + 0.5 * REDUCED_DT * k1)
+        k3 = rate(s + 0.5 * REDUCED_DT * k2)
+        k4 = rate(s + REDUCED_DT * k3)
+        s = s + REDUCED_DT / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return s[:3], inertial_velocity(s[2], s[3:])
+
+
+def _headline(q: np.ndarray, qdot: np.ndarray, rotation: bool) -> tuple[float, float]:
+    if rotation:
+        return float(qdot[2]), float(q[2])
+    return float(math.hypot(qdot[0], qdot[1])), float(math.hypot(q[0], q[1]))
+
+
+def _pct(value: float, ref: float) -> float:
+    return 100.0 * (value - ref) / ref
+
+
+def measure(params: VehicleParams, contact: ContactParams, torque: float, *,
+            t_end: float = 2.0, modes: Sequence[str] | None = None) -> list[ModeFidelity]:
+    """Run every mode at ``torque`` [N m] per driven wheel for ``t_end`` [s] from rest."""
+    out = []
+    for name in modes or list(MODES):
+        mode = MODES[name]
+        tau = np.asarray(mode.torque(torque), dtype=float)
+        run = simulate_contact(params, contact, TorqueProfile.constant(tau), t_end,
+                               record_dt=0.01)
+        rotation = mode.yaw != 0
+        speed, travel = _headline(run.q[-1] - run.q[0], run.qdot[-1], rotation)
+        se, te = {}, {}
+        for form in REDUCED_FORMS:
+            q, qd = reduced_final(params, form, tau, t_end)
+            rs, rt = _headline(q, qd, rotation)
+            se[form] = _pct(speed, rs)
+            te[form] = _pct(travel, rt)
+        lost = float(np.mean(np.any(run.contacts == 0, axis=1)))
+        out.append(ModeFidelity(name, rotation, speed, travel, se, te, lost))
+    return out
+
+
+def format_table(rows: Sequence[ModeFidelity], torque: float) -> str:
+    """A markdown table of :func:`measure`'s rows."""
+    lines = [f"torque {torque:g} N m per driven wheel",
+             "| mode | speed | travel | corrected speed/travel % | all rollers speed/travel % "
+             "| wheel off floor % |",
+             "|---|---|---|---|---|---|"]
+    for r in rows:
+        unit = ("rad/s", "rad") if r.rotation else ("m/s", "m")
+        lines.append(
+            f"| {r.mode} | {r.speed:.4f} {unit[0]} | {r.travel:.4f} {unit[1]} | "
+            f"{r.speed_error['corrected']:+.2f} / {r.travel_error['corrected']:+.2f} | "
+            f"{r.speed_error['all_rollers']:+.2f} / {r.travel_error['all_rollers']:+.2f} | "
+            f"{100 * r.lost_contact:.0f} |")
+    return "\n".join(lines)
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--torque", type=float, nargs="+", default=[0.5, 0.2],
+                        help="torque per driven wheel [N m] (default 0.5 0.2)")
+    parser.add_argument("--t-end", type=float, default=2.0, help="duration [s] (default 2)")
+    parser.add_argument("--timestep", type=float, default=None, help="contact timestep [s]")
+    parser.add_argument("--integrator", default=None, help="contact integrator")
+    parser.add_argument("--n-rollers", type=int, default=None, help="rollers per wheel")
+    parser.add_argument("--quick", action="store_true",
+                        help="forward, strafe and yaw only, 0.5 N m")
+    args = parser.parse_args(argv)
+    params = VehicleParams()
+    if args.n_rollers is not None:
+        params = dataclasses.replace(params, n_rollers=args.n_rollers)
+    contact = ContactParams()
+    if args.timestep is not None:
+        contact = contact.replace(timestep=args.timestep)
+    if args.integrator is not None:
+        contact = contact.replace(integrator=args.integrator)
+    modes = ["north", "east", "north_east", "rotate_ccw"] if args.quick else None
+    torques = [0.5] if args.quick else args.torque
+    print(f"contact: timestep {contact.timestep:g} s, {contact.integrator}, solref "
+          f"{contact.solref}, solimp {contact.solimp}; n = {params.n_rollers}")
+    for t in torques:
+        print(format_table(measure(params, contact, t, t_end=args.t_end, modes=modes), t))
+
+
+if __name__ == "__main__":
+    main()
