@@ -39,12 +39,21 @@ from analytic.kinematics import (
     rotation,
     rotation_rate,
 )
-from analytic.modes import MODE_NAMES, MODES, Mode, ModeRecord, get_mode, run_modes
+from analytic.modes import (
+    MODE_NAMES,
+    MODES,
+    Mode,
+    ModeRecord,
+    format_mode_table,
+    get_mode,
+    run_modes,
+)
 from analytic.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
 from analytic.profiles import TorqueProfile
 from analytic.roller_contact import (
     RollerContact,
     averaged_constraint_rows,
+    all_roller_spin_mass,
     averaged_roller_spin_mass,
     contact_constraint_rows,
     contact_roller_spin,
@@ -89,6 +98,7 @@ __all__ = [
     "Trajectory",
     "VehicleParams",
     "averaged_constraint_rows",
+    "all_roller_spin_mass",
     "averaged_roller_spin_mass",
     "b_matrix",
     "body_forward_kinematics",
@@ -104,6 +114,7 @@ __all__ = [
     "coriolis_power",
     "energy_balance",
     "finite_roller_factor",
+    "format_mode_table",
     "forward_kinematics",
     "friction_power",
     "friction_update",

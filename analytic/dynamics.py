@@ -43,7 +43,11 @@ from analytic.kinematics import (
     rotation_rate,
 )
 from analytic.params import NUM_WHEELS, VehicleParams
-from analytic.roller_contact import averaged_roller_spin_mass, lateral_scale
+from analytic.roller_contact import (
+    all_roller_spin_mass,
+    averaged_roller_spin_mass,
+    lateral_scale,
+)
 
 
 def com_offset(params: VehicleParams, form: ModelForm) -> tuple[float, float]:
@@ -186,7 +190,8 @@ def _body_model(params: VehicleParams, form: ModelForm) -> BodyModel:
     M_rb = rigid_mass_matrix(params, form)
     M = M_rb + params.I_w * gram
     if form.roller_inertia:
-        M = M + averaged_roller_spin_mass(params)
+        M = M + (all_roller_spin_mass(params) if form.roller_spin == "all"
+                 else averaged_roller_spin_mass(params))
     M_rot = M_rb if form.gyroscopic else M
     M_inv = structured_inverse(M)
     G = M_inv @ J.T

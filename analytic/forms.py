@@ -16,9 +16,11 @@ from analytic.errors import ParameterError
 
 YawInertia = Literal["lin_shih", "exact"]
 ComConvention = Literal["printed", "physical"]
+RollerSpin = Literal["contact", "all"]
 
 YAW_INERTIAS: tuple[str, ...] = ("lin_shih", "exact")
 COM_CONVENTIONS: tuple[str, ...] = ("printed", "physical")
+ROLLER_SPINS: tuple[str, ...] = ("contact", "all")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,6 +43,16 @@ class ModelForm:
         centre of mass where ``com_x, com_y`` say. They agree when the offset is 0.
       roller_inertia: Add the contact rollers' spin energy as a constant body-frame
         generalized mass (:mod:`analytic.roller_contact`).
+      roller_spin: Which rollers the ``roller_inertia`` term counts. ``"contact"``: only the
+        roller in floor contact on each wheel, sweep-averaged
+        (:func:`analytic.roller_contact.averaged_roller_spin_mass`). ``"all"``: every
+        roller of every wheel at the contact roller's spin rate
+        (:func:`analytic.roller_contact.all_roller_spin_mass`), the steady state of free
+        rollers: a roller keeps its spin when it leaves the floor and meets the floor again
+        a revolution later at nearly the same rate, so on a turning wheel all n carry spin
+        energy. The contact model bears this out (a strafe with free rollers stores n times
+        the contact roller's spin energy). It over-counts on a wheel that does not turn (the
+        undriven wheels of a diagonal mode), where only the contact roller spins.
       roller_kinematics: Use the sweep-averaged finite-roller Jacobian (along-axle velocity
         divided by kappa = sin(pi/n)/(pi/n)) for wheel speeds, generalized forces and spin
         energy alike.
@@ -51,6 +63,7 @@ class ModelForm:
     com_convention: ComConvention = "physical"
     roller_inertia: bool = False
     roller_kinematics: bool = False
+    roller_spin: RollerSpin = "all"
 
     def __post_init__(self) -> None:
         if self.yaw_inertia not in YAW_INERTIAS:
@@ -59,6 +72,9 @@ class ModelForm:
         if self.com_convention not in COM_CONVENTIONS:
             raise ParameterError("com_convention", self.com_convention,
                                  f"must be one of {', '.join(map(repr, COM_CONVENTIONS))}")
+        if self.roller_spin not in ROLLER_SPINS:
+            raise ParameterError("roller_spin", self.roller_spin,
+                                 f"must be one of {', '.join(map(repr, ROLLER_SPINS))}")
         for name in ("gyroscopic", "roller_inertia", "roller_kinematics"):
             if not isinstance(getattr(self, name), bool):
                 raise ParameterError(name, getattr(self, name), "must be True or False")
@@ -72,7 +88,7 @@ class ModelForm:
         parts = [f"yaw={self.yaw_inertia}", "gyro" if self.gyroscopic else "no-gyro",
                  f"com={self.com_convention}"]
         if self.roller_inertia:
-            parts.append("roller-inertia")
+            parts.append(f"roller-inertia-{self.roller_spin}")
         if self.roller_kinematics:
             parts.append("roller-kinematics")
         return "+".join(parts)
@@ -81,10 +97,14 @@ class ModelForm:
 FORMS: Mapping[str, ModelForm] = types.MappingProxyType({
     "lin_shih": ModelForm(yaw_inertia="lin_shih", gyroscopic=False, com_convention="printed"),
     "corrected": ModelForm(),
-    "corrected_rollers": ModelForm(roller_inertia=True, roller_kinematics=True),
+    "corrected_rollers": ModelForm(roller_inertia=True, roller_spin="all"),
 })
 """Named presets: ``lin_shih`` (as printed, errata 1 and 4 applied), ``corrected``
-(errata 2, 3 and 5 too), ``corrected_rollers`` (corrected plus both roller terms)."""
+(errata 2, 3 and 5 too), ``corrected_rollers`` (corrected plus the spin inertia of all
+rollers, the best match to the contact model). The finite-roller kinematic correction
+(``roller_kinematics``) stays a switch: against the contact model it makes strafe and yaw
+worse (by about 1 and 0.5 points at 0.5 N m), because the contact model's roller handover
+loses more than the averaged Jacobian gains (see the README's error budget)."""
 
 
 def get_form(form: str | ModelForm) -> ModelForm:

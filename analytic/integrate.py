@@ -4,17 +4,25 @@ The state of each vehicle is integrated in robot-frame velocities nu = (u, v, w)
 mass matrix is constant (Eq. 2R of :mod:`analytic.dynamics`), plus the heading as a unit
 vector z = (cos theta, sin theta) and integrals::
 
-    nudot = M^-1 J^T tau(t) - M^-1 c(nu)      (a quadratic form in nu: no solve per step)
-    zdot  = w (-z_y, z_x)                       xdot = z_x u - z_y v,  ydot = z_y u + z_x v
-    thetadot = w,  sdot = (u, v)                phi = phi_0 + J (s_u, s_v, theta - theta_0)
+    nudot = a_F(t) + Q mono(nu)    a_F = M^-1 J^T tau(t),  -M^-1 c(nu) = Q (uu, ..., ww)
+    zdot  = w (-z_y, z_x)          xdot = z_x u - z_y v,  ydot = z_y u + z_x v
+    thetadot = w,  sdot = (u, v)   phi = phi_0 + J (s_u, s_v, theta - theta_0)
 
-Every right-hand side is a polynomial, so a step needs no trigonometry. Classic RK4 is the
-integrator: the smooth dynamics has no stiffness (its only time scales are the torque
-profile's), and a fixed step is what a batch of vehicles can share with bit-identical
-results for each vehicle alone or in any batch (every operation is elementwise in the
-vehicle index, in one fixed order). Friction, when present, follows each RK4 step as the
-implicit Coulomb update of :mod:`analytic.friction` (first-order splitting); a vehicle that
-starts and ends a step exactly at rest keeps its pose exactly.
+M^-1 is computed once per vehicle, so a step needs no linear solve; every right-hand side is
+a polynomial, so it needs no trigonometry either (z is integrated, not renormalised: it stays
+unit to RK4 accuracy, and the output qdot = R^T nu uses it). The torques and a_F are
+tabulated per block of steps (:mod:`analytic.forcing`) and the step is straight-line code for
+the coefficient pattern (:mod:`analytic.rk4`).
+
+Why classic RK4: the smooth dynamics is not stiff (its only time scales are the torque
+profile's and the rotation's), order 4 with 4 stages is the cheapest accuracy per right-hand
+side at the 1 ms steps the seed uses, and a fixed step is what lets a batch share every
+operation, so that each vehicle's result is bit-identical alone or in any batch (all
+arithmetic is elementwise in the vehicle index, in one fixed order). A piecewise-linear
+profile whose knots fall on step boundaries keeps the full order, where an adaptive method
+has to find every kink. Friction, when present, follows each RK4 step as the implicit
+Coulomb update of :mod:`analytic.friction` (first-order splitting); a vehicle that starts
+and ends a step exactly at rest keeps its pose exactly.
 """
 
 from __future__ import annotations

@@ -92,8 +92,9 @@ def body_velocity(theta: npt.ArrayLike, qdot: npt.ArrayLike) -> np.ndarray:
     th = _angles("theta", theta)
     qd = _last_axis("qdot", qdot, 3)
     c, s = np.cos(th), np.sin(th)
+    shape = np.broadcast_shapes(th.shape, qd.shape[:-1])
     return np.stack([c * qd[..., 0] + s * qd[..., 1], -s * qd[..., 0] + c * qd[..., 1],
-                     qd[..., 2] + 0 * th], axis=-1)
+                     np.broadcast_to(qd[..., 2], shape)], axis=-1)
 
 
 def inertial_velocity(theta: npt.ArrayLike, nu: npt.ArrayLike) -> np.ndarray:
@@ -101,8 +102,9 @@ def inertial_velocity(theta: npt.ArrayLike, nu: npt.ArrayLike) -> np.ndarray:
     th = _angles("theta", theta)
     n = _last_axis("nu", nu, 3)
     c, s = np.cos(th), np.sin(th)
+    shape = np.broadcast_shapes(th.shape, n.shape[:-1])
     return np.stack([c * n[..., 0] - s * n[..., 1], s * n[..., 0] + c * n[..., 1],
-                     n[..., 2] + 0 * th], axis=-1)
+                     np.broadcast_to(n[..., 2], shape)], axis=-1)
 
 
 def body_jacobian(params: VehicleParams, *, lateral_scale: float = 1.0) -> np.ndarray:

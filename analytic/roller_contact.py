@@ -33,10 +33,13 @@ relation follows for a wheel driven at constant speed (the along-axle displaceme
 passage is kappa times the ideal one), so wheel speeds, the generalized force J^T tau and
 the spin energy I_w |J nu|^2 all use this one J: energy stays consistent. Prediction: strafe
 lags ideal kinematics by 1 - kappa = 2.55 / 1.64 / 1.14 % for n = 8 / 10 / 12, and pure yaw
-by 1 - (a + b)/(a + b/kappa), about half of that. The weight is exact when the along-axle
-motion dominates and uniform when it is absent; the two averages of 1/cos(psi) differ by
-O(pi/n)^4 (0.08 % of the lateral term at n = 8). The ripple within a passage is not
-modelled.
+by 1 - (a + b)/(a + b/kappa) = 1.33 / 0.85 / 0.59 % for the seed's a and b. (A prototype
+contact model with ellipsoid rollers, whose envelope bulges past R, saw about
+3.5 / 2.6 / 1.2 %.) Under torque the same J makes strafing *faster* than ideal: a wheel
+torque buys 1/kappa more along-axle force, as a lower gear would. The weight is exact when
+the along-axle motion dominates and uniform when it is absent; the two averages of
+1/cos(psi) differ by O(pi/n)^4 (0.08 % of the lateral term at n = 8). The ripple within a
+passage is not modelled.
 
 Roller spin inertia (the ``roller_inertia`` term). Assumptions: exactly one roller per
 wheel touches the floor, at the contact point above; it spins about its own axis at the
@@ -263,6 +266,23 @@ def averaged_roller_spin_mass(params: VehicleParams) -> np.ndarray:
     psi, wts = sweep_nodes(params)
     masses = roller_spin_mass(params, psi[:, None])
     M = np.einsum("k,kij->ij", wts, masses)
+    M = 0.5 * (M + M.T)
+    M[np.abs(M) < 1e-12 * np.abs(M).max()] = 0.0
+    return M
+
+
+def all_roller_spin_mass(params: VehicleParams) -> np.ndarray:
+    """Generalized mass of every roller spinning at its wheel's contact-roller rate, (3, 3).
+
+    The ``roller_spin="all"`` term: n_rollers * :func:`roller_spin_mass` at psi = 0. Summing
+    over the ring of n rollers, each at the contact rate omega_r relative to its hub, the
+    own-axis energy sum 1/2 I_ax omega_r^2 is n times the contact roller's, the cross term with
+    the hub's spin has the same e_a . a_k = cos(gamma) for every roller, and the cross term
+    with the yaw rate, a_k,z w, sums to zero around the ring; so the whole is n times the
+    contact roller's at the bottom (psi = 0). Entries that cancel between wheels are set to
+    exactly 0 (rounding residue), as in :func:`averaged_roller_spin_mass`.
+    """
+    M = params.n_rollers * roller_spin_mass(params, 0.0)
     M = 0.5 * (M + M.T)
     M[np.abs(M) < 1e-12 * np.abs(M).max()] = 0.0
     return M

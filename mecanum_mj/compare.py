@@ -38,11 +38,12 @@ BUDGET_STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("+ exact yaw inertia (erratum 2)", {"yaw_inertia": "exact"}),
     ("+ gyroscopic term (erratum 3)", {"gyroscopic": True}),
     ("+ centre-of-mass sign (erratum 5)", {"com_convention": "physical"}),
-    ("+ roller spin inertia", {"roller_inertia": True}),
+    ("+ roller spin inertia, all rollers", {"roller_inertia": True, "roller_spin": "all"}),
     ("+ finite-roller kinematics", {"roller_kinematics": True}),
 )
 """The error budget: each step switches one more correction on, starting from the printed
-form; the last step is the ``corrected_rollers`` form."""
+form. The fourth step is the ``corrected`` form, the fifth ``corrected_rollers``; the last
+adds the finite-roller kinematic correction, which ``corrected_rollers`` leaves out."""
 
 REDUCED_DT = 1e-3
 """Step of the reduced model's RK4 [s]; its integration error is far below the model errors

@@ -14,6 +14,8 @@ resumes it; a point that fails is recorded with its error. At the end the folder
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import importlib
 import os
 import sys
 import time
@@ -55,7 +57,8 @@ class SweepResult:
       counts: Points per status over the whole sweep (reused and new).
       computed: Points computed in this call.
       reused: Points found finished in the folder.
-      wall_s: Wall time of this call [s].
+      wall_s: Wall time of this call up to the finished table [s] (the summary and the
+        plots come after).
     """
 
     out_dir: Path
@@ -66,6 +69,29 @@ class SweepResult:
     computed: int
     reused: int
     wall_s: float
+
+    def describe(self) -> str:
+        """Two lines for the terminal: where the table is, the counts, the time taken,
+        and where the summary and the plots are."""
+        counts = ", ".join(f"{n} {status}" for status, n in self.counts.items())
+        return (f"{self.results}: {counts} ({self.computed} computed, {self.reused} reused, "
+                f"{self.wall_s:.1f} s)\n"
+                f"{self.summary}; {len(self.plots)} plots in {self.out_dir / PLOT_DIR}")
+
+
+_CODE_PACKAGES = ("analytic", "mecanum_mj")
+
+
+def code_hash() -> str:
+    """SHA-256 of the source of the packages that compute a row (``analytic`` and
+    ``mecanum_mj``), so a sweep folder is not silently resumed by different models."""
+    digest = hashlib.sha256()
+    for package in _CODE_PACKAGES:
+        root = Path(importlib.import_module(package).__file__ or "").parent
+        for path in sorted(root.glob("*.py")):
+            digest.update(path.name.encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
 
 
 def execute(
@@ -133,8 +159,8 @@ def run_sweep(
         ``LocalCluster`` of ``workers`` processes; else a Dask scheduler address
         (``tcp://host:8786``). Dask is the optional extra ``mecanum-mj[cluster]``.
       progress: Show a progress bar with the time left on stderr.
-      force: Resume into a folder that holds a different sweep, reusing only points whose
-        parameters are unchanged.
+      force: Resume into a folder that holds a different sweep (reusing only points whose
+        parameters are unchanged) or rows computed by a different version of the code.
       report: Write ``summary.json`` and the plots (skip for timing the work alone).
 
     Returns:
@@ -142,7 +168,7 @@ def run_sweep(
 
     Raises:
       ParameterError: for an invalid sweep file (before any work), or a folder that
-        holds another sweep without ``force``.
+        holds another sweep or rows of other code, without ``force``.
       SimulationError: when a worker process dies (finished points stay saved).
     """
     start = time.perf_counter()
@@ -154,15 +180,19 @@ def run_sweep(
     out = Path(out_dir)
     with ResultStore(out, name=config.name, source_hash=config.source_hash,
                      columns=[*config.swept_keys, *metrics],
-                     planned=[p.point_id for p in points], force=force) as store:
+                     planned=[p.point_id for p in points], code_hash=code_hash(),
+                     force=force) as store:
         reused = len(store.done)
         todo = [p for p in points if p.point_id not in store.done]
         computed = execute(config, todo, store, plan, metrics=metrics, progress=progress)
         store.sort()
+        counts = {s.value: 0 for s in PointStatus}
+        for row in store.done.values():
+            counts[row["status"]] += 1
     wall = time.perf_counter() - start
     if not report:
-        return SweepResult(out, out / RESULTS_FILE, out / SUMMARY_FILE, (), {}, computed,
-                           reused, wall)
+        return SweepResult(out, out / RESULTS_FILE, out / SUMMARY_FILE, (), counts,
+                           computed, reused, wall)
     results = read_results(out)
     extra: dict[str, Any] = {
         "name": config.name, "source_hash": config.source_hash,
@@ -178,6 +208,5 @@ def run_sweep(
         plots.append(plot_facets(results, metric=spec.metric, x=spec.x, hue=spec.hue,
                                  panel=spec.panel, path=out / PLOT_DIR / spec.file,
                                  title=spec.title))
-    counts = {s.value: int(summary["counts"].get(s.value, 0)) for s in PointStatus}
     return SweepResult(out, out / RESULTS_FILE, summary_path, tuple(plots), counts,
                        computed, reused, wall)

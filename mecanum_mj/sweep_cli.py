@@ -42,10 +42,7 @@ def run(args: argparse.Namespace) -> int:
     except MecanumError as exc:
         print(f"mecanum-mj sweep: {exc}", file=sys.stderr)
         return 2
-    counts = ", ".join(f"{n} {status}" for status, n in result.counts.items())
-    print(f"{result.results}: {counts} ({result.computed} computed, {result.reused} reused, "
-          f"{result.wall_s:.1f} s)")
-    print(f"{result.summary}; {len(result.plots)} plots in {result.out_dir / 'plots'}")
+    print(result.describe())
     return 0 if result.counts.get("ok", 0) == sum(result.counts.values()) else 1
 
 

@@ -305,7 +305,7 @@ def _parse_plots(data: Mapping[str, Any], swept: Sequence[str],
                 raise ParameterError(f"{where}.{role}", chosen,
                                      f"must be a swept key: {list(swept)}")
         metric = table.get("metric")
-        if metric not in kept:
+        if not isinstance(metric, str) or metric not in kept:
             raise ParameterError(f"{where}.metric", metric,
                                  f"must be a kept metric: {list(kept)}")
         plots.append(PlotSpec(metric, table["x"], table.get("hue"), table.get("panel"),

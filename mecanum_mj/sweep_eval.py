@@ -23,6 +23,7 @@ import numpy as np
 from analytic.errors import MecanumError, ParameterError
 from analytic.integrate import simulate
 from analytic.profiles import TorqueProfile
+from analytic.trajectory import Trajectory
 from mecanum_mj import compare
 from mecanum_mj.sweep_config import Point
 from mecanum_mj.sweep_contact import ContactResult, run_contact_batch, structure_key
@@ -142,16 +143,16 @@ def _reduced_key(setup: PointSetup) -> tuple[int, tuple[float, ...]]:
     return (_reduced_steps(setup), tuple(float(t) for t in setup.scenario.torque.t))
 
 
-def _tracks(traj: object, rows: Sequence[int], forms: Sequence[str]) -> dict[str, Track]:
+def _tracks(traj: Trajectory, rows: Sequence[int], forms: Sequence[str]) -> dict[str, Track]:
     out = {}
     for row, form in zip(rows, forms, strict=True):
-        v = traj.vehicle(row)  # type: ignore[attr-defined]
+        v = traj.vehicle(row)
         out[form] = Track(name=form, t=v.t, q=v.q, qdot=v.qdot, phi=v.phi, phidot=v.phidot,
                           tau=v.tau)
     return out
 
 
-def _simulate(setups: Sequence[PointSetup], forms: Sequence[str]) -> object:
+def _simulate(setups: Sequence[PointSetup], forms: Sequence[str]) -> Trajectory:
     scen = [s.scenario for s in setups for _ in forms]
     n_steps = _reduced_steps(setups[0])
     return simulate(

@@ -23,6 +23,8 @@ T = TypeVar("T")
 R = TypeVar("R")
 
 CLUSTER_HINT = "pip install 'mecanum-mj[cluster]'"
+CONNECT_TIMEOUT = "10s"
+"""How long to try reaching a Dask scheduler given by address."""
 
 
 def default_workers() -> int:
@@ -159,7 +161,11 @@ def _run_dask(fn: Callable[..., R], tasks: Sequence[T], plan: ExecPlan) -> TaskS
         )
         client = distributed.Client(cluster)
     else:
-        client = distributed.Client(plan.scheduler)
+        try:
+            client = distributed.Client(plan.scheduler, timeout=CONNECT_TIMEOUT)
+        except (OSError, TimeoutError) as exc:
+            raise MecanumError(f"cannot reach the Dask scheduler at {plan.scheduler!r} "
+                               f"within {CONNECT_TIMEOUT}: {exc}") from exc
     call = functools.partial(fn, nthread=1)
     futures = {client.submit(call, task, pure=False): i for i, task in enumerate(tasks)}
 

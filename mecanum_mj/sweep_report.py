@@ -34,7 +34,8 @@ def summarize(results: StoredResults, swept: Sequence[str], metrics: Sequence[st
     """Per-metric statistics of the ok points and the counts of each status.
 
     The worst point of a metric is the one with the largest absolute value (the metrics
-    are errors: zero is perfect agreement).
+    are errors: zero is perfect agreement), except for the ``*.direction_ok`` flags
+    (1 = moves the way Table 2 says), whose worst point is the lowest.
     """
     counts = {s.value: 0 for s in PointStatus}
     for row in results.rows:
@@ -48,7 +49,10 @@ def summarize(results: StoredResults, swept: Sequence[str], metrics: Sequence[st
             stats[name] = {"count": 0}
             continue
         values = np.array([v for v, _ in finite])
-        worst_value, worst_row = max(finite, key=lambda p: abs(p[0]))
+        if name.endswith("direction_ok"):
+            worst_value, worst_row = min(finite, key=lambda p: p[0])
+        else:
+            worst_value, worst_row = max(finite, key=lambda p: abs(p[0]))
         stats[name] = {
             "count": len(finite),
             "min": float(values.min()),

@@ -121,10 +121,13 @@ class ResultStore:
       source_hash: Hash of the sweep file.
       columns: Columns after the id columns: swept parameters then metrics.
       planned: Point ids of the sweep; rows of other points are dropped.
-      force: Resume into a folder that holds a different sweep.
+      code_hash: Hash of the code that computes the rows ("" to not check it).
+      force: Resume into a folder that holds a different sweep, or rows computed by
+        different code.
 
     Raises:
-      ParameterError: ``out_dir`` holds a different sweep and ``force`` is not set.
+      ParameterError: ``out_dir`` holds a different sweep, or rows of different code,
+        and ``force`` is not set.
     """
 
     def __init__(
@@ -135,6 +138,7 @@ class ResultStore:
         source_hash: str,
         columns: Sequence[str],
         planned: Sequence[str],
+        code_hash: str = "",
         force: bool = False,
     ) -> None:
         self.out_dir = Path(out_dir)
@@ -151,6 +155,13 @@ class ResultStore:
                     f"{str(old.get('source_hash'))[:12]}); choose another folder or pass "
                     "--force to reuse the points whose parameters are unchanged",
                 )
+            if code_hash and old.get("code_hash", code_hash) != code_hash and not force:
+                raise ParameterError(
+                    "out_dir", os.fspath(self.out_dir),
+                    "holds rows computed by a different version of the models (code hash "
+                    f"{str(old.get('code_hash'))[:12]}, now {code_hash[:12]}); choose "
+                    "another folder, or pass --force to mix them",
+                )
         kept: dict[str, dict[str, str]] = {}
         if results_path.exists():
             header, rows = _read_rows(results_path)
@@ -161,7 +172,8 @@ class ResultStore:
                         kept[row["point_id"]] = row
         self.done: dict[str, dict[str, str]] = kept
         self._rewrite(results_path, list(kept.values()))
-        manifest = {"name": name, "source_hash": source_hash, "columns": list(self.columns)}
+        manifest = {"name": name, "source_hash": source_hash, "code_hash": code_hash,
+                    "columns": list(self.columns)}
         tmp = manifest_path.with_suffix(".json.tmp")
         tmp.write_text(json.dumps(manifest, indent=2) + "\n", encoding="utf-8")
         os.replace(tmp, manifest_path)

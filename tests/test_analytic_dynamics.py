@@ -48,7 +48,7 @@ def _fast_qddot(form: str | ModelForm, q: np.ndarray, qdot: np.ndarray, tau: np.
 def test_presets_and_names() -> None:
     assert FORMS["lin_shih"] == ModelForm("lin_shih", False, "printed", False, False)
     assert FORMS["corrected"] == ModelForm("exact", True, "physical", False, False)
-    assert FORMS["corrected_rollers"] == ModelForm("exact", True, "physical", True, True)
+    assert FORMS["corrected_rollers"] == ModelForm("exact", True, "physical", True, False, "all")
     for name, form in FORMS.items():
         assert get_form(name) is form and form.name == name
     assert "gyro" in dataclasses.replace(FORMS["corrected"], gyroscopic=False).name

@@ -181,3 +181,54 @@ def test_shapes() -> None:
                   decimation=5)
     assert tr.q.shape == (2, 3, 3) and tr.phi.shape == (2, 3, 4) and tr.t.shape == (3,)
     assert tr.vehicle(1).q.shape == (3, 3) and tr.vehicle(1).params[0].m_b == 12.0
+
+
+def test_fast_path_coefficients_equal_the_body_model() -> None:
+    from analytic.integrate import _quadratic_coefficients
+
+    rng = np.random.default_rng(9)
+    p = VehicleParams(com_x=0.04, com_y=-0.02)
+    nu = rng.normal(size=(20, 3)) * 2
+    tau = rng.normal(size=(20, 4))
+    u, v, w = nu.T
+    mono = np.stack([u * u, u * v, u * w, v * v, v * w, w * w], axis=1)
+    for form in FORMS:
+        m = body_model(p, form)
+        fast = tau @ m.G.T + mono @ _quadratic_coefficients(m).T
+        # Same equation, regrouped into monomials: rounding of O(10) accelerations.
+        np.testing.assert_allclose(fast, m.acceleration(nu, tau), rtol=0, atol=1e-12)
+
+
+def test_integrated_lin_shih_is_the_printed_equation() -> None:
+    from analytic import printed_acceleration
+
+    p = VehicleParams(com_x=0.03, com_y=0.05)
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        return np.concatenate([y[3:], printed_acceleration(p, y[:3], y[3:], _smooth_torque(t))])
+
+    y0 = np.array([0.1, -0.2, 0.3, 0.4, -0.1, 1.2])
+    sol = solve_ivp(rhs, (0.0, 2.0), y0, method="DOP853", rtol=1e-11, atol=1e-12)
+    tr = simulate(p, "lin_shih", _smooth_torque, t_end=2.0, q0=y0[:3], qdot0=y0[3:],
+                  squeeze=True)
+    # Eq. (3) with the printed M(q), C(q, qdot) in {I} against the robot-frame fast path:
+    # both integrations are accurate far below 1e-8.
+    np.testing.assert_allclose(tr.q[-1], sol.y[:3, -1], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(tr.qdot[-1], sol.y[3:, -1], rtol=0, atol=1e-8)
+
+
+def test_blocks_of_the_torque_table_do_not_change_results(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    import analytic.integrate as integrate
+
+    rng = np.random.default_rng(10)
+    times = np.linspace(0.0, 1.0, 7)
+    torque = TorqueProfile(times, rng.normal(size=(3, 7, 4)))
+    kw = dict(t_end=1.0, dt=1e-3, decimation=25, qdot0=[0.2, 0.1, 0.5])
+    whole = simulate([PARAMS, PARAMS.replace(com_x=0.02), PARAMS], "corrected", torque,
+                     **kw)  # type: ignore[arg-type]
+    monkeypatch.setattr(integrate, "_BLOCK_VALUES", 7 * 97)  # blocks of a few steps
+    pieces = simulate([PARAMS, PARAMS.replace(com_x=0.02), PARAMS], "corrected", torque,
+                      **kw)  # type: ignore[arg-type]
+    for name in ("q", "qdot", "phi", "tau"):
+        np.testing.assert_array_equal(getattr(whole, name), getattr(pieces, name))

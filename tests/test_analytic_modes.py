@@ -36,9 +36,10 @@ def test_all_modes_move_as_named_for_all_forms() -> None:
         if mode.yaw == 0:
             assert rec.speed > 1.0
             # Pure translation: the only departure from the named direction comes from the
-            # roller terms making the lateral inertia differ from the forward one (< 1 %),
-            # which tilts a diagonal by well under a degree.
-            assert rec.heading_error_deg is not None and rec.heading_error_deg < 1.0
+            # roller spin inertia, which adds mass along X_R only (0.54 kg, 4.3 % of m11 with
+            # all 12 rollers), tilting a diagonal by 45 deg - atan(m11 / (m11 + 0.54)) =
+            # 1.2 deg; 1.5 deg leaves room for that and nothing more.
+            assert rec.heading_error_deg is not None and rec.heading_error_deg < 1.5
             # No yaw beyond rounding (the torques' yaw moments cancel exactly).
             assert abs(rec.nu[2]) < 1e-9
         else:

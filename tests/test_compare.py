@@ -94,14 +94,18 @@ def north() -> cmp.Comparison:
     return cmp.compare(VehicleParams(), None, scenarios.mode_scenario("north", 0.5, 1.0))
 
 
-def test_comparison_on_one_grid_and_budget_ends_at_corrected_rollers(north):
+def test_comparison_on_one_grid_and_budget_passes_through_the_presets(north):
     t = north.tracks[cmp.CONTACT].t
     for tr in north.tracks.values():
         np.testing.assert_array_equal(tr.t, t)
     assert next(iter(north.tracks)) == cmp.CONTACT
-    last_label, last = north.budget[-1]
-    assert last_label == cmp.BUDGET_STEPS[-1][0]
-    assert last.final_position_error == north.metrics["corrected_rollers"].final_position_error
+    labels = [label for label, _ in north.budget]
+    assert labels == [label for label, _ in cmp.BUDGET_STEPS]
+    # The budget's forms are built by switches from lin_shih; its steps 0, 3 and 4 must be
+    # the presets themselves, run in the same batch, so their errors agree exactly.
+    for step, preset in ((0, "lin_shih"), (3, "corrected"), (4, "corrected_rollers")):
+        assert north.budget[step][1].final_position_error == \
+            north.metrics[preset].final_position_error
     assert all(d.passed for d in north.directions.values())
 
 

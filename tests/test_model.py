@@ -147,3 +147,30 @@ def test_models_directory_is_reproduced_byte_for_byte() -> None:
     m = mujoco.MjModel.from_xml_path(str(build_models.MODELS / "scene.xml"))
     built = build_model(P, C.replace(ghost=True))
     assert (m.nbody, m.npair) == (built.nbody, built.npair)
+
+
+@pytest.mark.parametrize("qdot", [(0.3, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 1.0),
+                                  (0.2, -0.3, 0.7)])
+def test_kinetic_energy_with_every_roller_spinning_matches_corrected_rollers(qdot: tuple) -> None:
+    """Free rollers keep their spin after leaving the floor: with every roller of a wheel at
+    its contact roller's rate, the contact model's kinetic energy is the reduced model's
+    ``corrected_rollers`` form, whose roller term counts all n rollers."""
+    from analytic.dynamics import body_model
+    from analytic.kinematics import body_velocity
+
+    contact = C
+    m = sim.compiled_model(P, contact)
+    d = sim.initial_data(P, contact, (0, 0, 0), qdot)
+    idx = sim.model_index(m, P)
+    for i in range(4):
+        dofs = idx.roller_dof[i]
+        spins = d.qvel[dofs]
+        contact_spin = spins[np.argmax(np.abs(spins))]
+        d.qvel[dofs] = contact_spin
+    mujoco.mj_forward(m, d)
+    mujoco.mj_energyVel(m, d)
+    nu = body_velocity(0.0, np.array(qdot))
+    expected = float(body_model(P, "corrected_rollers").kinetic_energy(nu))
+    # Within 0.1%, as for the contact-roller check: the fitted ellipsoid's radial semi-axis
+    # differs from rho_mid by 0.25%, and the roller terms are a few percent of the total.
+    assert d.energy[1] == pytest.approx(expected, rel=1e-3)

@@ -120,6 +120,7 @@ def test_summary_and_plots_describe_the_table(serial):
         values = [float(r[name]) for r in rows]
         stats = summary["metrics"][name]
         assert stats["min"] == min(values) and stats["max"] == max(values)
+        # numpy's pairwise mean and a plain sum differ only by rounding.
         assert math.isclose(stats["mean"], sum(values) / len(values), rel_tol=1e-12)
         worst = max(rows, key=lambda r: abs(float(r[name])))
         assert stats["worst"]["point_id"] == worst["point_id"]

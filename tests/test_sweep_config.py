@@ -37,7 +37,8 @@ def test_ranges_and_all_modes():
                  "n_rollers": {"start": 8, "stop": 12, "step": 2}},
         scenario={"mode": "all"}))
     axes = {a.key: a.values for a in cfg.axes}
-    np.testing.assert_allclose(axes["vehicle.m_roller"], [0.01, 0.02, 0.03])
+    # linspace's values differ from the decimal literals by rounding only.
+    np.testing.assert_allclose(axes["vehicle.m_roller"], [0.01, 0.02, 0.03], rtol=1e-12)
     assert axes["vehicle.n_rollers"] == (8, 10, 12)
     assert all(isinstance(n, int) for n in axes["vehicle.n_rollers"])
     assert axes["scenario.mode"] == MODE_NAMES
@@ -64,10 +65,10 @@ def test_sample_is_reproducible_and_inside_its_ranges(method):
 
 def test_grid_times_sample():
     cfg = config_from_dict({"grid": {"scenario": {"mode": ["north", "east"]}},
-                            "sample": {"n": 4, "ranges": {"contact": {"dampratio": [0.5, 1]}}}})
+                            "sample": {"n": 4, "ranges": {"contact": {"damping": [10, 101]}}}})
     pts = cfg.points()
     assert len(pts) == 8
-    assert cfg.swept_keys == ("scenario.mode", "contact.dampratio")
+    assert cfg.swept_keys == ("scenario.mode", "contact.damping")
 
 
 @pytest.mark.parametrize("data, key", [
@@ -165,3 +166,17 @@ def test_a_csv_scenario_path_is_relative_to_the_sweep_file(tmp_path):
     cfg = load_config(sweep)
     assert dict(cfg.base)["scenario.path"] == str(tmp_path / "push.csv")
     assert resolve(cfg.points()[0].mapping).scenario.duration == 0.5
+
+
+def test_plots_name_swept_keys_and_kept_metrics():
+    grid = {"vehicle": {"n_rollers": [8, 10]}, "scenario": {"mode": ["north"]}}
+    ok = {"metric": "corrected.headline", "x": "vehicle.n_rollers", "panel": "scenario.mode"}
+    cfg = config_from_dict({"sweep": {"metrics": ["*.headline"]}, "grid": grid, "plot": [ok]})
+    assert cfg.plots[0].hue is None
+    with pytest.raises(ParameterError, match=r"plot\[0\]\.x"):
+        config_from_dict({"grid": grid, "plot": [{**ok, "x": "vehicle.m_b"}]})
+    with pytest.raises(ParameterError, match="kept metric"):
+        config_from_dict({"sweep": {"metrics": ["*.headline"]}, "grid": grid,
+                          "plot": [{**ok, "metric": "corrected.turn_ratio"}]})
+    with pytest.raises(ParameterError, match="matches no metric"):
+        config_from_dict({"sweep": {"metrics": ["corrected.speed"]}, "grid": grid})

@@ -73,3 +73,16 @@ def test_a_different_sweep_is_refused_unless_forced(tmp_path):
 def test_an_ok_outcome_cannot_carry_an_error():
     with pytest.raises(ParameterError, match="error"):
         Outcome("a", PointStatus.OK, "boom")
+
+
+def test_rows_of_other_code_are_refused_unless_forced(tmp_path):
+    def store(code, force=False):
+        return ResultStore(tmp_path, name="t", source_hash="h", columns=COLUMNS,
+                           planned=["a"], code_hash=code, force=force)
+
+    with store("c1") as s:
+        s.write(0, {}, Outcome("a", PointStatus.OK, metrics={"corrected.err": 1.0}))
+    with pytest.raises(ParameterError, match="different version"):
+        store("c2")
+    with store("c2", force=True) as s:
+        assert set(s.done) == {"a"}

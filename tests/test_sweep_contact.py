@@ -1,0 +1,71 @@
+"""One rollout for many sweep points: the batch against one run at a time, and the
+per-run divergence checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from analytic.errors import SimulationError
+from mecanum_mj import sim
+from mecanum_mj.sweep_contact import _check_run, run_contact_batch, structure_key
+from mecanum_mj.sweep_space import resolve
+
+DT = 0.002
+
+
+def test_a_batch_of_different_models_matches_single_runs_bit_for_bit():
+    setups = [resolve({"vehicle.n_rollers": 8, "vehicle.m_roller": m, "contact.friction": mu,
+                       "contact.roller_phase": "random", "contact.seed": seed,
+                       "scenario.mode": mode, "scenario.duration": 0.3})
+              for m, mu, seed, mode in ((0.01, 1.0, 0, "north"), (0.03, 0.6, 1, "east"),
+                                        (0.02, 1.2, 2, "rotate_cw"))]
+    assert len({structure_key(s) for s in setups}) == 1
+    batch = run_contact_batch(setups, nthread=2)
+    for setup, result in zip(setups, batch, strict=True):
+        ref = sim.simulate_contact(setup.vehicle, setup.contact, setup.scenario.torque,
+                                   setup.scenario.duration, q0=setup.scenario.q0,
+                                   qdot0=setup.scenario.qdot0)
+        assert result.status == "ok"
+        np.testing.assert_array_equal(result.track.t, ref.t)
+        np.testing.assert_array_equal(result.track.q, ref.q)
+        np.testing.assert_array_equal(result.track.phidot, ref.phidot)
+        np.testing.assert_array_equal(result.track.tau, ref.tau)
+        # The yaw rate is rotated to the world frame by a closed-form row instead of a
+        # matrix product: equal up to rounding of O(1e-16) rad/s.
+        np.testing.assert_allclose(result.track.qdot, ref.qdot, rtol=0, atol=1e-12)
+
+
+def test_points_of_different_structure_cannot_share_a_batch():
+    a = resolve({"vehicle.n_rollers": 8, "scenario.duration": 0.1})
+    b = resolve({"vehicle.n_rollers": 10, "scenario.duration": 0.1})
+    with pytest.raises(ValueError, match="structures"):
+        run_contact_batch([a, b])
+
+
+def _run(n: int = 5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    t = np.arange(n) * DT
+    qpos = np.zeros((n, 7))
+    qpos[:, 3] = 1.0  # upright
+    return t, qpos, np.zeros((n, 6))
+
+
+def test_the_divergence_checks_say_when():
+    t, qpos, qvel = _run()
+    _check_run(t, qpos, qvel, DT)  # a quiet run passes
+    bad = qvel.copy()
+    bad[3, 1] = np.nan
+    with pytest.raises(SimulationError, match=r"NaN at t=0\.006"):
+        _check_run(t, qpos, bad, DT)
+    reset = t.copy()
+    reset[2:] -= 2 * DT
+    with pytest.raises(SimulationError, match=r"reset the run .* t=0\.004"):
+        _check_run(reset, qpos, qvel, DT)
+    fast = qvel.copy()
+    fast[4, 0] = 2 * sim.MAX_SPEED
+    with pytest.raises(SimulationError, match=r"diverged at t=0\.008"):
+        _check_run(t, qpos, fast, DT)
+    tipped = qpos.copy()
+    tipped[1, 3:5] = (np.cos(0.6), np.sin(0.6))  # 69 deg roll, beyond MAX_TILT = 60 deg
+    with pytest.raises(SimulationError, match=r"tipped over at t=0\.002"):
+        _check_run(t, tipped, qvel, DT)
