@@ -23,7 +23,9 @@ exact solution is cheap. The solver, vectorised over vehicles:
 2. All stuck: nu+ = 0 is optimal iff some lambda = lambda_0 + t n lies in the box, with
    lambda_0 = -P M nu_f (P = J (J^T J)^-1) the least-norm solution of J^T lambda = -M nu_f:
    an interval test in t, exact, so a vehicle held by friction is exactly at rest.
-3. Otherwise enumerate the 80 other active sets (stuck wheels S with |S| <= 3, the others
+3. Otherwise try one active set per vehicle first (the wheels whose slip guess changed
+   sign are stuck, the rest slip as they turned), and only where it fails enumerate the 80
+   other active sets (stuck wheels S with |S| <= 3, the others
    slipping either way), solve A_SS lambda_S = -(J_S nu_f + A_SF lambda_F) for each, and keep
    the one that satisfies the box and sign conditions (the optimum is unique in nu).
 """
@@ -74,14 +76,14 @@ class FrictionSystem:
 
 
 def _mv(mat: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Batched mat @ x, (B, m, n) by (B, n) -> (B, m), summed in a fixed order per vehicle."""
-    out = np.empty(mat.shape[:-1])
-    for i in range(mat.shape[-2]):
-        acc = mat[:, i, 0] * x[:, 0]
-        for j in range(1, mat.shape[-1]):
-            acc = acc + mat[:, i, j] * x[:, j]
-        out[:, i] = acc
-    return out
+    """Batched mat @ x, (B, m, n) by (B, n) -> (B, m), summed in a fixed order per vehicle.
+
+    A reduction over a last axis this short (n <= 4, below numpy's pairwise-summation block
+    of 8) adds the terms left to right for every row alike, so each vehicle's result does not
+    depend on the batch around it (batch and loop agree bit for bit), which a BLAS matmul
+    does not promise.
+    """
+    return np.add.reduce(mat * x[..., None, :], axis=-1)
 
 
 def friction_update(system: FrictionSystem, nu_free: np.ndarray, h: float,
@@ -138,6 +140,35 @@ def _solve_exact(system: FrictionSystem, nu_free: np.ndarray, c: np.ndarray, tim
     return nu, lam
 
 
+def _candidates(A: np.ndarray, omega_f: np.ndarray, c: np.ndarray, S: tuple[int, ...],
+                signs: np.ndarray, c_scale: np.ndarray, w_scale: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+    """Impulses and normalised KKT violations of active sets with stuck wheels ``S``.
+
+    ``signs`` (K, P, |F|) are the slip directions of the other wheels F, P patterns per
+    vehicle. Returns lambda (K, P, 4) and violation (K, P); 0 violation is the optimum.
+    """
+    K, n_pat = signs.shape[:2]
+    F = [i for i in range(NUM_WHEELS) if i not in S]
+    lam = np.zeros((K, n_pat, NUM_WHEELS))
+    lam[:, :, F] = -c[:, None, F] * signs
+    if S:
+        Si = list(S)
+        rhs = -(omega_f[:, None, Si]
+                + np.einsum("kij,kpj->kpi", A[:, Si][:, :, F], lam[:, :, F]))
+        A_SS = A[:, Si][:, :, Si]
+        lam[:, :, Si] = np.linalg.solve(A_SS[:, None], rhs[..., None])[..., 0]
+    omega = omega_f[:, None, :] + np.einsum("kij,kpj->kpi", A, lam)
+    viol = np.zeros((K, n_pat))
+    if S:
+        over = np.abs(lam[:, :, list(S)]) - c[:, None, list(S)]
+        viol = np.maximum(viol, over.max(axis=2) / c_scale[:, None])
+    if F:
+        wrong = -(signs * omega[:, :, F])
+        viol = np.maximum(viol, wrong.max(axis=2) / w_scale[:, None])
+    return lam, viol
+
+
 def _enumerate(system: FrictionSystem, nu_free: np.ndarray, c: np.ndarray, time: float,
                vehicles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     K = nu_free.shape[0]
@@ -148,29 +179,39 @@ def _enumerate(system: FrictionSystem, nu_free: np.ndarray, c: np.ndarray, time:
                          + np.abs(A).max(axis=(1, 2)) * c_scale, 1e-300)
     best = np.full(K, np.inf)
     best_lam = np.zeros((K, NUM_WHEELS))
-    for S in _SUBSETS:
+    # First guess, one active set per vehicle: the wheels whose slip guess changed sign are
+    # stuck, the others slip the way they were turning. It is the answer in the common case
+    # of wheels that a motion does not turn (the undriven wheels of a diagonal mode), so the
+    # enumeration below runs only for the vehicles it fails.
+    slip = omega_f + _mv(A, -c * np.sign(omega_f))
+    guess = (c > 0.0) & (np.sign(omega_f) * slip <= 0.0)
+    keys = guess @ (1 << np.arange(NUM_WHEELS))
+    for key in np.unique(keys):
+        S = tuple(i for i in range(NUM_WHEELS) if int(key) >> i & 1)
+        if len(S) == NUM_WHEELS:
+            continue
+        rows = np.flatnonzero(keys == key)
         F = [i for i in range(NUM_WHEELS) if i not in S]
-        signs = np.array(list(itertools.product((-1.0, 1.0), repeat=len(F))))  # (P, |F|)
-        lam = np.zeros((K, signs.shape[0], NUM_WHEELS))
-        lam[:, :, F] = -c[:, None, F] * signs[None]
-        if S:
-            Si = list(S)
-            rhs = -(omega_f[:, None, Si]
-                    + np.einsum("kij,kpj->kpi", A[:, Si][:, :, F], lam[:, :, F]))
-            A_SS = A[:, Si][:, :, Si]
-            lam[:, :, Si] = np.linalg.solve(A_SS[:, None], rhs[..., None])[..., 0]
-        omega = omega_f[:, None, :] + np.einsum("kij,kpj->kpi", A, lam)
-        viol = np.zeros((K, signs.shape[0]))
-        if S:
-            over = np.abs(lam[:, :, list(S)]) - c[:, None, list(S)]
-            viol = np.maximum(viol, over.max(axis=2) / c_scale[:, None])
-        wrong = -(signs[None] * omega[:, :, F])
-        viol = np.maximum(viol, wrong.max(axis=2) / w_scale[:, None])
-        k_best = np.argmin(viol, axis=1)
-        v_best = viol[np.arange(K), k_best]
-        better = v_best < best
-        best[better] = v_best[better]
-        best_lam[better] = lam[np.flatnonzero(better), k_best[better]]
+        signs = np.where(omega_f[rows][:, F] < 0.0, -1.0, 1.0)[:, None, :]
+        lam, viol = _candidates(A[rows], omega_f[rows], c[rows], S, signs, c_scale[rows],
+                                w_scale[rows])
+        ok = viol[:, 0] <= _ACCEPT
+        best[rows[ok]] = viol[ok, 0]
+        best_lam[rows[ok]] = lam[ok, 0]
+    todo = np.flatnonzero(best > _ACCEPT)
+    if todo.size:
+        sub_A, sub_w, sub_c = A[todo], omega_f[todo], c[todo]
+        for S in _SUBSETS:
+            n_free = NUM_WHEELS - len(S)
+            pats = np.array(list(itertools.product((-1.0, 1.0), repeat=n_free)))
+            signs = np.broadcast_to(pats, (todo.size, *pats.shape))
+            lam, viol = _candidates(sub_A, sub_w, sub_c, S, signs, c_scale[todo],
+                                    w_scale[todo])
+            k_best = np.argmin(viol, axis=1)
+            v_best = viol[np.arange(todo.size), k_best]
+            better = v_best < best[todo]
+            best[todo[better]] = v_best[better]
+            best_lam[todo[better]] = lam[np.flatnonzero(better), k_best[better]]
     if np.any(best > _ACCEPT):
         bad = int(np.argmax(best))
         raise SimulationError(

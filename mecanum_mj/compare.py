@@ -365,14 +365,15 @@ def compare(
     crun = run(vehicle, contact, scenario.torque, scenario.duration, record_dt=record_dt,
                q0=scenario.q0, qdot0=scenario.qdot0, progress=progress)
     ref = contact_track(crun)
-    reduced = reduced_tracks(vehicle, scenario, list(forms), ref.t)
+    labelled = _budget_forms() if budget else []
+    # One batched reduced-model call for the compared forms and the budget's steps.
+    names = [*forms, *(f"budget/{label}" for label, _ in labelled)]
+    everything = reduced_tracks(vehicle, scenario, [*forms, *(f for _, f in labelled)],
+                                ref.t, names=names)
+    reduced = {name: everything[name] for name in forms}
     metrics = {name: form_metrics(name, ref, tr) for name, tr in reduced.items()}
-    budget_rows: list[tuple[str, FormMetrics]] = []
-    if budget:
-        labelled = _budget_forms()
-        btracks = reduced_tracks(vehicle, scenario, [f for _, f in labelled], ref.t,
-                                 names=[label for label, _ in labelled])
-        budget_rows = [(label, form_metrics(label, ref, btracks[label])) for label, _ in labelled]
+    budget_rows = [(label, form_metrics(label, ref, everything[f"budget/{label}"]))
+                   for label, _ in labelled]
     tracks = {CONTACT: ref, **reduced}
     directions = {}
     for name, tr in tracks.items():
