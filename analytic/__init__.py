@@ -52,8 +52,8 @@ from analytic.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
 from analytic.profiles import TorqueProfile
 from analytic.roller_contact import (
     RollerContact,
-    averaged_constraint_rows,
     all_roller_spin_mass,
+    averaged_constraint_rows,
     averaged_roller_spin_mass,
     contact_constraint_rows,
     contact_roller_spin,
@@ -97,8 +97,8 @@ __all__ = [
     "TorqueProfile",
     "Trajectory",
     "VehicleParams",
-    "averaged_constraint_rows",
     "all_roller_spin_mass",
+    "averaged_constraint_rows",
     "averaged_roller_spin_mass",
     "b_matrix",
     "body_forward_kinematics",

@@ -131,6 +131,7 @@ def simulate(
     decimation: int = 1,
     batch: int | None = None,
     squeeze: bool = False,
+    progress: Callable[[float], None] | None = None,
 ) -> Trajectory:
     """Integrate the reduced model for a batch of B vehicles with fixed-step RK4.
 
@@ -150,6 +151,8 @@ def simulate(
       decimation: Record every ``decimation``-th step (it must divide t_end / dt).
       batch: Force B copies (every batched input must then have length 1 or B).
       squeeze: With B = 1, return arrays without the batch axis.
+      progress: Called with the simulated time [s] about every
+        :data:`PROGRESS_INTERVAL` of simulated time and at the end.
 
     Returns:
       A :class:`Trajectory` with T = t_end / (dt decimation) + 1 samples.
@@ -179,7 +182,7 @@ def simulate(
     qd0a = np.broadcast_to(qd0a, (B, 3))
     phi0a = np.broadcast_to(phi0a, (B, NUM_WHEELS))
     with np.errstate(over="ignore", invalid="ignore"):  # non-finite states are checked
-        rec = _integrate(models, tq, q0a, qd0a, n_steps, float(dt), decimation)
+        rec = _integrate(models, tq, q0a, qd0a, n_steps, float(dt), decimation, progress)
     return _trajectory(rec, models, q0a, phi0a, n_steps, float(dt), decimation, squeeze)
 
 
@@ -187,8 +190,13 @@ _BLOCK_VALUES = 1 << 22
 """Entries of the torque and force tables per block of steps (32 MB of float64)."""
 
 
+PROGRESS_INTERVAL = 0.1
+"""Simulated time between calls of ``simulate``'s ``progress`` callback [s]."""
+
+
 def _integrate(models: list[BodyModel], tq: Forcing, q0: np.ndarray, qdot0: np.ndarray,
-               n_steps: int, h: float, decimation: int) -> np.ndarray:
+               n_steps: int, h: float, decimation: int,
+               progress: Callable[[float], None] | None = None) -> np.ndarray:
     """Run RK4 (+ friction); returns the records (14, T, B): u, v, w, z_x, z_y, x, y,
     theta, s_u, s_v, tau_1..4."""
     B = len(models)
@@ -226,6 +234,7 @@ def _integrate(models: list[BodyModel], tq: Forcing, q0: np.ndarray, qdot0: np.n
     f_batch = B if t_batch > 1 or any(not isinstance(column(G[:, j, i]), float)
                                       for j in range(3) for i in range(NUM_WHEELS)) else 1
     block = max(1, _BLOCK_VALUES // (2 * (NUM_WHEELS * t_batch + 3 * f_batch)))
+    report = max(1, round(PROGRESS_INTERVAL / h))
     for start in range(0, n_steps, block):
         ns = min(block, n_steps - start)
         times = np.empty(2 * ns + 1)
@@ -246,8 +255,12 @@ def _integrate(models: list[BodyModel], tq: Forcing, q0: np.ndarray, qdot0: np.n
             if not _finite(new[0], new[1], new[2]):
                 _raise_nonfinite(models, new[:3], (n + 1) * h, B)
             state = new
+            if progress is not None and (n + 1) % report == 0:
+                progress((n + 1) * h)
     # The last block always records its end, t_end (decimation divides n_steps).
     _record(rec, n_steps // decimation, state, tau[-1], models, n_steps * h)
+    if progress is not None:
+        progress(n_steps * h)
     return rec
 
 

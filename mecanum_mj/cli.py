@@ -209,7 +209,8 @@ def _run_comparisons(args: argparse.Namespace, scenarios: Sequence[Any]) -> int:
                     disable=len(scenarios) < 2 or args.json)
     for scenario in progress:
         progress.set_postfix_str(scenario.name)
-        with tqdm(total=round(scenario.duration, 3), desc=scenario.name, unit="sim s",
+        with tqdm(total=round(2 * scenario.duration, 3), desc=f"{scenario.name} (contact, "
+                  "then reduced)", unit="sim s",
                   file=sys.stderr, leave=False, bar_format=_BAR,
                   disable=len(scenarios) > 1 or args.json or scenario.duration < 5) as bar:
 

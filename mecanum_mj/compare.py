@@ -302,6 +302,7 @@ def reduced_tracks(
     grid: np.ndarray,
     *,
     names: Sequence[str] | None = None,
+    progress: Callable[[float], None] | None = None,
 ) -> dict[str, Track]:
     """All ``forms`` of the reduced model on ``scenario`` in one batched call, sampled on
     ``grid`` (a multiple of :data:`REDUCED_DT`; shape (T,), from 0)."""
@@ -309,7 +310,8 @@ def reduced_tracks(
     decimation = max(1, round(record / REDUCED_DT))
     t_end = float(grid[-1])
     traj = simulate(params, list(forms), scenario.torque, t_end=t_end, dt=REDUCED_DT,
-                    q0=scenario.q0, qdot0=scenario.qdot0, decimation=decimation)
+                    q0=scenario.q0, qdot0=scenario.qdot0, decimation=decimation,
+                    progress=progress)
     names = list(names) if names is not None else [
         f if isinstance(f, str) else _form_label(f) for f in forms]
     out = {}
@@ -348,7 +350,8 @@ def compare(
       record_dt: Recording interval of both models [s]; a multiple of 1 ms.
       budget: Also run the error-budget forms (:data:`BUDGET_STEPS`).
       run: The contact-model runner (``simulate_contact``'s signature).
-      progress: Called with the contact model's simulated time [s] as it advances.
+      progress: Called as the work advances with the simulated time done [s], counting
+        the contact model's run then the reduced models' (so it ends at twice the duration).
 
     Returns:
       The :class:`Comparison`.
@@ -369,7 +372,9 @@ def compare(
     # One batched reduced-model call for the compared forms and the budget's steps.
     names = [*forms, *(f"budget/{label}" for label, _ in labelled)]
     everything = reduced_tracks(vehicle, scenario, [*forms, *(f for _, f in labelled)],
-                                ref.t, names=names)
+                                ref.t, names=names,
+                                progress=None if progress is None else
+                                (lambda t: progress(scenario.duration + t)))
     reduced = {name: everything[name] for name in forms}
     metrics = {name: form_metrics(name, ref, tr) for name, tr in reduced.items()}
     budget_rows = [(label, form_metrics(label, ref, everything[f"budget/{label}"]))
