@@ -22,6 +22,10 @@ class ParameterError(MecanumError, ValueError):
         self.valid = valid
         super().__init__(f"{name}={value!r} is invalid: {valid}")
 
+    def __reduce__(self) -> tuple[type[ParameterError], tuple[str, Any, str]]:
+        """Pickle by the three constructor arguments (worker processes return errors)."""
+        return (type(self), (self.name, self.value, self.valid))
+
 
 class SimulationError(MecanumError, RuntimeError):
     """A run diverged, produced NaN, or MuJoCo raised a warning.

@@ -130,16 +130,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--gif", default=None, metavar="PATH", help="GIF to write")
     p.add_argument("--png-dir", default=None, metavar="DIR", help="folder for PNG frames")
 
+    from mecanum_mj import sweep_cli
+
     p = sub.add_parser("sweep", help="a batch parameter sweep described in a TOML file")
-    p.add_argument("file", help="sweep TOML file, or the name of a shipped sweep")
-    p.add_argument("--out", required=True, metavar="DIR", help="results folder")
-    p.add_argument("--workers", type=_positive(int), default=None,
-                   help="worker processes (default: all cores)")
-    p.add_argument("--dask", action="store_true",
-                   help="run on Dask distributed (a LocalCluster unless --scheduler)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="address of a running Dask scheduler")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    sweep_cli.add_arguments(p)
     return parser
 
 
@@ -312,13 +306,9 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from mecanum_mj.sweep import run_sweep
+    from mecanum_mj import sweep_cli
 
-    scheduler = args.scheduler if args.scheduler else ("local" if args.dask else None)
-    result = run_sweep(args.file, args.out, workers=args.workers, scheduler=scheduler,
-                       progress=not args.no_progress)
-    print(result.describe() if hasattr(result, "describe") else result)
-    return 0
+    return sweep_cli.run(args)
 
 
 _COMMANDS = {"tour": _cmd_tour, "modes": _cmd_modes, "coast": _cmd_coast, "csv": _cmd_csv,

@@ -79,3 +79,14 @@ def test_bad_input_is_named(name: str, call: Callable[[], object], value: str,
     msg = str(err)
     assert err.name == name, msg
     assert value in msg and valid in msg, msg
+
+
+def test_parameter_error_survives_pickling():
+    import pickle
+
+    from analytic.errors import ParameterError
+
+    err = ParameterError("m_b", -1.0, "must be a finite number > 0 kg")
+    back = pickle.loads(pickle.dumps(err))
+    assert type(back) is ParameterError and str(back) == str(err)
+    assert (back.name, back.value, back.valid) == (err.name, err.value, err.valid)
