@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -172,20 +173,32 @@ def _table(rows: Sequence[Sequence[str]], header: Sequence[str]) -> str:
 
 
 def _comparison_rows(comparison: Any) -> list[list[str]]:
+    """One table row per reduced form. A translation mode has no heading to speak of and a
+    rotation mode no path, so their relative errors there are left out ("-")."""
     rows = []
-    rot = comparison.is_rotation
+    mode = comparison.scenario.mode
+    planar = mode is None or mode.yaw == 0
+    yaw = mode is None or mode.yaw != 0
+    dash = "-"
     for name, m in comparison.metrics.items():
-        rows.append([comparison.scenario.name, name, _pct(m.final_position_error_rel),
-                     _pct(m.final_velocity_error_rel), f"{m.final_heading_error:+.4f}",
-                     _pct(m.final_heading_error_rel), _pct(m.final_yaw_rate_error_rel),
-                     _pct(m.headline(rot))])
+        rows.append([
+            comparison.scenario.name, name,
+            _pct(m.final_position_error_rel) if planar else dash,
+            _pct(m.final_velocity_error_rel) if planar else dash,
+            _pct(m.distance_ratio) if planar else dash,
+            f"{math.degrees(m.final_heading_error):+.2f}",
+            _pct(m.final_heading_error_rel) if yaw else dash,
+            _pct(m.final_yaw_rate_error_rel) if yaw else dash,
+            _pct(m.turn_ratio) if yaw else dash,
+            _pct(m.headline(comparison.is_rotation)),
+        ])
     return rows
 
 
 _BAR = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} {unit} [{elapsed}<{remaining}]"
 
-_HEADER = ["scenario", "form", "pos err %", "vel err %", "dtheta rad", "head err %",
-           "yaw-rate err %", "headline %"]
+_HEADER = ["scenario", "form", "pos err %", "vel err %", "path %", "dtheta deg",
+           "head err %", "yaw-rate err %", "turn %", "headline %"]
 
 
 def _run_comparisons(args: argparse.Namespace, scenarios: Sequence[Any]) -> int:

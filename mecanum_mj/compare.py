@@ -190,6 +190,7 @@ class Comparison:
                 "final_qdot": [float(v) for v in tr.qdot[-1]],
                 "path_length_m": float(_path_length(tr)),
                 "turned_angle_rad": float(_turned(tr)),
+                "velocity_turn_deg": _velocity_turn_deg(tr),
             }
         cr = self.contact_run
         return {
@@ -221,6 +222,17 @@ def _slug(label: str) -> str:
 
 def _path_length(track: Track) -> float:
     return float(np.sum(np.hypot(np.diff(track.q[:, 0]), np.diff(track.q[:, 1]))))
+
+
+def _velocity_turn_deg(track: Track) -> float | None:
+    """Angle from the first to the last planar velocity in {I} [deg], counter-clockwise
+    positive (None when either is below 1 mm/s): how far a coasting vehicle's velocity
+    turned (PHYSICS.md erratum 3)."""
+    v0, v1 = track.qdot[0, :2], track.qdot[-1, :2]
+    if min(np.hypot(*v0), np.hypot(*v1)) < 1e-3:
+        return None
+    cross = v0[0] * v1[1] - v0[1] * v1[0]
+    return float(math.degrees(math.atan2(cross, float(v0 @ v1))))
 
 
 def _turned(track: Track) -> float:

@@ -66,6 +66,7 @@ FRAME_SUFFIXES = (CHASSIS, *WHEEL_FRAMES)
 _OUTWARD_SIGN = (1.0, -1.0, -1.0, 1.0)
 """Sign of X_R along each wheel's outward axis: +X_R for wheels 1 and 4, -X_R for 2 and 3."""
 
+_COMPRESSION = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD}
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _IMAGE_MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "jpeg": b"\xff\xd8\xff"}
 _SOLID = {CHASSIS: (0.55, 0.58, 0.62, 1.0), "wheel": (0.18, 0.18, 0.2, 1.0)}
@@ -264,7 +265,9 @@ class McapRunWriter:
       metadata: The scenario, str -> str, stored as the ``scenario`` metadata record.
       extra_errors: Names -> unit of further error signals given to :meth:`write_step`,
         written to ``/errors`` next to the pose errors.
-      chunk_size: Chunk size [bytes] before compression (zstd).
+      chunk_size: Chunk size [bytes] before compression.
+      compression: Chunk compression, ``"lz4"`` (default: several times faster to write
+        than zstd, read by Foxglove) or ``"zstd"`` (a smaller file).
     """
 
     def __init__(
@@ -277,6 +280,7 @@ class McapRunWriter:
         metadata: Mapping[str, str] | None = None,
         extra_errors: Mapping[str, str] | None = None,
         chunk_size: int = 1 << 20,
+        compression: str = "lz4",
     ) -> None:
         self.path = os.fspath(path)
         if not self.path.endswith(".mcap"):
@@ -305,6 +309,9 @@ class McapRunWriter:
             if not isinstance(key, str) or not _NAME.match(key) or not isinstance(unit, str):
                 raise ParameterError("extra_errors", (key, unit),
                                      "must map identifier-like names to unit strings")
+        if compression not in _COMPRESSION:
+            raise ParameterError("compression", compression,
+                                 f"must be one of {sorted(_COMPRESSION)}")
         if not (isinstance(chunk_size, int) and chunk_size > 0):
             raise ParameterError("chunk_size", chunk_size, "must be an integer > 0 [bytes]")
 
@@ -324,7 +331,7 @@ class McapRunWriter:
             # No attachment index: this file holds no attachments, and an empty index group
             # would leave a summary offset pointing at nothing.
             self._writer = Writer(self._stream, chunk_size=chunk_size,
-                                  compression=CompressionType.ZSTD,
+                                  compression=_COMPRESSION[compression],
                                   index_types=IndexType.CHUNK | IndexType.MESSAGE
                                   | IndexType.METADATA)
             self._writer.start(profile="", library="mecanum-mj")

@@ -133,3 +133,22 @@ def test_forward_mode_contact_close_to_reduced(north):
     assert m.final_position_error_rel < 0.04
     # And the contact model is slower, not faster: it only loses energy.
     assert m.distance_ratio > 0
+
+
+def test_coasting_contact_model_turns_its_velocity_like_the_gyroscopic_term():
+    # PHYSICS.md erratum 3: coasting from 1 m/s forward at 2 rad/s for 3 s, the velocity
+    # turns by about 32 degrees with the gyroscopic term and not at all without it. The
+    # contact model, which knows nothing of either form, is the judge.
+    c = cmp.compare(VehicleParams(), None, scenarios.coast(), budget=False)
+    turn = {name: cmp._velocity_turn_deg(tr) for name, tr in c.tracks.items()}
+    assert abs(turn["lin_shih"]) < 1e-9  # straight line: rounding only
+    # The closed form of the reduced model: Omega = w (4 I_w / r^2) / m11' over 3 s.
+    p = VehicleParams()
+    m_acc = p.m_b + 4 * p.m_w + 4 * p.I_w / p.r**2
+    expected = math.degrees(2.0 * 3.0 * (4 * p.I_w / p.r**2) / m_acc)
+    assert turn["corrected"] == pytest.approx(expected, rel=1e-6)  # RK4 at 1 ms: ~1e-9
+    # The contact model loses 17% of its speed and 12% of its yaw rate to contact damping
+    # over the 3 s, which changes the turn by far less: measured 32.14 against 32.17 deg.
+    # 2 degrees separates "has the gyroscopic effect" (32) from "has not" (0) with margin
+    # for the dissipation, without claiming more agreement than that.
+    assert turn["contact"] == pytest.approx(turn["corrected"], abs=2.0)

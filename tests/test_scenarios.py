@@ -97,3 +97,20 @@ def test_named_scenarios_and_errors():
         scenarios.mode_scenario("north", torque=-1.0)
     with pytest.raises(ParameterError, match="mode"):
         scenarios.mode_scenario("up")
+
+
+def test_tour_stops_in_every_pause_contact_model():
+    from mecanum_mj.sim import simulate_contact
+
+    sc = scenarios.tour()
+    params = sc.vehicle(VehicleParams())
+    run = simulate_contact(params, None, sc.torque, sc.duration, record_dt=0.01)
+    peak = float(np.max(np.hypot(run.qdot[:, 0], run.qdot[:, 1])))
+    for _, end in scenarios.tour_pauses():
+        k = round(end / 0.01) - 1
+        # MuJoCo's friction loss is a soft constraint, so a held wheel creeps: measured
+        # below 1 mm/s and 1.5 mrad/s at the pause ends, against a peak speed of 0.25 m/s.
+        # 2% of the peak speed (5 mm/s) and 5 mrad/s mean "stopped" with room for that creep;
+        # a vehicle still coasting from a leg would be at tens of percent.
+        assert np.hypot(*run.qdot[k, :2]) < 0.02 * peak, end
+        assert abs(run.qdot[k, 2]) < 5e-3, end

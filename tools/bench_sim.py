@@ -5,7 +5,10 @@ rollers (the cost floor of any four-wheel MuJoCo model)."""
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
+from pathlib import Path
+from typing import Any
 
 import mujoco
 import mujoco.rollout
@@ -14,10 +17,13 @@ import numpy as np
 from analytic.params import VehicleParams
 from mecanum_mj import sim
 from mecanum_mj.contact_params import ContactParams
+from mecanum_mj.sim import simulate_contact
 
 TARGET_REALTIME = 100.0
 TARGET_THREAD_GAIN = 1.8
 TARGET_FLOOR_RATIO = 3.0
+TARGET_LOG_OVERHEAD = 0.10
+"""Logging the tour at 100 Hz may add at most this fraction to the comparison's time."""
 
 
 def floor_model(params: VehicleParams, contact: ContactParams) -> mujoco.MjModel:
@@ -94,10 +100,88 @@ def run(quick: bool = False) -> list[dict[str, float | str]]:
     return rows
 
 
+def logging_overhead(repeats: int = 3, rate_hz: float = 100.0) -> dict[str, float]:
+    """Time the tour's comparison with and without its MCAP log, side by side.
+
+    Each repeat runs (a) ``compare`` of :func:`mecanum_mj.scenarios.tour` and (b) the same
+    followed by ``write_run`` of its tracks at ``rate_hz`` with the vehicle meshes, as
+    :func:`mecanum_mj.outputs.write_outputs` logs it. The best of ``repeats`` of each is
+    kept (the machine is shared: the minimum is the least disturbed run).
+
+    Returns:
+      ``compare`` and ``compare_logged`` [s] (a and b), ``contact`` [s] (the contact
+      simulation inside a), ``log`` [s] (the ``write_run`` call inside b, meshes
+      included), ``steps`` (logged steps), ``us_per_step`` (log / steps [us]),
+      ``overhead`` ((b - a) / a) and ``overhead_contact`` (log / contact).
+    """
+    from mecanum_mj import compare as cmp
+    from mecanum_mj import outputs, scenarios
+    from mecanum_mj.mcap_log import write_run
+
+    params = VehicleParams()
+    scenario = scenarios.tour()
+    best = {"compare": np.inf, "compare_logged": np.inf, "contact": np.inf, "log": np.inf}
+    steps = 0
+
+    def timed_contact(*args: Any, **kwargs: Any) -> Any:
+        start = time.perf_counter()
+        out = simulate_contact(*args, **kwargs)
+        best["contact"] = min(best["contact"], time.perf_counter() - start)
+        return out
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "run.mcap"
+        for _ in range(repeats):
+            start = time.perf_counter()
+            cmp.compare(params, None, scenario, run=timed_contact)
+            best["compare"] = min(best["compare"], time.perf_counter() - start)
+
+            start = time.perf_counter()
+            comparison = cmp.compare(params, None, scenario, run=timed_contact)
+            mid = time.perf_counter()
+            errors = {}
+            for form, series in comparison.errors.items():
+                errors[f"{form}_dpos"] = (series["dpos"], "m")
+                errors[f"{form}_dtheta"] = (series["dtheta"], "rad")
+            write_run(path, list(comparison.tracks.values()), params=comparison.params,
+                      meshes=outputs.vehicle_meshes(comparison.params, comparison.contact),
+                      errors=errors, rate_hz=rate_hz)
+            end = time.perf_counter()
+            best["compare_logged"] = min(best["compare_logged"], end - start)
+            best["log"] = min(best["log"], end - mid)
+            duration = min(tr.t[-1] - tr.t[0] for tr in comparison.tracks.values())
+            steps = int(np.floor(duration * rate_hz + 1e-9)) + 1
+    result = dict(best)
+    result["steps"] = float(steps)
+    result["us_per_step"] = best["log"] / steps * 1e6
+    result["overhead"] = (best["compare_logged"] - best["compare"]) / best["compare"]
+    result["overhead_contact"] = best["log"] / best["contact"]
+    return result
+
+
+def print_logging_overhead(r: dict[str, float], rate_hz: float = 100.0) -> None:
+    """Print :func:`logging_overhead`'s result as a small table."""
+    print()
+    print(f"{'logging the tour at ' + format(rate_hz, 'g') + ' Hz':<34}{'seconds':>10}")
+    print(f"{'(a) compare':<34}{r['compare']:>10.3f}")
+    print(f"{'(b) compare + write_run':<34}{r['compare_logged']:>10.3f}")
+    print(f"{'    of which write_run':<34}{r['log']:>10.3f}"
+          f"   ({r['us_per_step']:.1f} us per step, {r['steps']:.0f} steps)")
+    print(f"{'contact simulation alone':<34}{r['contact']:>10.3f}")
+    print(f"overhead (b - a) / a = {100 * r['overhead']:.1f} % "
+          f"(target < {100 * TARGET_LOG_OVERHEAD:g} %); "
+          f"write_run / contact simulation = {100 * r['overhead_contact']:.1f} %")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--quick", action="store_true", help="fewer steps")
+    parser.add_argument("--logging-only", action="store_true",
+                        help="only the logging-overhead measurement")
     args = parser.parse_args(argv)
+    if args.logging_only:
+        print_logging_overhead(logging_overhead())
+        return 0
     rows = run(args.quick)
     print(f"{'model':<20}{'steps/s':>10}{'x realtime':>12}{'2-thread steps/s':>18}"
           f"{'2-thr gain':>12}{'cost vs floor':>15}")
@@ -106,6 +190,7 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['gain']:>12.2f}{r['floor_ratio']:>15.2f}")
     print(f"targets (default n = 12): >= {TARGET_REALTIME:g}x realtime single-threaded, "
           f">= {TARGET_THREAD_GAIN:g}x on 2 threads, <= {TARGET_FLOOR_RATIO:g}x the floor")
+    print_logging_overhead(logging_overhead())
     return 0
 
 
