@@ -273,7 +273,12 @@ def _cmd_tour(args: argparse.Namespace) -> int:
 
 
 def _cmd_modes(args: argparse.Namespace) -> int:
+    contact = _contact(args)  # checks the contact options even when they go unused
     if args.reduced_only:
+        if contact != type(contact)():
+            raise ParameterError("--reduced-only", "with contact-model options",
+                                 "drop --collision/--roller-phase/--seed/--timestep, or "
+                                 "--reduced-only")
         return _run_modes_reduced(args)
     from mecanum_mj.scenarios import mode_scenario
 

@@ -24,6 +24,11 @@ Channels (``t`` is simulated time; log times are ``round(t * 1e9)`` ns):
 - ``/errors`` (JSON): for each other model, pose errors against the reference.
 - any image topic (``foxglove.CompressedImage``) through :meth:`McapRunWriter.add_image`.
 
+With ``layout="combined"`` the three JSON kinds above become one ``/state`` message per
+step, ``{"<model>": {...}, ..., "torques": {...}, "errors": {...}}`` with the same fields
+(plot ``/state.contact.x``, ``/state.errors.lin_shih_dpos``): 1 + models + 1 messages per
+step instead of 1 + 2 models + 2. Every channel is written at the full logging rate.
+
 Metadata records (all str -> str): ``params`` (the :class:`VehicleParams` fields),
 ``scenario`` (what the caller gives), ``versions`` (package versions) and, at the end,
 ``run`` (``status`` ``complete`` or ``interrupted``, step count, last time).
@@ -66,6 +71,9 @@ FRAME_SUFFIXES = (CHASSIS, *WHEEL_FRAMES)
 _OUTWARD_SIGN = (1.0, -1.0, -1.0, 1.0)
 """Sign of X_R along each wheel's outward axis: +X_R for wheels 1 and 4, -X_R for 2 and 3."""
 
+LAYOUTS = ("per_model", "combined")
+"""Channel layouts of the JSON signals: one channel per model plus ``/torques`` and
+``/errors``, or one nested ``/state`` channel."""
 _COMPRESSION = {"lz4": CompressionType.LZ4, "zstd": CompressionType.ZSTD}
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _IMAGE_MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "jpeg": b"\xff\xd8\xff"}
@@ -163,6 +171,12 @@ def _json_template(names: Sequence[str]) -> str:
     return "{" + ",".join(f'"{name}":%.10g' for name in names) + "}"
 
 
+_POINT_DTYPE = np.dtype({"names": ["tag", "len", "tx", "x", "ty", "y", "tz", "z"],
+                         "formats": ["u1", "u1", "u1", "<f8", "u1", "<f8", "u1", "<f8"],
+                         "offsets": [0, 1, 2, 3, 11, 12, 20, 21], "itemsize": 29})
+"""One ``points`` entry of a foxglove.TriangleListPrimitive on the wire (29 bytes)."""
+
+
 def _triangles(mesh: trimesh.Trimesh) -> TriangleListPrimitive:
     """An indexed triangle list of ``mesh`` in its own frame (identity pose)."""
     vertices = np.asarray(mesh.vertices, dtype=float)
@@ -171,12 +185,18 @@ def _triangles(mesh: trimesh.Trimesh) -> TriangleListPrimitive:
         raise ParameterError("meshes", mesh, "each mesh needs vertices (N, 3) and faces (F, 3)")
     if not np.all(np.isfinite(vertices)):
         raise ParameterError("meshes", "non-finite vertex", "mesh vertices must be finite")
+    if faces.min() < 0 or faces.max() >= len(vertices) or faces.max() >= 1 << 32:
+        raise ParameterError("meshes", "face index", "faces must index the vertices")
+    # Encoded in bulk: each point is field 2 (tag 0x12, length 27) holding a foxglove.Point3
+    # (x 1, y 2, z 3, doubles); the indices are field 5, packed little-endian fixed32.
+    points = np.empty(len(vertices), dtype=_POINT_DTYPE)
+    points["tag"], points["len"] = 0x12, 27
+    points["tx"], points["ty"], points["tz"] = 0x09, 0x11, 0x19
+    points["x"], points["y"], points["z"] = vertices.T
+    index_bytes = faces.astype("<u4").tobytes()
     prim = TriangleListPrimitive()
+    prim.ParseFromString(points.tobytes() + b"\x2a" + _varint(len(index_bytes)) + index_bytes)
     prim.pose.orientation.w = 1.0
-    for x, y, z in vertices.tolist():
-        point = prim.points.add()
-        point.x, point.y, point.z = x, y, z
-    prim.indices.extend(faces.ravel().tolist())
     return prim
 
 
@@ -266,8 +286,11 @@ class McapRunWriter:
       extra_errors: Names -> unit of further error signals given to :meth:`write_step`,
         written to ``/errors`` next to the pose errors.
       chunk_size: Chunk size [bytes] before compression.
-      compression: Chunk compression, ``"lz4"`` (default: several times faster to write
-        than zstd, read by Foxglove) or ``"zstd"`` (a smaller file).
+      compression: Chunk compression, ``"zstd"`` (default) or ``"lz4"`` (also read by
+        Foxglove; no faster to write for these files, and larger).
+      layout: ``"per_model"`` (default): ``/<model>/state``, ``/torques`` and ``/errors``;
+        ``"combined"``: one ``/state`` message per step holding them all as nested
+        objects (see the module docstring), half the messages per step.
     """
 
     def __init__(
@@ -280,7 +303,8 @@ class McapRunWriter:
         metadata: Mapping[str, str] | None = None,
         extra_errors: Mapping[str, str] | None = None,
         chunk_size: int = 1 << 20,
-        compression: str = "lz4",
+        compression: str = "zstd",
+        layout: str = "per_model",
     ) -> None:
         self.path = os.fspath(path)
         if not self.path.endswith(".mcap"):
@@ -312,6 +336,9 @@ class McapRunWriter:
         if compression not in _COMPRESSION:
             raise ParameterError("compression", compression,
                                  f"must be one of {sorted(_COMPRESSION)}")
+        if layout not in LAYOUTS:
+            raise ParameterError("layout", layout, f"must be one of {LAYOUTS}")
+        self.layout = layout
         if not (isinstance(chunk_size, int) and chunk_size > 0):
             raise ParameterError("chunk_size", chunk_size, "must be an integer > 0 [bytes]")
 
@@ -381,20 +408,45 @@ class McapRunWriter:
                                for m in self.models]
         self._world = _string_field(2, WORLD_FRAME)
 
-        self._state_channels = [self._json_channel(f"/{m}/state", "mecanum_mj.ModelState",
-                                                   _STATE_FIELDS) for m in self.models]
-        self._state_template = _json_template([name for name, _ in _STATE_FIELDS])
         torque_fields = [(f"tau_{w}", f"Torque on wheel {w} of the reference model "
                           "(clockwise looking outward) [N m]") for w in WHEEL_NAMES]
-        self._torque_channel = self._json_channel("/torques", "mecanum_mj.WheelTorques",
-                                                  torque_fields)
-        self._torque_template = _json_template([name for name, _ in torque_fields])
         error_fields = [(f"{m}_{name}", f"{m}: {desc}") for m in self.models[1:]
                         for name, desc in _ERROR_FIELDS]
         error_fields += [(name, f"[{unit}]") for name, unit in self._extra.items()]
+        self._state_template = _json_template([name for name, _ in _STATE_FIELDS])
+        self._torque_template = _json_template([name for name, _ in torque_fields])
+        self._error_template = _json_template([name for name, _ in error_fields])
+        if self.layout == "combined":
+            groups: list[tuple[str, str, Sequence[tuple[str, str]]]] = [
+                (m, "mecanum_mj.ModelState", _STATE_FIELDS) for m in self.models]
+            groups.append(("torques", "mecanum_mj.WheelTorques", torque_fields))
+            if error_fields:
+                groups.append(("errors", "mecanum_mj.PoseErrors", error_fields))
+            keys = [g[0] for g in groups]
+            if len(set(keys)) != len(keys):
+                raise ParameterError("models", self.models, "the combined layout reserves "
+                                     "the names 'torques' and 'errors'")
+            schema = {"title": "mecanum_mj.RunState", "type": "object",
+                      "properties": {key: json.loads(_json_schema(title, fields))
+                                     for key, title, fields in groups},
+                      "required": keys}
+            self._combined_channel = self._writer.register_channel(
+                topic="/state", message_encoding="json",
+                schema_id=self._writer.register_schema(name="mecanum_mj.RunState",
+                                                       encoding="jsonschema",
+                                                       data=json.dumps(schema).encode()))
+            self._combined_template = "{" + ",".join(
+                f'"{key}":{_json_template([n for n, _ in fields])}'
+                for key, _, fields in groups) + "}"
+            self._state_channels: list[int] = []
+            self._torque_channel = self._error_channel = 0
+            return
+        self._state_channels = [self._json_channel(f"/{m}/state", "mecanum_mj.ModelState",
+                                                   _STATE_FIELDS) for m in self.models]
+        self._torque_channel = self._json_channel("/torques", "mecanum_mj.WheelTorques",
+                                                  torque_fields)
         self._error_channel = (self._json_channel("/errors", "mecanum_mj.PoseErrors",
                                                   error_fields) if error_fields else 0)
-        self._error_template = _json_template([name for name, _ in error_fields])
 
     def _scene(self, ns: int) -> bytes:
         """The meshes of every model, each mesh converted to a primitive once."""
@@ -479,17 +531,28 @@ class McapRunWriter:
             states.append((*row[:6], c * xdot + s * ydot, -s * xdot + c * ydot, pz,
                            *row[6:18]))
         write(self._tf_channel, ns, b"".join(transforms), ns)
-        for channel, state in zip(self._state_channels, states, strict=True):
-            write(channel, ns, (self._state_template % state).encode(), ns)
-        write(self._torque_channel, ns, (self._torque_template % rows[0][14:18]).encode(), ns)
-        if self._error_channel:
-            ref = rows[0]
-            errors: list[float] = []
-            for row in rows[1:]:
-                dx, dy = row[0] - ref[0], row[1] - ref[1]
-                errors += (dx, dy, math.hypot(dx, dy), row[2] - ref[2], row[5] - ref[5])
-            errors += extra
-            write(self._error_channel, ns, (self._error_template % tuple(errors)).encode(), ns)
+        ref = rows[0]
+        errors: list[float] = []
+        for row in rows[1:]:
+            dx, dy = row[0] - ref[0], row[1] - ref[1]
+            errors += (dx, dy, math.hypot(dx, dy), row[2] - ref[2], row[5] - ref[5])
+        errors += extra
+        if self.layout == "combined":
+            values: list[float] = []
+            for state in states:
+                values += state
+            values += ref[14:18]
+            values += errors
+            write(self._combined_channel, ns,
+                  (self._combined_template % tuple(values)).encode(), ns)
+        else:
+            for channel, state in zip(self._state_channels, states, strict=True):
+                write(channel, ns, (self._state_template % state).encode(), ns)
+            write(self._torque_channel, ns, (self._torque_template % ref[14:18]).encode(),
+                  ns)
+            if self._error_channel:
+                write(self._error_channel, ns,
+                      (self._error_template % tuple(errors)).encode(), ns)
         self.steps += 1
         self.t_last = t
 
@@ -612,6 +675,8 @@ def write_run(
     errors: Mapping[str, tuple[npt.ArrayLike, str]] | None = None,
     rate_hz: float = 100.0,
     images: Sequence[ImageRecord] = (),
+    layout: str = "per_model",
+    compression: str = "zstd",
 ) -> str:
     """Log a finished comparison to one MCAP file at a chosen rate.
 
@@ -629,6 +694,8 @@ def write_run(
       rate_hz: Logging rate [Hz], > 0.
       images: Rendered frames to log as ``foxglove.CompressedImage``, interleaved with the
         steps in time order (see :class:`ImageBuffer`).
+      layout: Channel layout of the JSON signals, as for :class:`McapRunWriter`.
+      compression: Chunk compression, as for :class:`McapRunWriter`.
 
     Returns:
       The path written.
@@ -656,7 +723,8 @@ def write_run(
     extra_rows = (np.column_stack(extra_values).tolist() if extra_values
                   else [[] for _ in range(n)])
     with McapRunWriter(path, models=[track.name for track in tracks], params=params,
-                       meshes=meshes, metadata=metadata, extra_errors=extra_units) as writer:
+                       meshes=meshes, metadata=metadata, extra_errors=extra_units,
+                       layout=layout, compression=compression) as writer:
         per_model = [_rows(track) for track in sampled]
         pending = sorted(images, key=lambda im: im.t)
         j = 0
@@ -699,6 +767,7 @@ class ImageBuffer:
 __all__ = [
     "CHASSIS",
     "FRAME_SUFFIXES",
+    "LAYOUTS",
     "WHEEL_FRAMES",
     "WORLD_FRAME",
     "ImageBuffer",

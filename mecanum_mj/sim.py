@@ -21,6 +21,7 @@ import numpy as np
 import numpy.typing as npt
 
 from analytic.errors import ParameterError, SimulationError
+from analytic.kinematics import inverse_kinematics
 from analytic.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
 from analytic.profiles import TorqueProfile
 from mecanum_mj import model as model_lib
@@ -36,20 +37,6 @@ MAX_TILT = math.radians(60.0)
 """A chassis tilted further than this from upright has tipped over."""
 PROGRESS_INTERVAL = 0.1
 """Simulated time between calls of ``simulate_contact``'s ``progress`` callback [s]."""
-
-
-def inverse_kinematics(params: VehicleParams, theta: float, qdot: npt.ArrayLike) -> np.ndarray:
-    """Wheel speeds phidot = J(theta) qdot (Eq. 1), shape (4,) [rad/s].
-
-    J = -(sqrt2 / r) K R(theta), K rows [-s, s, k], [-s, -s, k], [s, -s, k], [s, s, k],
-    s = sqrt2 / 2, k = (a + b) / sqrt2, R(theta) = [[c, s, 0], [-s, c, 0], [0, 0, 1]].
-    """
-    s = math.sqrt(0.5)
-    k = params.k
-    kmat = np.array([[-s, s, k], [-s, -s, k], [s, -s, k], [s, s, k]])
-    c, sn = math.cos(theta), math.sin(theta)
-    rot = np.array([[c, sn, 0.0], [-sn, c, 0.0], [0.0, 0.0, 1.0]])
-    return np.asarray(-(math.sqrt(2.0) / params.r) * kmat @ rot @ np.asarray(qdot, float))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -110,7 +97,8 @@ def _yaw_quat(theta: float) -> np.ndarray:
 
 
 def planar_pose(qpos: np.ndarray) -> np.ndarray:
-    """(x, y, theta) of G from free-joint qpos (..., >= 7); theta in (-pi, pi] [m, rad]."""
+    """(x, y, theta) from free-joint qpos (..., >= 7): the chassis frame's origin, which is
+    G, and its yaw; theta in (-pi, pi] [m, rad]."""
     w, x, y, z = (qpos[..., 3 + i] for i in range(4))
     theta = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return np.stack([qpos[..., 0], qpos[..., 1], theta], axis=-1)
@@ -209,6 +197,46 @@ def _check(model: mujoco.MjModel, data: mujoco.MjData, params: VehicleParams, wh
                               f"{math.degrees(math.acos(min(1.0, mat[8]))):.1f} deg")
 
 
+def check_states(t: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, dt: float,
+                 where: str = "the contact model") -> None:
+    """Raise :class:`SimulationError` at the first bad sample of one recorded run.
+
+    The checks of :func:`_check` for a run that MuJoCo stepped on its own (``mujoco.rollout``,
+    which reports no warnings): NaN, a clock that jumped back (MuJoCo resets a run whose
+    accelerations blow up), chassis speed over :data:`MAX_SPEED`, tilt over :data:`MAX_TILT`.
+
+    Args:
+      t: Recorded times (T,) [s], one per step of ``dt``.
+      qpos: Recorded positions (T, nq), the free joint first.
+      qvel: Recorded velocities (T, nv).
+      dt: Timestep [s].
+      where: Which run, for the message.
+    """
+    finite = np.all(np.isfinite(qpos), axis=1) & np.all(np.isfinite(qvel), axis=1)
+    if not np.all(finite):
+        k = int(np.flatnonzero(~finite)[0])
+        raise SimulationError(f"NaN at t={k * dt:.6g} s in {where}")
+    expected = np.arange(t.size) * dt
+    jumped = np.abs(t - expected) > 0.5 * dt
+    if np.any(jumped):
+        k = int(np.flatnonzero(jumped)[0])
+        raise SimulationError(f"MuJoCo reset the run ({where}, bad accelerations) at "
+                              f"t={k * dt:.6g} s")
+    speed = np.max(np.abs(qvel[:, :6]), axis=1)
+    if np.any(speed > MAX_SPEED):
+        k = int(np.flatnonzero(speed > MAX_SPEED)[0])
+        raise SimulationError(f"chassis diverged at t={k * dt:.6g} s in {where}: speed "
+                              f"{speed[k]:.3g} > {MAX_SPEED:g}")
+    w, x, y = qpos[:, 3], qpos[:, 4], qpos[:, 5]
+    up = 1.0 - 2.0 * (x * x + y * y)
+    tipped = up < math.cos(MAX_TILT)
+    if np.any(tipped):
+        k = int(np.flatnonzero(tipped)[0])
+        raise SimulationError(f"chassis tipped over at t={k * dt:.6g} s in {where} (z-axis "
+                              f"{math.degrees(math.acos(max(-1.0, min(1.0, up[k])))):.0f} deg "
+                              f"from vertical, w={w[k]:.3g})")
+
+
 def _dof_joint(model: mujoco.MjModel, dof: int) -> str:
     return str(model.joint(int(model.dof_jntid[dof])).name)
 
@@ -299,7 +327,8 @@ def simulate_contact(
       params: The vehicle.
       contact: Contact numerics (None: defaults).
       torque: Wheel torques: a ``TorqueProfile`` (sampled at every step) or a callable.
-      t_end: Duration [s] > 0.
+      t_end: Duration [s] > 0, rounded to a whole number of recording intervals (the last
+        sample is at ``t[-1]``).
       record_dt: Recording interval [s], a multiple of the timestep (rounded to one).
       q0: Initial planar pose (x, y, theta) of G in {I}.
       qdot0: Initial planar velocity in {I} (wheels and contact rollers set to match).
@@ -317,10 +346,10 @@ def simulate_contact(
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
         raise ParameterError("t_end", t_end, "must be a finite number > 0 s")
     dt = contact.timestep
+    if not (isinstance(record_dt, (int, float)) and math.isfinite(record_dt) and record_dt > 0):
+        raise ParameterError("record_dt", record_dt, "must be a finite number > 0 s")
     every = max(1, round(record_dt / dt))
-    if not (isinstance(record_dt, (int, float)) and record_dt > 0):
-        raise ParameterError("record_dt", record_dt, "must be > 0 s")
-    nstep = round(t_end / dt)
+    nstep = max(1, round(t_end / (every * dt))) * every
     m = compiled_model(params, contact)
     idx = model_index(m, params)
     d = initial_data(params, contact, q0, qdot0, model=m)
@@ -414,7 +443,8 @@ def rollout_contact(
 
     Raises:
       ParameterError: shapes that do not match.
-      SimulationError: NaN or divergence in any run (which run and when).
+      SimulationError: NaN, divergence, tip-over or a MuJoCo reset in any run (which run
+        and when; :func:`check_states`).
     """
     contact = contact or ContactParams()
     q0a = np.atleast_2d(np.asarray(q0, dtype=float))
@@ -448,14 +478,13 @@ def rollout_contact(
     datas = [mujoco.MjData(m) for _ in range(max(1, nthread))]
     with mujoco.rollout.Rollout(nthread=nthread) as pool:
         state, _ = pool.rollout(m, datas, init, control, initial_warmstart=warm)
+    full = np.concatenate([init[:, None], state], axis=1)
     qadr = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME)
-    qpos = np.concatenate([init[:, None, qadr:qadr + 7], state[:, :, qadr:qadr + 7]], axis=1)
-    bad = ~np.all(np.isfinite(qpos), axis=(1, 2))
-    if np.any(bad):
-        b = int(np.flatnonzero(bad)[0])
-        k = int(np.flatnonzero(~np.all(np.isfinite(qpos[b]), axis=1))[0])
-        raise SimulationError(f"NaN in rollout run {b} at t={k * m.opt.timestep:.6g} s")
-    qpos = qpos[:, ::record_every]
+    vadr = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME | mujoco.mjtState.mjSTATE_QPOS)
+    for b in range(batch):
+        check_states(full[b, :, 0], full[b, :, qadr:qadr + m.nq], full[b, :, vadr:vadr + m.nv],
+                     m.opt.timestep, where=f"rollout run {b}")
+    qpos = full[:, ::record_every, qadr:qadr + 7]
     q = planar_pose(qpos)
     q[..., 2] = np.unwrap(q[..., 2], axis=-1)
     t = np.arange(qpos.shape[1]) * record_every * m.opt.timestep

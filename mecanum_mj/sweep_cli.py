@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
         result = run_sweep(args.file, args.out, workers=args.workers, scheduler=scheduler,
                            progress=not args.no_progress, force=args.force)
     except MecanumError as exc:
-        print(f"mecanum-mj sweep: {exc}", file=sys.stderr)
+        print(f"mecanum-mj sweep: error: {exc}", file=sys.stderr)
         return 2
     print(result.describe())
     return 0 if result.counts.get("ok", 0) == sum(result.counts.values()) else 1

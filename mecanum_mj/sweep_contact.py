@@ -15,7 +15,6 @@ resets a run whose accelerations go bad). It fails only that point.
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Sequence
 
 import mujoco
@@ -76,32 +75,6 @@ def _world_yaw_rate(quat: np.ndarray, local: np.ndarray) -> np.ndarray:
     return np.sum(row * local, axis=-1)
 
 
-def _check_run(t: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, dt: float) -> None:
-    """Raise SimulationError at the first bad sample of one run."""
-    finite = np.all(np.isfinite(qpos), axis=1) & np.all(np.isfinite(qvel), axis=1)
-    if not np.all(finite):
-        k = int(np.flatnonzero(~finite)[0])
-        raise SimulationError(f"NaN at t={k * dt:.6g} s in the contact model")
-    expected = np.arange(t.size) * dt
-    jumped = np.abs(t - expected) > 0.5 * dt
-    if np.any(jumped):
-        k = int(np.flatnonzero(jumped)[0])
-        raise SimulationError(f"MuJoCo reset the run (bad accelerations) at t={k * dt:.6g} s")
-    speed = np.max(np.abs(qvel[:, :6]), axis=1)
-    if np.any(speed > sim.MAX_SPEED):
-        k = int(np.flatnonzero(speed > sim.MAX_SPEED)[0])
-        raise SimulationError(f"chassis diverged at t={k * dt:.6g} s: speed "
-                              f"{speed[k]:.3g} > {sim.MAX_SPEED:g}")
-    w, x, y = qpos[:, 3], qpos[:, 4], qpos[:, 5]
-    up = 1.0 - 2.0 * (x * x + y * y)
-    tipped = up < math.cos(sim.MAX_TILT)
-    if np.any(tipped):
-        k = int(np.flatnonzero(tipped)[0])
-        raise SimulationError(f"chassis tipped over at t={k * dt:.6g} s (z-axis "
-                              f"{math.degrees(math.acos(max(-1.0, min(1.0, up[k])))):.0f} deg "
-                              f"from vertical, w={w[k]:.3g})")
-
-
 def run_contact_batch(setups: Sequence[PointSetup], *, nthread: int = 1,
                       record_dt: float = 0.01) -> list[ContactResult]:
     """Run the contact model of points that share a structure (:func:`structure_key`).
@@ -118,7 +91,8 @@ def run_contact_batch(setups: Sequence[PointSetup], *, nthread: int = 1,
     """
     keys = {structure_key(s) for s in setups}
     if len(keys) > 1:
-        raise ValueError(f"points of {len(keys)} structures in one batch")
+        raise ParameterError("setups", f"{len(keys)} structures",
+                             "one batch takes points of one structure (structure_key)")
     results: list[ContactResult | None] = [None] * len(setups)
     models, inits, warms, controls, live = [], [], [], [], []
     for b, setup in enumerate(setups):
@@ -160,7 +134,7 @@ def _track(setup: PointSetup, m: mujoco.MjModel, idx: sim.ModelIndex, state: np.
     qpos = state[:, 1:1 + m.nq]
     qvel = state[:, 1 + m.nq:1 + m.nq + m.nv]
     try:
-        _check_run(t, qpos, qvel, dt)
+        sim.check_states(t, qpos, qvel, dt)
     except SimulationError as exc:
         return ContactResult.failure(exc)
     every = max(1, round(record_dt / dt))
@@ -173,7 +147,7 @@ def _track(setup: PointSetup, m: mujoco.MjModel, idx: sim.ModelIndex, state: np.
     tau_steps = ctrl[:, idx.actuator]
     tau = tau_steps[np.minimum(sel, tau_steps.shape[0] - 1)]
     if tau.shape != (sel.size, NUM_WHEELS):
-        raise ValueError("torque record has the wrong shape")
+        raise SimulationError("torque record has the wrong shape")
     track = Track(name="contact", t=sel * dt, q=q, qdot=qdot, phi=qp[:, idx.wheel_qpos],
                   phidot=qv[:, idx.wheel_dof], tau=tau, pos=qp[:, :3], quat=qp[:, 3:7])
     return ContactResult(track)

@@ -73,6 +73,9 @@ def test_coast_writes_every_output(capsys, tmp_path):
         (["modes", "--mode", "up"], "invalid choice"),
         (["tour", "--collision", "cube"], "invalid choice"),
         (["render", "/nonexistent/run"], "run"),
+        (["modes", "--reduced-only", "--timestep", "10"], "timestep"),
+        (["modes", "--reduced-only", "--collision", "mesh"], "--reduced-only"),
+        (["sweep", "/nonexistent/sweep.toml", "--out", "/tmp/unused-sweep-out"], "error:"),
     ],
 )
 def test_bad_input_one_line_exit_2(capsys, argv, needle):

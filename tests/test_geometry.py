@@ -45,7 +45,9 @@ def test_roller_mesh_stays_inside_the_wheel_cylinder() -> None:
 
 
 def test_default_envelope_ripple_is_under_a_tenth_of_a_millimetre() -> None:
-    # brief target: ripple <= 0.1 mm at n = 12 for the default collision shape
+    # 0.1 mm is about the contact's settled penetration (0.108 mm) and 0.15% of r: a ripple
+    # below it keeps the wheel-centre bounce within the contact's own compression and the
+    # rolling-radius error under 0.15% (measured 0.050 mm at n = 12)
     assert geometry.ripple(P, C) <= 1e-4
 
 

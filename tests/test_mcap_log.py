@@ -8,6 +8,7 @@ import math
 import os
 import subprocess
 import sys
+from typing import Any
 
 import numpy as np
 import pytest
@@ -85,7 +86,7 @@ def run_file(tmp_path_factory: pytest.TempPathFactory, tracks: list[Track]) -> s
     return path
 
 
-def read_all(path: str) -> tuple[object, list[tuple[object, object, object]], dict]:
+def read_all(path: str) -> tuple[Any, list[tuple[Any, Any, Any]], dict]:
     with open(path, "rb") as f:
         reader = make_reader(f, validate_crcs=True)
         summary = reader.get_summary()
@@ -150,8 +151,7 @@ def test_checks_catch_a_damaged_copy(run_file: str, tmp_path: os.PathLike) -> No
     done = subprocess.run([exe, "doctor", "--format", "jsonl", cut], capture_output=True,
                           text=True, timeout=60)
     assert '"severity":"error"' in done.stdout
-    with open(run_file, "rb") as f:
-        chunk = make_reader(f).get_summary().chunk_indexes[0]
+    chunk = read_all(run_file)[0].chunk_indexes[0]
     flipped = bytearray(data)
     flipped[chunk.chunk_start_offset + chunk.chunk_length - 10] ^= 0xFF
     bad = os.path.join(tmp_path, "flip.mcap")
@@ -185,7 +185,7 @@ def test_frames_place_chassis_and_wheels(run_file: str, tracks: list[Track]) -> 
         c = frames["contact/chassis"]
         assert c.parent_frame_id == "world"
         np.testing.assert_allclose([c.translation.x, c.translation.y, c.translation.z],
-                                   contact.pos[k], atol=1e-12)  # float64 copies
+                                   np.asarray(contact.pos)[k], atol=1e-12)  # float64 copies
         # planar model: at height r, yaw theta; the wheel centres land at G + R (+-a, +-b)
         g = frames["corrected/chassis"]
         qg = np.array([g.rotation.w, g.rotation.x, g.rotation.y, g.rotation.z])
@@ -261,9 +261,7 @@ def test_scene_has_solid_reference_and_ghosts_locked_to_frames(run_file: str) ->
 
 def test_json_channels_are_plottable_and_consistent(run_file: str,
                                                     tracks: list[Track]) -> None:
-    _, messages, _ = read_all(run_file)
-    with open(run_file, "rb") as f:
-        summary = make_reader(f).get_summary()
+    summary, messages, _ = read_all(run_file)
     for topic in ("/contact/state", "/lin_shih/state", "/corrected/state", "/torques",
                   "/errors"):
         channel, _ = by_topic(messages, topic)[0]
@@ -370,10 +368,14 @@ def test_non_finite_state_says_when_and_where(tmp_path: os.PathLike) -> None:
     ({"models": ["bad name"]}, "models"),
     ({"meshes": {"wheel_middle": trimesh.creation.box()}}, "meshes"),
     ({"metadata": {"k": 1}}, "metadata"),
+    ({"layout": "flat"}, "layout"),
+    ({"compression": "gzip"}, "compression"),
+    ({"models": ["contact", "torques"], "layout": "combined"}, "models"),
 ])
 def test_bad_arguments_name_the_parameter(tmp_path: os.PathLike, kwargs: dict,
                                           name: str) -> None:
-    args = {"path": os.path.join(tmp_path, "a.mcap"), "models": ["m"], "params": PARAMS}
+    args: dict[str, Any] = {"path": os.path.join(tmp_path, "a.mcap"), "models": ["m"],
+                            "params": PARAMS}
     args.update(kwargs)
     path = args.pop("path")
     with pytest.raises(ParameterError, match=name):
@@ -415,3 +417,41 @@ def test_hand_encoded_messages_parse_as_the_official_classes(ns: int) -> None:
     reference = FrameTransforms()
     reference.CopyFrom(tf)
     assert FrameTransforms.FromString(reference.SerializeToString()) == tf
+
+
+@pytest.fixture(scope="module")
+def combined_file(tmp_path_factory: pytest.TempPathFactory, tracks: list[Track]) -> str:
+    path = str(tmp_path_factory.mktemp("mcap") / "combined.mcap")
+    extra = np.linspace(0.0, 1.0, tracks[0].t.size)
+    write_run(path, tracks, params=PARAMS, meshes=meshes(), rate_hz=RATE_HZ,
+              errors={"ramp": (extra, "1")}, layout="combined", compression="lz4")
+    return path
+
+
+def test_combined_layout_is_valid_and_holds_the_per_model_signals(
+        combined_file: str, run_file: str) -> None:
+    """One nested ``/state`` per step carries exactly what the per-model channels carry,
+    and the file passes the same CRC, summary and doctor checks."""
+    summary, combined, _ = read_all(combined_file)
+    _, separate, _ = read_all(run_file)
+    assert summary is not None and summary.statistics is not None
+    assert summary.statistics.message_count == len(combined)
+    assert all(index.compression == "lz4" for index in summary.chunk_indexes)
+    topics = {ch.topic for _, ch, _ in combined}
+    assert topics == {"/tf", "/scene", "/state", "/contact/pose", "/lin_shih/pose",
+                      "/corrected/pose"}
+    states = by_topic(combined, "/state")
+    channel = states[0][0]
+    schema = json.loads(summary.schemas[channel.schema_id].data)
+    groups = ("contact", "lin_shih", "corrected", "torques", "errors")
+    assert set(schema["properties"]) == set(schema["required"]) == set(groups)
+    for step, (_, msg) in enumerate(states):
+        record = json.loads(msg.data)
+        for group in groups:  # the same text, so the same numbers, as the separate file
+            topic = f"/{group}/state" if group not in ("torques", "errors") else f"/{group}"
+            assert record[group] == json.loads(by_topic(separate, topic)[step][1].data)
+            assert set(record[group]) == set(schema["properties"][group]["properties"])
+    for topic in ("/tf", "/contact/pose", "/corrected/pose"):  # binary messages unchanged
+        assert [m.data for _, m in by_topic(combined, topic)] == \
+            [m.data for _, m in by_topic(separate, topic)]
+    test_pymcap_cli_doctor_accepts_the_file(combined_file)

@@ -63,22 +63,27 @@ def test_masses_and_wheel_spin_inertia() -> None:
 
 
 def _reduced_kinetic_energy(params: VehicleParams, contact: ContactParams,
-                            qdot: np.ndarray) -> float:
-    """1/2 qdot^T (M + I_w J^T J) qdot of the corrected model plus contact-roller spin.
+                            qdot: np.ndarray) -> tuple[float, float]:
+    """Rigid and contact-roller parts of the corrected model's kinetic energy [J].
 
-    M = diag(m_b + 4 m_w, same, I_b + 4 m_w l^2 + 4 I_wz) (PHYSICS.md erratum 2, no CoM
-    offset), J from Eq. 1 at theta = 0. Each contact roller (at the bottom, psi = 0) spins
-    at omega = v_h . (u x z) / rho_mid so its contact point does not slip; its extra energy
+    Rigid part: 1/2 qdot^T (M + I_w J^T J) qdot, M = diag(m_b + 4 m_w, same,
+    I_b + 4 m_w l^2 + 4 I_wz) (PHYSICS.md erratum 2, no CoM offset), J from Eq. 1 at
+    theta = 0. Roller part: each contact roller (at the bottom, psi = 0) spins at
+    omega = v_h . (u x z) / rho_mid so its contact point does not slip; its extra energy
     is A omega (u . Omega_wheel) + A omega^2 / 2.
+
+    Returns:
+      (rigid, roller): the two parts; the reduced model's energy is their sum.
     """
     J = np.stack([sim.inverse_kinematics(params, 0.0, e) for e in np.eye(3)], axis=1)
     m11 = params.m_b + 4 * params.m_w
     m33 = params.I_b + 4 * params.m_w * params.l**2 + 4 * params.I_wz
     M = np.diag([m11, m11, m33]) + params.I_w * J.T @ J
-    energy = 0.5 * qdot @ M @ qdot
+    rigid = 0.5 * qdot @ M @ qdot
     A = geometry.wheel_mass(params, contact).roller_axial
     phidot = J @ qdot
     z = np.array([0.0, 0.0, 1.0])
+    roller = 0.0
     for i, (x, y) in enumerate(params.wheel_positions):
         side = 1.0 if i in (0, 3) else -1.0
         rot = np.diag([side, side, 1.0])  # wheel frame -> {R}
@@ -89,8 +94,8 @@ def _reduced_kinetic_energy(params: VehicleParams, contact: ContactParams,
         vh = vc + phidot[i] * np.cross(axle, -params.r * z)
         omega = vh @ np.cross(u, z) / params.rho_mid
         wheel_omega = phidot[i] * axle + qdot[2] * z
-        energy += A * omega * (u @ wheel_omega) + 0.5 * A * omega**2
-    return float(energy)
+        roller += A * omega * (u @ wheel_omega) + 0.5 * A * omega**2
+    return float(rigid), float(roller)
 
 
 @pytest.mark.parametrize("qdot", [(0.3, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 1.0),
@@ -100,10 +105,20 @@ def test_kinetic_energy_matches_the_corrected_reduced_model(qdot: tuple) -> None
     d = sim.initial_data(P, contact, (0, 0, 0), qdot)
     m = sim.compiled_model(P, contact)
     mujoco.mj_energyVel(m, d)
-    expected = _reduced_kinetic_energy(P, contact, np.array(qdot))
-    # brief: within 0.1%; the fitted ellipsoid's radial semi-axis differs from rho_mid
-    # by 0.25%, which moves the (0.1%-sized) roller-spin term by far less than that
-    assert d.energy[1] == pytest.approx(expected, rel=1e-3)
+    rigid, roller = _reduced_kinetic_energy(P, contact, np.array(qdot))
+    # The roller part is 0.1-0.35% of the total (0 in pure forward motion, v_y), and MuJoCo
+    # gets it 1.6% high (below), i.e. 6e-5 of the total at most: 0.1% bounds the total
+    # with margin, the rigid part (masses and inertias copied from P) being exact.
+    assert d.energy[1] == pytest.approx(rigid + roller, rel=1e-3)
+    # The total alone cannot see a missing roller term of that size, so its part is checked
+    # by itself. MuJoCo's contact point lies 0.73% nearer the roller axis than rho_mid (the
+    # fitted semi-axis is 0.25% short, plus half the 0.11 mm settled penetration): its
+    # rollers spin 0.73% faster and their energy is 1.6% above the analytic term (measured
+    # 1.60-1.64%); 3% bounds that, while a missing or doubled term is off by 100%.
+    # In pure forward motion the analytic term is 0; MuJoCo's settled wheel rolls on a
+    # radius 0.1 mm short of r, its contact rollers spin at 0.04 rad/s and add 6e-7 J
+    # (4e-7 of the total): 1e-5 of the rigid part bounds that absolute part.
+    assert d.energy[1] - rigid == pytest.approx(roller, rel=0.03, abs=1e-5 * rigid)
 
 
 def test_contact_roller_axes_in_the_robot_frame() -> None:
@@ -171,6 +186,14 @@ def test_kinetic_energy_with_every_roller_spinning_matches_corrected_rollers(qdo
     mujoco.mj_energyVel(m, d)
     nu = body_velocity(0.0, np.array(qdot))
     expected = float(body_model(P, "corrected_rollers").kinetic_energy(nu))
-    # Within 0.1%, as for the contact-roller check: the fitted ellipsoid's radial semi-axis
-    # differs from rho_mid by 0.25%, and the roller terms are a few percent of the total.
+    rigid = float(body_model(P, "corrected").kinetic_energy(nu))
+    # The all-roller term is 1.0-4.1% of the total (0 in pure forward motion) and MuJoCo
+    # gets it 0.9% high (below): at most 3.7e-4 of the total (measured), within 0.1%.
     assert d.energy[1] == pytest.approx(expected, rel=1e-3)
+    # The roller part by itself, so that a missing or miscounted roller term fails: every
+    # roller spins at the contact roller's rate, which is 0.73% above the analytic one
+    # (contact point nearer the roller axis than rho_mid, see the contact-roller test);
+    # measured 0.90-0.94% above the analytic term, bounded by 3%. In pure forward motion
+    # the analytic term is 0 and MuJoCo's rollers, all at the 0.04 rad/s of the settled
+    # wheel's slightly short rolling radius, add 7.2e-6 J: 1e-5 of the rigid part bounds it.
+    assert d.energy[1] - rigid == pytest.approx(expected - rigid, rel=0.03, abs=1e-5 * rigid)

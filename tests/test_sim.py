@@ -34,6 +34,7 @@ MODES = {
 def test_eq1_signs_match_table_2() -> None:
     for signs, direction in MODES.values():
         phidot = inverse_kinematics(P, 0.0, np.array(direction, float))
+        # entries are 0 up to round-off or at least 7.4 rad/s (pure yaw): 1e-9 splits them
         nz = np.abs(phidot) > 1e-9
         assert np.array_equal(np.sign(phidot[nz]), np.array(signs, float)[nz])
 
@@ -47,14 +48,17 @@ def test_modes_move_the_right_way(mode: str, phase: str) -> None:
     move = run.q[-1] - run.q[0]
     d = np.array(direction, float)
     if d[2] != 0:
-        # yaw of the right sign, translation negligible against the wheel-circle travel
+        # yaw of the right sign, translation negligible against the wheel-circle travel:
+        # measured 1e-15 of it in phase, at most 0.7% with random phases (roller-gap bumps
+        # unbalanced between wheels); 10% leaves room for other phase draws
         assert np.sign(move[2]) == d[2]
         assert np.hypot(move[0], move[1]) < 0.1 * abs(move[2]) * P.l
     else:
         u = d[:2] / np.linalg.norm(d[:2])
         along = move[:2] @ u
         assert along > 0
-        # off-axis drift under 5% of the travel (random phases drift a little)
+        # off-axis drift under 5% of the travel: measured 0.08% in phase (diagonals), at
+        # most 1.7% with random phases (unbalanced roller-gap bumps); 5% is about 3x that
         assert abs(move[0] * u[1] - move[1] * u[0]) < 0.05 * along
     # one contact per touching roller, every sample
     assert run.max_roller_contacts.max() == 1
@@ -87,9 +91,13 @@ def test_initial_velocity_is_kinematically_consistent() -> None:
     qdot0 = np.array([0.2, -0.1, 0.4])
     run = simulate_contact(P, C, TorqueProfile.constant(np.zeros(4)), 0.02, q0=(0, 0, 0.5),
                            qdot0=qdot0)
-    np.testing.assert_allclose(run.q[0], (0, 0, 0.5), atol=1e-9)  # set exactly
-    # one 2 ms step of coasting cannot change a velocity by more than ~1e-3 of itself
-    np.testing.assert_allclose(run.qdot[0], qdot0, rtol=1e-6, atol=1e-9)
+    # set exactly; 1e-9 allows the yaw's round trip through the free joint's quaternion
+    # (measured error 0)
+    np.testing.assert_allclose(run.q[0], (0, 0, 0.5), atol=1e-9)
+    # run.qdot[0] is the state initial_data set, before any step: only the rounding of the
+    # quaternion / world-frame conversion remains (measured 1.1e-16 on 0.4 rad/s)
+    np.testing.assert_allclose(run.qdot[0], qdot0, rtol=0, atol=1e-12)
+    # wheel rates set from Eq. 1 itself: round-off only (measured error 0)
     np.testing.assert_allclose(run.phidot[0], inverse_kinematics(P, 0.5, qdot0), rtol=1e-12)
 
 

@@ -8,7 +8,8 @@ import pytest
 
 from analytic.errors import SimulationError
 from mecanum_mj import sim
-from mecanum_mj.sweep_contact import _check_run, run_contact_batch, structure_key
+from mecanum_mj.sim import check_states
+from mecanum_mj.sweep_contact import run_contact_batch, structure_key
 from mecanum_mj.sweep_space import resolve
 
 DT = 0.002
@@ -52,20 +53,20 @@ def _run(n: int = 5) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 def test_the_divergence_checks_say_when():
     t, qpos, qvel = _run()
-    _check_run(t, qpos, qvel, DT)  # a quiet run passes
+    check_states(t, qpos, qvel, DT)  # a quiet run passes
     bad = qvel.copy()
     bad[3, 1] = np.nan
     with pytest.raises(SimulationError, match=r"NaN at t=0\.006"):
-        _check_run(t, qpos, bad, DT)
+        check_states(t, qpos, bad, DT)
     reset = t.copy()
     reset[2:] -= 2 * DT
     with pytest.raises(SimulationError, match=r"reset the run .* t=0\.004"):
-        _check_run(reset, qpos, qvel, DT)
+        check_states(reset, qpos, qvel, DT)
     fast = qvel.copy()
     fast[4, 0] = 2 * sim.MAX_SPEED
     with pytest.raises(SimulationError, match=r"diverged at t=0\.008"):
-        _check_run(t, qpos, fast, DT)
+        check_states(t, qpos, fast, DT)
     tipped = qpos.copy()
     tipped[1, 3:5] = (np.cos(0.6), np.sin(0.6))  # 69 deg roll, beyond MAX_TILT = 60 deg
     with pytest.raises(SimulationError, match=r"tipped over at t=0\.002"):
-        _check_run(t, tipped, qvel, DT)
+        check_states(t, tipped, qvel, DT)

@@ -111,7 +111,8 @@ def logging_overhead(repeats: int = 3, rate_hz: float = 100.0) -> dict[str, floa
     Returns:
       ``compare`` and ``compare_logged`` [s] (a and b), ``contact`` [s] (the contact
       simulation inside a), ``log`` [s] (the ``write_run`` call inside b, meshes
-      included), ``steps`` (logged steps), ``us_per_step`` (log / steps [us]),
+      included), ``log_combined`` [s] (the same call with ``layout="combined"``, timed
+      after b), ``steps`` (logged steps), ``us_per_step`` (log / steps [us]),
       ``overhead`` ((b - a) / a) and ``overhead_contact`` (log / contact).
     """
     from mecanum_mj import compare as cmp
@@ -120,7 +121,8 @@ def logging_overhead(repeats: int = 3, rate_hz: float = 100.0) -> dict[str, floa
 
     params = VehicleParams()
     scenario = scenarios.tour()
-    best = {"compare": np.inf, "compare_logged": np.inf, "contact": np.inf, "log": np.inf}
+    best = {"compare": np.inf, "compare_logged": np.inf, "contact": np.inf, "log": np.inf,
+            "log_combined": np.inf}
     steps = 0
 
     def timed_contact(*args: Any, **kwargs: Any) -> Any:
@@ -149,6 +151,11 @@ def logging_overhead(repeats: int = 3, rate_hz: float = 100.0) -> dict[str, floa
             end = time.perf_counter()
             best["compare_logged"] = min(best["compare_logged"], end - start)
             best["log"] = min(best["log"], end - mid)
+            start = time.perf_counter()
+            write_run(path, list(comparison.tracks.values()), params=comparison.params,
+                      meshes=outputs.vehicle_meshes(comparison.params, comparison.contact),
+                      errors=errors, rate_hz=rate_hz, layout="combined")
+            best["log_combined"] = min(best["log_combined"], time.perf_counter() - start)
             duration = min(tr.t[-1] - tr.t[0] for tr in comparison.tracks.values())
             steps = int(np.floor(duration * rate_hz + 1e-9)) + 1
     result = dict(best)
@@ -156,6 +163,7 @@ def logging_overhead(repeats: int = 3, rate_hz: float = 100.0) -> dict[str, floa
     result["us_per_step"] = best["log"] / steps * 1e6
     result["overhead"] = (best["compare_logged"] - best["compare"]) / best["compare"]
     result["overhead_contact"] = best["log"] / best["contact"]
+    result["overhead_combined"] = best["log_combined"] / best["compare"]
     return result
 
 
@@ -167,6 +175,9 @@ def print_logging_overhead(r: dict[str, float], rate_hz: float = 100.0) -> None:
     print(f"{'(b) compare + write_run':<34}{r['compare_logged']:>10.3f}")
     print(f"{'    of which write_run':<34}{r['log']:>10.3f}"
           f"   ({r['us_per_step']:.1f} us per step, {r['steps']:.0f} steps)")
+    print(f"{'    write_run, combined layout':<34}{r['log_combined']:>10.3f}"
+          f"   ({r['log_combined'] / r['steps'] * 1e6:.1f} us per step; "
+          f"{100 * r['overhead_combined']:.1f} % of a)")
     print(f"{'contact simulation alone':<34}{r['contact']:>10.3f}")
     print(f"overhead (b - a) / a = {100 * r['overhead']:.1f} % "
           f"(target < {100 * TARGET_LOG_OVERHEAD:g} %); "
