@@ -23,6 +23,7 @@ import trimesh
 from analytic.errors import ParameterError
 from analytic.params import WHEEL_NAMES, VehicleParams
 from mecanum_mj import geometry
+from mecanum_mj.atomic import atomic_path
 from mecanum_mj.compare import CONTACT, Comparison
 from mecanum_mj.contact_params import ContactParams
 from mecanum_mj.mcap_log import ImageBuffer, write_run
@@ -53,15 +54,8 @@ def check_out_dir(out: str | os.PathLike[str]) -> Path:
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` via a temporary file in the same folder and a rename."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".part")
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+    with atomic_path(path) as tmp:
+        tmp.write_bytes(data)
 
 
 def _json_default(value: Any) -> Any:
@@ -128,15 +122,8 @@ def save_arrays(path: Path, comparison: Comparison) -> None:
             "contact": _dataclass_dict(comparison.contact),
             "scenario": comparison.scenario.metadata()}
     arrays["meta"] = np.frombuffer(json.dumps(meta, default=_json_default).encode(), np.uint8)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".npz")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
 
 
 def _dataclass_dict(obj: Any) -> dict[str, Any]:

@@ -9,7 +9,6 @@ reference (the contact model, drawn solid; the others dashed), and writes a PNG 
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Sequence
 
 import matplotlib
@@ -22,6 +21,7 @@ from matplotlib.figure import Figure
 
 from analytic.errors import ParameterError
 from analytic.params import WHEEL_NAMES
+from mecanum_mj.atomic import atomic_path
 from mecanum_mj.tracks import Track, pose_errors
 
 _REDS = ("#8b0000", "#d62728", "#ff7f0e", "#e377c2")
@@ -52,16 +52,9 @@ def _check(tracks: Sequence[Track], path: str | os.PathLike[str], size: tuple[in
 
 def _save(fig: Figure, path: str) -> str:
     """Write ``fig`` to ``path`` as PNG through a temporary file and a rename."""
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".plot-", suffix=".png.part", dir=folder)
     try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format="png", dpi=_DPI)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.remove(tmp)
-        raise
+        with atomic_path(path) as tmp:
+            fig.savefig(tmp, format="png", dpi=_DPI)
     finally:
         plt.close(fig)
     return path

@@ -25,7 +25,6 @@ import dataclasses
 import io
 import math
 import os
-import secrets
 from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, Protocol
@@ -37,6 +36,7 @@ from PIL import Image, ImageDraw, ImageFont
 
 from analytic.errors import ParameterError, SimulationError, check_range
 from mecanum_mj import names
+from mecanum_mj.atomic import atomic_path, temporary_beside
 from mecanum_mj.tracks import Track, resample
 
 MAX_IMAGE_SIDE = 4096
@@ -539,30 +539,6 @@ def _check_target(path: str | os.PathLike[str], suffixes: tuple[str, ...], name:
     return path
 
 
-def _temporary(path: Path) -> Path:
-    """A new empty file beside ``path`` with the same suffix (so encoders know the format)."""
-    for _ in range(100):
-        tmp = path.parent / f".{path.stem}.{secrets.token_hex(4)}{path.suffix}"
-        try:
-            # Mode 0o666 less the umask, like the file a plain open() would create.
-            os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
-        except FileExistsError:
-            continue
-        return tmp
-    raise FileExistsError(f"no free temporary name beside {path}")
-
-
-@contextlib.contextmanager
-def _atomic(path: Path) -> Iterator[Path]:
-    """A temporary path beside ``path`` renamed onto it when the block succeeds."""
-    tmp = _temporary(path)
-    try:
-        yield tmp
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
-
-
 def _even(image: np.ndarray) -> np.ndarray:
     """Pad to even height and width by repeating the last row/column (H.264 yuv420p)."""
     pad_h, pad_w = image.shape[0] % 2, image.shape[1] % 2
@@ -584,7 +560,7 @@ class _VideoSink:
         import imageio.v2 as imageio
 
         self._path = path
-        self._tmp = _temporary(path)
+        self._tmp = temporary_beside(path)
         try:
             self._writer = imageio.get_writer(
                 str(self._tmp), format="FFMPEG", mode="I", fps=fps, codec="libx264",
@@ -643,7 +619,7 @@ class _GifSink:
         ticks = np.round(100.0 * (np.asarray(self._times) - self._times[0])).astype(int)
         delays = [10 * int(d) for d in np.diff(ticks)]
         delays.append(delays[-1] if delays else round(100.0 / self._fps) * 10)
-        with _atomic(self._path) as tmp:
+        with atomic_path(self._path) as tmp:
             self._frames[0].save(tmp, format="GIF", save_all=True,
                                  append_images=self._frames[1:], duration=delays, loop=0,
                                  disposal=1, optimize=False)
@@ -662,7 +638,7 @@ class _PngSink:
 
     def add(self, time: float, image: np.ndarray) -> None:
         path = self._directory / f"{self._prefix}_{len(self.paths):05d}.png"
-        with _atomic(path) as tmp:
+        with atomic_path(path) as tmp:
             Image.fromarray(image).save(tmp, format="PNG")
         self.paths.append(path)
 
