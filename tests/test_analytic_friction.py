@@ -55,6 +55,7 @@ def test_threshold_and_constant_slip_acceleration(form: str) -> None:
     a_tau = m.M_inv @ (m.J.T @ mode.torque(1.5 * limit))
     a_fric = m.M_inv @ (m.J.T @ (np.sign(m.J @ a_tau) * limit))
     t = tr.t[:, None]
+    # velocities of O(1) m/s, rad/s summed over the steps: measured 4.2e-15; 1e-12 is margin
     np.testing.assert_allclose(tr.nu[1], (a_tau - a_fric) * t, rtol=0, atol=1e-12)
     # Positions: the first-order splitting applies friction after each RK4 step, so the
     # displacement exceeds the exact one by at most h/2 |a_fric| t.
@@ -109,6 +110,9 @@ def test_friction_update_solves_the_convex_problem() -> None:
                                    atol=1e-15)
         # Exact dissipation: KE change = lambda . (phidot_f + phidot+) / 2 <= 0.
         dke = m.kinetic_energy(nu[k]) - m.kinetic_energy(nu_free[k])
+        # dke is a difference of energies up to 15 J, so rounding is relative to those:
+        # measured 7.8e-14 of dke at worst; rel=1e-9 is margin, abs=1e-18 covers stuck
+        # vehicles where both sides are 0
         assert dke == pytest.approx(0.5 * lam[k] @ (om_f + om), rel=1e-9, abs=1e-18)
         assert dke <= 1e-18
 

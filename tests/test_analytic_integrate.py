@@ -26,6 +26,8 @@ def test_constant_torque_translation_closed_form(form: str, mode: str) -> None:
     tau = get_mode(mode).torque(0.7)
     m = body_model(PARAMS, form)
     a = m.M_inv @ (m.J.T @ tau)  # constant: no yaw, so c(nu) = 0 along the whole run
+    # the mode torques cancel in yaw term by term (measured exactly 0); 1e-12 is rounding
+    # of J^T tau rows of O(10) with margin
     assert abs(a[2]) < 1e-12
     tr = simulate(PARAMS, form, tau, t_end=1.5, q0=[0.3, -0.2, 0.4], squeeze=True)
     t = tr.t[:, None]
@@ -36,6 +38,7 @@ def test_constant_torque_translation_closed_form(form: str, mode: str) -> None:
     np.testing.assert_allclose(tr.qdot[:, :2], acc_in * t, rtol=0, atol=1e-11)
     np.testing.assert_allclose(tr.q[:, :2], [0.3, -0.2] + 0.5 * acc_in * t**2, rtol=0,
                                atol=1e-11)
+    # zero yaw acceleration keeps theta at 0.4 exactly (measured 0); 1e-14 is ~100 ulp of 0.4
     np.testing.assert_allclose(tr.q[:, 2], 0.4, rtol=0, atol=1e-14)
 
 

@@ -85,8 +85,10 @@ def test_internal_mode_is_null_space_of_jt() -> None:
 def test_rotation_and_velocity_maps_are_inverse() -> None:
     nu = RNG.normal(size=(64, 3))
     qdot = inertial_velocity(THETAS, nu)
+    # two planar rotations of O(3) values: a few ulp (measured 4.4e-16); 1e-14 is margin
     np.testing.assert_allclose(body_velocity(THETAS, qdot), nu, rtol=0, atol=1e-14)
     R = rotation(THETAS)
+    # the same two rotations, the second as a matrix product (measured 4.4e-16)
     np.testing.assert_allclose(np.einsum("bij,bj->bi", R, qdot), nu, rtol=0, atol=1e-14)
 
 

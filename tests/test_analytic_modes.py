@@ -34,6 +34,8 @@ def test_all_modes_move_as_named_for_all_forms() -> None:
     for rec in records:
         mode = MODES[rec.mode]
         if mode.yaw == 0:
+            # 1 s of the mode's torque from rest: measured 1.66-2.40 m/s over the forms and
+            # directions; 1 m/s is well clear of an undriven or cancelled mode (0)
             assert rec.speed > 1.0
             # Pure translation: the only departure from the named direction comes from the
             # roller spin inertia, which adds mass along X_R only (0.54 kg, 4.3 % of m11 with

@@ -37,6 +37,7 @@ def test_profile_symmetry_and_middle(n: int) -> None:
     p = _params(n)
     psi = np.linspace(-roller_half_angle(p), roller_half_angle(p), 41)
     sigma, rho = roller_profile(p, psi)
+    # the middle sample is psi = 0 exactly; rho there is rho_mid up to 1 ulp (measured 2.2e-16)
     assert sigma[20] == 0.0 and rho[20] == pytest.approx(p.rho_mid, rel=1e-15)
     # sigma is odd and rho even in psi; linspace's nodes are symmetric only to rounding,
     # so equal to a few ulp of O(3 cm) values (1 ulp ~ 3.5e-18 m).
@@ -138,6 +139,7 @@ def test_rows_at_roller_middle_are_eq1(n: int) -> None:
 def test_sweep_average_is_closed_form(n: int) -> None:
     p = _params(n)
     kappa = finite_roller_factor(n)
+    # the same closed form evaluated twice: rounding only (measured 0)
     assert kappa == pytest.approx(math.sin(math.pi / n) / (math.pi / n), rel=1e-15)
     # 48-node Gauss-Legendre of an analytic integrand: exact to rounding (O(15) entries).
     np.testing.assert_allclose(averaged_constraint_rows(p),
@@ -188,6 +190,8 @@ def test_roller_spin_mass_is_energy(n: int) -> None:
     nu = RNG.normal(size=(10, 3))
     psi = RNG.uniform(-roller_half_angle(p), roller_half_angle(p), size=(10, 4))
     M = roller_spin_mass(p, psi)
+    # symmetric up to one ulp of its O(1e-3..1e-2) off-diagonal entries (measured 8.7e-19
+    # on an entry of 0.0077); 1e-18 is that ulp
     np.testing.assert_allclose(M, np.swapaxes(M, -1, -2), rtol=0, atol=1e-18)
     I_ax = roller_mass_properties(p).I_axial
     omega_r = contact_roller_spin(p, nu, psi)

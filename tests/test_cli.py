@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -107,12 +106,13 @@ def test_console_script_interrupt_leaves_no_partial_files(tmp_path):
     out_dir = tmp_path / "tour"
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     proc = subprocess.Popen([str(exe), "tour", "--out", str(out_dir)], cwd=REPO, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(4.0)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert proc.stderr is not None
+    # The progress bar's first output means the run has started: interrupt it then.
+    first = proc.stderr.read(1)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=120)
-    if proc.returncode == 0:
-        pytest.skip("the tour finished before the interrupt arrived")
+    _, rest = proc.communicate(timeout=120)
+    err = (first + rest).decode(errors="replace")
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     left = list(out_dir.iterdir()) if out_dir.exists() else []

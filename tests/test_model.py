@@ -55,6 +55,7 @@ def test_masses_and_wheel_spin_inertia() -> None:
     full = np.zeros((m.nv, m.nv))
     mujoco.mj_fullM(m, d, full)
     for w in names.WHEEL_NAMES:
+        # hub plus n rollers, split from m_w: summation round-off only
         assert m.body(names.wheel_body(w)).subtreemass[0] == pytest.approx(P.m_w, rel=1e-12)
         dof = m.joint(names.wheel_joint(w)).dofadr[0]
         # spin inertia of the whole assembly (hub + rollers + armature); the XML-free

@@ -197,7 +197,9 @@ def test_render_frames_resamples_to_fps(model: mujoco.MjModel, home: np.ndarray)
     t = np.linspace(0.0, 0.5, 26)  # 50 Hz samples
     qpos = np.tile(home, (t.size, 1))
     frames = list(render.render_frames(model, qpos, t, None, OPTIONS))
-    np.testing.assert_allclose([f[0] for f in frames], np.arange(6) / 10.0, atol=1e-12)
+    # frame times are k / fps on a 0.5 s run: rounding of multiples of 0.1 only (measured 0)
+    np.testing.assert_allclose([f[0] for f in frames], np.arange(6) / 10.0, rtol=0,
+                               atol=1e-12)
     assert all(f[1].shape == (H, W, 3) and f[1].dtype == np.uint8 for f in frames)
     # Equal states at every sample: every frame is the same image.
     for _, image in frames[1:]:
@@ -246,7 +248,9 @@ def test_video_round_trip(tmp_path: Path) -> None:
     fps = reader.get_meta_data()["fps"]
     reader.close()
     assert len(back) == 5 and back[0].shape == (H, W, 3)
-    assert fps == pytest.approx(10.0)
+    # the stream stores the rate as the rational 10/1, read back as 10.0 (measured exact);
+    # 1e-9 is float rounding with margin
+    assert fps == pytest.approx(10.0, rel=1e-9)
     # H.264 at quality 7 keeps a smooth gradient within a few grey levels on average.
     assert np.abs(back[2].astype(int) - smooth.astype(int)).mean() < 4.0
     assert not list(tmp_path.glob(".*"))  # no temporary file left

@@ -55,6 +55,7 @@ def test_sample_is_reproducible_and_inside_its_ranges(method):
     assert [p.params for p in a] == [p.params for p in b]
     mu = np.array([dict(p.varied)["contact.friction"] for p in a])
     n = [dict(p.varied)["vehicle.n_rollers"] for p in a]
+    # the sampled values stay in the configured ranges (bounds of the config, not tolerances)
     assert np.all((mu >= 0.5) & (mu <= 1.5))
     assert all(isinstance(k, int) and 8 <= k <= 14 for k in n)
     # A space-filling sample of 16 points covers each half of the range.
