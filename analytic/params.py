@@ -16,6 +16,10 @@ from analytic.errors import ParameterError, check_positive, check_range
 NUM_WHEELS = 4
 WHEEL_NAMES = ("front_right", "front_left", "rear_left", "rear_right")
 """Wheel names in the seed's numbering 1..4."""
+AXLE_SIGN = (1.0, -1.0, -1.0, 1.0)
+"""Sign of X_R along each wheel's outward axle, wheels 1..4: +X_R on the right wheels (1, 4),
+-X_R on the left (2, 3). Wheel angle, speed and torque are right-handed about that axle,
+i.e. clockwise looking outward."""
 
 
 @dataclasses.dataclass(frozen=True)

@@ -60,6 +60,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from analytic import params as params_module
 from analytic.errors import ParameterError
 from analytic.params import NUM_WHEELS, VehicleParams
 from analytic.rollers import (
@@ -69,7 +70,7 @@ from analytic.rollers import (
     roller_profile,
 )
 
-AXLE_SIGN = np.array([1.0, -1.0, -1.0, 1.0])
+AXLE_SIGN = np.array(params_module.AXLE_SIGN)
 """eps_i: the outward axle of wheel i is eps_i X_R (wheels 1..4)."""
 ROLLER_SIGN = np.array([-1.0, 1.0, -1.0, 1.0])
 """s_i: sign of the roller axis' Y_w component at the bottom in wheel i's frame."""

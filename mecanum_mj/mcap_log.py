@@ -59,7 +59,7 @@ from mcap.writer import CompressionType, IndexType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
 
 from analytic.errors import ParameterError, SimulationError
-from analytic.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
+from analytic.params import AXLE_SIGN, NUM_WHEELS, WHEEL_NAMES, VehicleParams
 from mecanum_mj.tracks import Track, resample
 
 WORLD_FRAME = "world"
@@ -68,8 +68,6 @@ WHEEL_FRAMES = tuple(f"wheel_{name}" for name in WHEEL_NAMES)
 """Frame suffixes of the four wheels, in the seed's order 1..4."""
 FRAME_SUFFIXES = (CHASSIS, *WHEEL_FRAMES)
 
-_OUTWARD_SIGN = (1.0, -1.0, -1.0, 1.0)
-"""Sign of X_R along each wheel's outward axis: +X_R for wheels 1 and 4, -X_R for 2 and 3."""
 
 LAYOUTS = ("per_model", "combined")
 """Channel layouts of the JSON signals: one channel per model plus ``/torques`` and
@@ -491,7 +489,7 @@ class McapRunWriter:
             if self._meshes:
                 write(self._scene_channel, ns, self._scene(ns), ns)
         r = self._r
-        sign = _OUTWARD_SIGN
+        sign = AXLE_SIGN
         wheel_xy = self._wheel_xy
         stamp = _timestamp_field(ns)
         pose_head = stamp + self._world

@@ -25,7 +25,7 @@ import math
 import mujoco
 import numpy as np
 
-from analytic.params import WHEEL_NAMES, VehicleParams
+from analytic.params import AXLE_SIGN, WHEEL_NAMES, VehicleParams
 from mecanum_mj import geometry, names
 from mecanum_mj.contact_params import ContactParams
 
@@ -56,8 +56,6 @@ _GEOM = {
 }
 DISABLED = int(mujoco.mjtDisableBit.mjDSBL_ISLAND) | int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
 """``opt.disableflags`` of every build (island discovery, BVH midphase): no effect on results."""
-_LEFT = (2, 3)
-"""Wheels (1-based) on the left side: their frames are turned 180 deg about z."""
 
 GHOST_RGBA = (0.25, 0.55, 1.0, 0.35)
 FLOOR_RGBA = ((0.82, 0.82, 0.78), (0.55, 0.57, 0.60))
@@ -195,7 +193,7 @@ def build_spec(params: VehicleParams, contact: ContactParams, *, scene: bool = T
 
     for i, wname in enumerate(WHEEL_NAMES):
         x, y = params.wheel_positions[i]
-        left = (i + 1) in _LEFT
+        left = AXLE_SIGN[i] < 0  # the wheel frame {W} is turned half a turn about Z
         body = chassis.add_body(name=names.wheel_body(wname), pos=[x, y, 0.0],
                                 quat=[0.0, 0.0, 0.0, 1.0] if left else [1.0, 0.0, 0.0, 0.0])
         body.add_joint(name=names.wheel_joint(wname), type=mujoco.mjtJoint.mjJNT_HINGE,

@@ -190,9 +190,11 @@ def test_roller_spin_mass_is_energy(n: int) -> None:
     nu = RNG.normal(size=(10, 3))
     psi = RNG.uniform(-roller_half_angle(p), roller_half_angle(p), size=(10, 4))
     M = roller_spin_mass(p, psi)
-    # symmetric up to one ulp of its O(1e-3..1e-2) off-diagonal entries (measured 8.7e-19
-    # on an entry of 0.0077); 1e-18 is that ulp
-    np.testing.assert_allclose(M, np.swapaxes(M, -1, -2), rtol=0, atol=1e-18)
+    # W^T G + G^T W is symmetric in exact arithmetic; the two einsum orders round apart by
+    # about one ulp of the largest entry (measured 8.7e-19 on 0.0077). Four ulps of the
+    # largest entry allows that rounding under any summation order, and nothing more.
+    ulps = 4 * np.finfo(float).eps * np.abs(M).max()
+    np.testing.assert_allclose(M, np.swapaxes(M, -1, -2), rtol=0, atol=ulps)
     I_ax = roller_mass_properties(p).I_axial
     omega_r = contact_roller_spin(p, nu, psi)
     phidot = np.einsum("kij,kj->ki", contact_constraint_rows(p, psi), nu)

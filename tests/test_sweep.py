@@ -127,7 +127,7 @@ def test_summary_and_plots_describe_the_table(serial):
     metrics = [c for c in read_results(out).columns if "." in c and c in metric_names(
         ("lin_shih", "corrected", "corrected_rollers"))]
     assert len(result.plots) == len(metrics)
-    # a PNG with a drawn plot is tens of kB; 1000 bytes is more than an empty header
+    # a drawn plot: 1000 bytes is well above a PNG header with an empty or truncated image
     assert all(p.stat().st_size > 1000 and p.read_bytes()[:4] == b"\x89PNG" for p in result.plots)
 
 
