@@ -69,7 +69,8 @@ def _add_output_options(p: argparse.ArgumentParser, default_out: str | None) -> 
                    help="output folder (MCAP, summary.json, plots)"
                    + (f"; default {default_out}" if default_out else "; default: print only"))
     g.add_argument("--video", action="store_true",
-                   help="render an MP4 and a GIF (and log frames to the MCAP)")
+                   help="render an MP4 and a GIF (and log frames to the MCAP); without --out "
+                   "they go to runs/<command>")
     g.add_argument("--log-rate", type=_positive(), default=100.0, metavar="HZ",
                    help="MCAP logging rate [Hz] (default 100)")
     g.add_argument("--forms", nargs="+", default=None, choices=tuple(FORMS), metavar="FORM",
@@ -210,6 +211,8 @@ def _run_comparisons(args: argparse.Namespace, scenarios: Sequence[Any]) -> int:
     params = _vehicle(args)
     contact = _contact(args)
     forms = tuple(args.forms) if args.forms else DEFAULT_FORMS
+    if args.video and not args.out:
+        args.out = f"runs/{args.command}"  # a video needs a folder to go to
     out = check_out_dir(args.out) if args.out else None
     results = []
     progress = tqdm(scenarios, desc="runs", unit="run", file=sys.stderr,

@@ -157,7 +157,9 @@ def _run_dask(fn: Callable[..., R], tasks: Sequence[T], plan: ExecPlan) -> TaskS
     if plan.scheduler == "local":
         cluster = distributed.LocalCluster(
             n_workers=min(plan.workers, len(tasks)), threads_per_worker=1, processes=True,
-            dashboard_address=None, silence_logs=40,
+            dashboard_address=None, silence_logs=50,  # a worker that outlives
+            # the scheduler by a heartbeat at shutdown logs a harmless ERROR; task errors still
+            # come back through the futures
         )
         client = distributed.Client(cluster)
     else:

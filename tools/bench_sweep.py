@@ -77,7 +77,7 @@ def bench(*, quick: bool = True, repeat: int = 1, dask: bool = True) -> dict[str
         from dask.distributed import LocalCluster
 
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=40)
+                               dashboard_address=None, silence_logs=50)
         _time(config, 2, cluster.scheduler_address)  # its workers import the project once
         cases += [("dask --dask", 2, "local"),
                   ("dask --scheduler", 2, cluster.scheduler_address)]
