@@ -1,18 +1,11 @@
 """Contact-model fidelity: final speed and travel after constant wheel torque from rest,
-per mode of Table 2, against the reduced model with and without the all-roller spin term.
+per mode of Table 2, against the reduced model's ``corrected`` form and its
+``corrected_rollers`` form (plus the spin inertia of all rollers).
 
-Reduced model (robot frame, Eq. 2R with errata 2, 3 and 5): M nudot + c(nu) = J^T tau with
-the ideal Jacobian J of Eq. (1) and either
-
-- ``corrected``: M = M_rb + I_w J^T J, or
-- ``all_rollers``: M = M_rb + I_w J^T J + n M_r(psi = 0), M_r the four contact rollers' spin
-  mass (``analytic.roller_spin_mass``): free rollers keep spinning after they leave the floor,
-  so in steady state all n rollers of a wheel spin at the contact roller's rate.
-
-The centripetal term c(nu) uses M_rb only (the spin inertias add to the accelerating mass,
-not to the momentum the rotating frame carries). Errors are (contact - reduced) / reduced in
-percent: of the final planar speed |(xdot, ydot)| and the distance from the start for
-translations, of the final yaw rate and yaw angle for rotations.
+Errors are (contact - reduced) / reduced in percent: of the final planar speed |(xdot, ydot)|
+and the distance from the start for translations, of the final yaw rate and yaw angle for
+rotations. Signed magnitudes, unlike the comparison's vector errors (``mecanum_mj.compare``),
+so they say which model is faster.
 """
 
 from __future__ import annotations
@@ -24,16 +17,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from analytic.dynamics import body_model, coadjoint
-from analytic.kinematics import inertial_velocity
+from analytic.integrate import simulate
 from analytic.modes import MODES
 from analytic.params import VehicleParams
 from analytic.profiles import TorqueProfile
-from analytic.roller_contact import roller_spin_mass
 from mecanum_mj.contact_params import ContactParams
 from mecanum_mj.sim import simulate_contact
 
-REDUCED_FORMS = ("corrected", "all_rollers")
+REDUCED_FORMS = ("corrected", "corrected_rollers")
 REDUCED_DT = 1e-3
 """RK4 step of the reduced model [s]: its error at 2 s is below 1e-9 of the result."""
 
@@ -61,40 +52,12 @@ class ModeFidelity:
     lost_contact: float
 
 
-def reduced_mass(params: VehicleParams, form: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(J (4, 3), M (3, 3), M_rot (3, 3)) of a reduced form of :data:`REDUCED_FORMS`."""
-    bm = body_model(params, "corrected")
-    M = np.array(bm.M)
-    if form == "all_rollers":
-        M = M + params.n_rollers * roller_spin_mass(params, np.zeros(4))
-    elif form != "corrected":
-        raise ValueError(f"form must be one of {REDUCED_FORMS}, not {form!r}")
-    return np.array(bm.J), 0.5 * (M + M.T), np.array(bm.M_rot)
-
-
 def reduced_final(params: VehicleParams, form: str, tau: np.ndarray, t_end: float
                   ) -> tuple[np.ndarray, np.ndarray]:
-    """Final inertial (q, qdot), (3,) each, of the reduced form under constant tau from rest.
-
-    Fixed-step RK4 on (x, y, theta, u, v, w) with step :data:`REDUCED_DT`.
-    """
-    J, M, M_rot = reduced_mass(params, form)
-    M_inv = np.linalg.inv(M)
-    force = J.T @ tau
-
-    def rate(s: np.ndarray) -> np.ndarray:
-        nu = s[3:]
-        nudot = M_inv @ (force - coadjoint(M_rot @ nu, nu))
-        return np.concatenate([inertial_velocity(s[2], nu), nudot])
-
-    s = np.zeros(6)
-    for _ in range(round(t_end / REDUCED_DT)):
-        k1 = rate(s)
-        k2 = rate(s + 0.5 * REDUCED_DT * k1)
-        k3 = rate(s + 0.5 * REDUCED_DT * k2)
-        k4 = rate(s + REDUCED_DT * k3)
-        s = s + REDUCED_DT / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return s[:3], inertial_velocity(s[2], s[3:])
+    """Final inertial (q, qdot), (3,) each, of a reduced form under constant tau from rest."""
+    traj = simulate(params, form, TorqueProfile.constant(tau), t_end=t_end, dt=REDUCED_DT,
+                    squeeze=True)
+    return traj.q[-1], traj.qdot[-1]
 
 
 def _headline(q: np.ndarray, qdot: np.ndarray, rotation: bool) -> tuple[float, float]:
@@ -132,16 +95,15 @@ def measure(params: VehicleParams, contact: ContactParams, torque: float, *,
 def format_table(rows: Sequence[ModeFidelity], torque: float) -> str:
     """A markdown table of :func:`measure`'s rows."""
     lines = [f"torque {torque:g} N m per driven wheel",
-             "| mode | speed | travel | corrected speed/travel % | all rollers speed/travel % "
-             "| wheel off floor % |",
+             "| mode | speed | travel | corrected speed/travel % "
+             "| corrected_rollers speed/travel % | wheel off floor % |",
              "|---|---|---|---|---|---|"]
     for r in rows:
         unit = ("rad/s", "rad") if r.rotation else ("m/s", "m")
+        cells = [f"{r.speed_error[f]:+.2f} / {r.travel_error[f]:+.2f}" for f in REDUCED_FORMS]
         lines.append(
             f"| {r.mode} | {r.speed:.4f} {unit[0]} | {r.travel:.4f} {unit[1]} | "
-            f"{r.speed_error['corrected']:+.2f} / {r.travel_error['corrected']:+.2f} | "
-            f"{r.speed_error['all_rollers']:+.2f} / {r.travel_error['all_rollers']:+.2f} | "
-            f"{100 * r.lost_contact:.0f} |")
+            f"{' | '.join(cells)} | {100 * r.lost_contact:.0f} |")
     return "\n".join(lines)
 
 
