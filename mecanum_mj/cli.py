@@ -313,6 +313,12 @@ def _cmd_render(args: argparse.Namespace) -> int:
     if not (args.video or args.gif or args.png_dir):
         base = Path(args.run) if Path(args.run).is_dir() else Path(args.run).parent
         args.video = str(base / f"{scenario.get('name', 'run')}.mp4")
+    if args.png_dir:
+        try:
+            Path(args.png_dir).mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ParameterError("--png-dir", args.png_dir,
+                                 f"must be a folder that can be created ({exc.strerror})") from None
     options = render.RenderOptions(width=args.width, height=args.height, fps=args.fps,
                                    camera=args.camera, shadows=args.shadows,
                                    ghost=ghost is not None)

@@ -124,3 +124,25 @@ def test_console_script_interrupt_leaves_no_partial_files(tmp_path):
         with open(mcap, "rb") as fh:
             reader = make_reader(fh, validate_crcs=True)
             list(reader.iter_messages())
+
+
+def test_render_a_saved_run_to_frames_and_gif(capsys, tmp_path):
+    from mecanum_mj import gl
+
+    backend = os.environ.get("MUJOCO_GL", gl.CHOICE.backend)
+    problem = gl.probe(backend) if backend in gl.BACKENDS else None
+    if problem is not None:
+        pytest.skip(f"no headless GL backend: {backend}: {problem}")
+    run_dir = tmp_path / "coast"
+    code, _, _ = _run(capsys, "coast", "--duration", "0.5", "--out", str(run_dir))
+    assert code == 0
+    frames = tmp_path / "frames"
+    code, out, err = _run(capsys, "render", str(run_dir), "--width", "64", "--height", "48",
+                          "--fps", "10", "--png-dir", str(frames), "--gif",
+                          str(tmp_path / "coast.gif"))
+    assert code == 0, err
+    # 0.5 s at 10 frames/s, both ends included.
+    assert len(list(frames.glob("*.png"))) == 6
+    assert (tmp_path / "coast.gif").stat().st_size > 0
+    code, _, err = _run(capsys, "render", str(run_dir), "--ghost", "nowhere")
+    assert code == 2 and "--ghost" in err
