@@ -137,7 +137,7 @@ def test_render_a_saved_run_to_frames_and_gif(capsys, tmp_path):
     code, _, _ = _run(capsys, "coast", "--duration", "0.5", "--out", str(run_dir))
     assert code == 0
     frames = tmp_path / "frames"
-    code, out, err = _run(capsys, "render", str(run_dir), "--width", "64", "--height", "48",
+    code, _, err = _run(capsys, "render", str(run_dir), "--width", "64", "--height", "48",
                           "--fps", "10", "--png-dir", str(frames), "--gif",
                           str(tmp_path / "coast.gif"))
     assert code == 0, err
