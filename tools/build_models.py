@@ -142,8 +142,8 @@ Island discovery and the mesh midphase are disabled (no effect on results).
 - Timestep: forward speed is 0.6 % (0.5 N m) to 0.8 % (0.2 N m) lower at 2 ms than at
   0.5 ms.
 - Free rollers keep their spin after leaving the floor: in a strafe all n rollers of a
-  wheel spin at the contact rate, so the strafe needs n times the reduced model's
-  contact-roller spin inertia (with it, strafe and forward errors agree).
+  wheel spin at the contact rate, so the reduced model's roller term counts all n rollers
+  (`analytic` form `corrected_rollers`; with it, strafe and forward errors agree).
 - Finite roller count: wheel travel per body travel in a strafe is 1.038 / 1.025 / 1.016
   of Eq. (1) for n = 8 / 10 / 12 (forward 1.003-1.007).
 """
