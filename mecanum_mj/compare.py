@@ -24,11 +24,8 @@ from analytic.integrate import simulate
 from analytic.params import VehicleParams
 from mecanum_mj.contact_params import ContactParams
 from mecanum_mj.scenarios import Scenario
-from mecanum_mj.sim import ContactRun, simulate_contact
+from mecanum_mj.sim import CONTACT, ContactRun, simulate_contact
 from mecanum_mj.tracks import Track, pose_errors, resample
-
-CONTACT = "contact"
-"""Track name of the contact model (the reference)."""
 
 DEFAULT_FORMS = ("lin_shih", "corrected", "corrected_rollers")
 """Reduced-model forms compared by default: as printed, corrected, corrected plus rollers."""
@@ -240,7 +237,8 @@ def _turned(track: Track) -> float:
 
 
 def contact_track(run: ContactRun) -> Track:
-    """The contact run as a :class:`Track` named :data:`CONTACT`."""
+    """The contact run as a plain :class:`Track` named :data:`CONTACT` (without the
+    contact-only fields)."""
     return Track(name=CONTACT, t=run.t, q=run.q, qdot=run.qdot, phi=run.phi,
                  phidot=run.phidot, tau=run.tau, pos=run.pos, quat=run.quat)
 

@@ -27,6 +27,7 @@ from analytic.profiles import TorqueProfile
 from mecanum_mj import model as model_lib
 from mecanum_mj import names
 from mecanum_mj.contact_params import ContactParams
+from mecanum_mj.tracks import Track
 
 TorqueInput = TorqueProfile | Callable[[float], npt.ArrayLike]
 """A :class:`analytic.TorqueProfile` or a callable t [s] -> tau (4,) [N m]."""
@@ -35,6 +36,8 @@ MAX_SPEED = 100.0
 """Any chassis speed above this [m/s or rad/s] is divergence."""
 MAX_TILT = math.radians(60.0)
 """A chassis tilted further than this from upright has tipped over."""
+CONTACT = "contact"
+"""Track name of the contact model's runs."""
 PROGRESS_INTERVAL = 0.1
 """Simulated time between calls of ``simulate_contact``'s ``progress`` callback [s]."""
 
@@ -241,34 +244,20 @@ def _dof_joint(model: mujoco.MjModel, dof: int) -> str:
     return str(model.joint(int(model.dof_jntid[dof])).name)
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
-class ContactRun:
-    """A recorded contact-model run, T samples every ``record_dt`` from t = 0.
+@dataclasses.dataclass(frozen=True, eq=False, kw_only=True)
+class ContactRun(Track):
+    """A recorded contact-model run: a :class:`~mecanum_mj.tracks.Track` named
+    ``"contact"``, T samples every ``record_dt`` from t = 0, with the full chassis pose
+    (``pos`` of the chassis frame origin G at axle height, ``quat``) and what only the
+    contact model has.
 
     Attributes:
-      t: Times (T,) [s].
-      q: Planar pose of the geometric centre G in {I}: (x, y, theta), (T, 3); theta
-        unwrapped (continuous) [m, rad].
-      qdot: Inertial planar velocity (xdot, ydot, thetadot), (T, 3) [m/s, rad/s].
-      phi: Wheel angles (T, 4) [rad], clockwise looking outward.
-      phidot: Wheel speeds (T, 4) [rad/s].
-      tau: Wheel torques applied over the step starting at each sample (T, 4) [N m].
-      pos: Chassis frame origin (G at axle height) in {I}, (T, 3) [m].
-      quat: Chassis orientation (w, x, y, z), (T, 4).
       roller_angle: Roller hinge angles (T, 4, n) [rad].
       contacts: Number of floor contacts of each wheel (T, 4).
       max_roller_contacts: Most contacts on any one roller at each sample (T,).
       timestep: Integration step [s].
     """
 
-    t: np.ndarray
-    q: np.ndarray
-    qdot: np.ndarray
-    phi: np.ndarray
-    phidot: np.ndarray
-    tau: np.ndarray
-    pos: np.ndarray
-    quat: np.ndarray
     roller_angle: np.ndarray
     contacts: np.ndarray
     max_roller_contacts: np.ndarray
@@ -409,7 +398,8 @@ def simulate_contact(
     q = planar_pose(rec_q)
     q[:, 2] = np.unwrap(q[:, 2])
     qdot = np.column_stack([rec_v[:, 0], rec_v[:, 1], rec_v[:, 5]])
-    return ContactRun(t=t, q=q, qdot=qdot, phi=phi, phidot=phidot, tau=tau, pos=rec_q[:, :3],
+    return ContactRun(name=CONTACT, t=t, q=q, qdot=qdot, phi=phi, phidot=phidot, tau=tau,
+                      pos=rec_q[:, :3],
                       quat=rec_q[:, 3:7], roller_angle=rollers, contacts=contacts,
                       max_roller_contacts=max_roller, timestep=dt)
 

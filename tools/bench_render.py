@@ -161,6 +161,7 @@ def bench(scene: Path | None = None, *, width: int = 640, height: int = 480,
     start = time.perf_counter()
     run = simulate_contact(params, None, torque, span, record_dt=0.01)
     sim_s = time.perf_counter() - start
+    assert run.pos is not None and run.quat is not None  # a contact run has the full pose
     qpos = render.qpos_from_run(model, run.pos, run.quat, run.phi, run.roller_angle)
     options = render.RenderOptions(width=width, height=height, fps=TOUR_FPS, overlay=True)
     start = time.perf_counter()
