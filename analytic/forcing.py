@@ -107,15 +107,33 @@ class Forcing:
                 self._interpolate(self._table, times[record]))
 
     def _interpolate(self, table: np.ndarray, times: np.ndarray) -> np.ndarray:
+        """``table`` (K, ...) at the knots, linear between them and held at the ends, at
+        increasing ``times`` (T,): shape (T, ...).
+
+        Segment by segment (the times are sorted, so each knot interval is one slice of
+        them), without gathering the table at every time: the batch axis makes the tables
+        large, and this is the hot path of a batched run.
+        """
         assert self._profile is not None
         knots = self._profile.t
         if knots.size == 1:
             return np.broadcast_to(table[0], (times.size, *table.shape[1:]))
-        k = np.clip(np.searchsorted(knots, times, side="right") - 1, 0, knots.size - 2)
-        w = (times - knots[k]) / (knots[k + 1] - knots[k])
-        w = np.where(times <= knots[0], 0.0, np.where(times >= knots[-1], 1.0, w))
-        w = w[:, None, None]
-        return (1.0 - w) * table[k] + w * table[k + 1]
+        out = np.empty((times.size, *table.shape[1:]))
+        if times.size == 0:
+            return out
+        start = np.searchsorted(times, knots, side="left")  # first time at or after each knot
+        out[:start[0]] = table[0]
+        first = max(0, int(np.searchsorted(knots, times[0], side="right")) - 1)
+        last = min(knots.size - 1, int(np.searchsorted(knots, times[-1], side="right")))
+        for k in range(first, last):
+            a, b = int(start[k]), int(start[k + 1])
+            if a == b:
+                continue
+            w = (times[a:b] - knots[k]) / (knots[k + 1] - knots[k])
+            out[a:b] = table[k] + w.reshape(-1, *([1] * (table.ndim - 1))) * (
+                table[k + 1] - table[k])
+        out[start[-1]:] = table[-1]
+        return out
 
 
 def force_table(tau: np.ndarray, G: np.ndarray) -> np.ndarray:
