@@ -49,7 +49,7 @@ from analytic.modes import (
     run_modes,
 )
 from analytic.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
-from analytic.profiles import TorqueProfile
+from analytic.profiles import TorqueProfile, VectorizedTorque
 from analytic.roller_contact import (
     RollerContact,
     all_roller_spin_mass,
@@ -96,6 +96,7 @@ __all__ = [
     "TorqueInput",
     "TorqueProfile",
     "Trajectory",
+    "VectorizedTorque",
     "VehicleParams",
     "all_roller_spin_mass",
     "averaged_constraint_rows",

@@ -5,9 +5,10 @@ t -> (4,) or (B, 4), a constant array, or None) becomes a :class:`Forcing` that 
 torques at many times at once, so the integrator evaluates them per block of steps instead
 of per stage, together with the accelerations a_F = G tau they cause (G = M^-1 J^T, one
 per vehicle). For a profile a_F is linear between the same knots, so it is computed at the
-knots once and interpolated like the torques. Interpolation is (1 - w) y_k + w y_(k+1),
+knots once and interpolated like the torques. Interpolation is y_k + w (y_(k+1) - y_k),
 held at the ends, elementwise in the vehicle index: a vehicle's inputs do not depend on the
-batch it is in.
+batch it is in. A plain callable is called once per time; a :class:`VectorizedTorque` once
+per block of times.
 """
 
 from __future__ import annotations
@@ -21,11 +22,11 @@ import numpy.typing as npt
 from analytic.coefficients import column
 from analytic.errors import ParameterError
 from analytic.params import NUM_WHEELS
-from analytic.profiles import TorqueProfile
+from analytic.profiles import TorqueProfile, VectorizedTorque
 
-TorqueInput = TorqueProfile | Callable[[float], Any] | npt.ArrayLike | None
-"""A :class:`TorqueProfile`, a callable t [s] -> (4,) or (B, 4) [N m], a constant array
-(4,) or (B, 4), or None (no torque)."""
+TorqueInput = TorqueProfile | VectorizedTorque | Callable[[float], Any] | npt.ArrayLike | None
+"""A :class:`TorqueProfile`, a :class:`VectorizedTorque`, a callable t [s] -> (4,) or (B, 4)
+[N m], a constant array (4,) or (B, 4), or None (no torque)."""
 
 
 class Forcing:
@@ -38,6 +39,7 @@ class Forcing:
     def __init__(self, torque: TorqueInput) -> None:
         self.batch: int | None = None
         self._fn: Callable[[float], Any] | None = None
+        self._vfn: Callable[[np.ndarray], Any] | None = None
         self._profile: TorqueProfile | None = None
         self._knot_forces: np.ndarray | None = None
         self._knot_G: np.ndarray | None = None
@@ -56,6 +58,10 @@ class Forcing:
             # (K, 4, B): the vehicle index last, so each wheel's torques are contiguous.
             self._table = np.ascontiguousarray(np.moveaxis(
                 torque.tau if torque.batch is not None else torque.tau[None], 0, -1))
+        elif isinstance(torque, VectorizedTorque):
+            self._vfn = torque.fn
+            probe = self._call_many(np.zeros(1))
+            self.batch = None if probe.ndim == 2 else int(probe.shape[1])
         else:
             self._fn = torque
             probe = self._call(0.0)
@@ -74,14 +80,32 @@ class Forcing:
                                  "non-finite entries", "torques must be finite [N m]")
         return arr
 
+    def _call_many(self, times: np.ndarray) -> np.ndarray:
+        assert self._vfn is not None
+        arr = np.asarray(self._vfn(times), dtype=float)
+        n = times.size
+        ok = arr.ndim in (2, 3) and arr.shape[0] == n and arr.shape[-1] == NUM_WHEELS
+        if ok and self.batch is not None:
+            ok = arr.shape == (n, self.batch, NUM_WHEELS)
+        if not ok:
+            want = (f"({n}, {NUM_WHEELS}) or ({n}, batch, {NUM_WHEELS})" if self.batch is None
+                    else f"({n}, {self.batch}, {NUM_WHEELS})")
+            raise ParameterError(f"torque.fn(times of shape ({n},))", arr.shape,
+                                 f"must have shape {want}")
+        if not np.all(np.isfinite(arr)):
+            bad = int(np.flatnonzero(~np.all(np.isfinite(arr.reshape(n, -1)), axis=1))[0])
+            raise ParameterError(f"torque(t={times[bad]:g})", "non-finite entries",
+                                 "torques must be finite [N m]")
+        return arr
+
     def torques(self, times: np.ndarray) -> np.ndarray:
         """Torques at increasing ``times`` (T,): shape (T, 4, Bt), Bt = batch or 1 [N m].
 
         A callable is called once per time, in order.
         """
         if self._profile is None:
-            rows = [self._call(float(t)) for t in times]
-            arr = np.stack(rows)  # (T, 4) or (T, B, 4)
+            arr = (self._call_many(times) if self._vfn is not None
+                   else np.stack([self._call(float(t)) for t in times]))  # (T, 4) or (T, B, 4)
             return arr[:, :, None] if arr.ndim == 2 else np.ascontiguousarray(
                 arr.transpose(0, 2, 1))
         return self._interpolate(self._table, times)

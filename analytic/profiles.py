@@ -88,3 +88,26 @@ class TorqueProfile:
             axis=-1,
         ).reshape(times.size, tau.shape[0], NUM_WHEELS).transpose(1, 0, 2)
         return out if self.tau.ndim == 3 else out[0]
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class VectorizedTorque:
+    """Wheel torques from a callable that takes an array of times.
+
+    :func:`analytic.simulate` calls ``fn`` once per block of steps with every time it needs,
+    instead of once per time (what a plain callable costs, which dominates a run with a cheap
+    right-hand side), like a vectorised right-hand side in scipy.
+
+    Attributes:
+      fn: Times (T,) [s] -> torques (T, 4), or (T, batch, 4) for one set per vehicle [N m].
+    """
+
+    fn: Callable[[np.ndarray], npt.ArrayLike]
+
+    def __post_init__(self) -> None:
+        if not callable(self.fn):
+            raise ParameterError("fn", self.fn, "must be a callable times (T,) -> (T, 4)")
+
+    def __call__(self, time: float) -> np.ndarray:
+        """Torques at one time: shape (4,) or (batch, 4) [N m]."""
+        return np.asarray(self.fn(np.array([float(time)])), dtype=float)[0]

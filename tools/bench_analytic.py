@@ -20,7 +20,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from analytic import MODES, TorqueProfile, VehicleParams, body_model, simulate
+from analytic import MODES, TorqueProfile, VectorizedTorque, VehicleParams, body_model, simulate
 
 THROUGHPUT_TARGET = 1e7
 """Trajectory-steps per second wanted at batch 10,000."""
@@ -115,15 +115,18 @@ def race(kind: str, t_end: float, *, repeats: int = 3) -> Race:
 
     Args:
       kind: ``"profile"``: the piecewise-linear :func:`seed_like_profile` (the seed's
-        use); ``"smooth"``: a smooth callable (sinusoids).
+        use); ``"smooth"``: a smooth callable (sinusoids), called once per time;
+        ``"vectorized"``: the same sinusoids as a :class:`analytic.VectorizedTorque`, called
+        once per block of times.
       t_end: Duration [s].
       repeats: Timings are the best of this many runs.
     """
     params = VehicleParams(com_x=0.02, com_y=-0.03)
     model = body_model(params, "corrected")
     torque: TorqueProfile | Callable[[float], np.ndarray]
+    given: TorqueProfile | Callable[[float], np.ndarray] | VectorizedTorque
     if kind == "profile":
-        torque = seed_like_profile(t_end)
+        torque = given = seed_like_profile(t_end)
         breaks = [float(t) for t in torque.t if 0 < t < t_end]
     else:
         amp, freq = np.array([0.5, -0.3, 0.4, 0.2]), np.array([0.7, 1.1, 0.5, 0.9])
@@ -131,6 +134,10 @@ def race(kind: str, t_end: float, *, repeats: int = 3) -> Race:
         def torque(t: float) -> np.ndarray:
             return amp * np.sin(freq * t) + 0.1
 
+        def many(times: np.ndarray) -> np.ndarray:
+            return amp * np.sin(freq * times[:, None]) + 0.1
+
+        given = VectorizedTorque(many) if kind == "vectorized" else torque
         breaks = []
     G, Minv, Mrot = model.G, model.M_inv, model.M_rot
 
@@ -161,7 +168,7 @@ def race(kind: str, t_end: float, *, repeats: int = 3) -> Race:
     ivp_seconds = _best_time(ivp_run, repeats)
 
     def run(n: int) -> np.ndarray:
-        return simulate(params, "corrected", torque, t_end=t_end, dt=t_end / n,
+        return simulate(params, "corrected", given, t_end=t_end, dt=t_end / n,
                         qdot0=[0.2, 0.5, 1.0], decimation=n, squeeze=True).q[-1]
 
     # Step counts that keep the profile's knots (multiples of 0.1 s) on step boundaries.
@@ -200,7 +207,8 @@ def benchmark(*, quick: bool = False, batches: Sequence[int] = (1, 100, 10_000))
     lines += ["", "one trajectory at equal final accuracy (max |q - q_ref| at t_end; reference "
               "DOP853 rtol 1e-13 restarted at the profile's kinks)"]
     for kind, label in (("profile", "seed-like piecewise-linear profile"),
-                        ("smooth", "smooth callable torque")):
+                        ("smooth", "smooth callable torque"),
+                        ("vectorized", "the same torque as a VectorizedTorque")):
         r = race(kind, t_end)
         lines += [
             f"  {label}, {t_end:g} s:",
