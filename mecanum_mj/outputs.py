@@ -9,6 +9,7 @@ complete, so an interrupted or failed run leaves no half-written file.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -127,9 +128,7 @@ def save_arrays(path: Path, comparison: Comparison) -> None:
 
 
 def _dataclass_dict(obj: Any) -> dict[str, Any]:
-    import dataclasses
-
-    return {f.name: getattr(obj, f.name) for f in dataclasses.fields(obj)}
+    return dataclasses.asdict(obj)
 
 
 def load_arrays(path: str | os.PathLike[str]) -> tuple[dict[str, Track], np.ndarray,
