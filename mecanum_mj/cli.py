@@ -1,18 +1,20 @@
-"""The ``mecanum-mj`` command line: compare the contact model with the reduced model.
+"""The mecanum-mj command line: compare the contact model with the reduced model.
 
-Subcommands: ``tour`` (the seed's 25 s tour, the default job), ``modes`` (the ten Table 2
-modes), ``coast`` (spin and translate with no torque), ``csv`` (a user torque profile),
-``render`` (frames, video and GIF of a saved run) and ``sweep`` (batch parameter sweeps).
-Errors in the input print one line and exit with status 2.
+Commands: tour (the seed report's 25 s tour, the main job), modes (the ten Table 2 modes),
+coast (spin and translate with no torque), csv (a torque profile from a file), render
+(frames, video and GIF of a saved run) and sweep (batch parameter sweeps). Bad input prints
+one line and exits with status 2; a failed simulation exits 1.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
+import re
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -88,8 +90,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("tour", help="the seed's 25 s tour on both models (the default job)")
     p.add_argument("--torque", type=_positive(), default=None, metavar="N_M",
                    help="torque per driven wheel [N m] (default 0.2)")
-    p.add_argument("--friction", type=_positive(), default=None, metavar="N",
-                   help="wheel Coulomb friction f_i [N] (default 2.6)")
+    p.add_argument("--friction", type=float, default=None, metavar="N",
+                   help="wheel Coulomb friction f_i [N] (default 2.6; 0 for none)")
     _add_vehicle_options(p)
     _add_output_options(p, "runs/tour")
 
@@ -122,13 +124,15 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("render", help="frames, MP4 and GIF of a saved run")
     p.add_argument("run", help="a run folder (or its run.npz) written with --out")
     p.add_argument("--camera", default="track", help="camera name (track, overview)")
-    p.add_argument("--width", type=_positive(int), default=640)
-    p.add_argument("--height", type=_positive(int), default=480)
-    p.add_argument("--fps", type=_positive(), default=30.0)
+    p.add_argument("--width", type=_positive(int), default=640, help="pixels (default 640)")
+    p.add_argument("--height", type=_positive(int), default=480, help="pixels (default 480)")
+    p.add_argument("--fps", type=_positive(), default=30.0,
+                   help="frames per simulated second (default 30)")
     p.add_argument("--shadows", action="store_true", help="cast shadows (about 4x slower)")
     p.add_argument("--ghost", default="corrected_rollers",
                    help="reduced-model form drawn as the ghost, or 'none'")
-    p.add_argument("--video", default=None, metavar="PATH", help="MP4 to write")
+    p.add_argument("--video", default=None, metavar="PATH",
+                   help="MP4 to write (default, when no output is named: <run>/<scenario>.mp4)")
     p.add_argument("--gif", default=None, metavar="PATH", help="GIF to write")
     p.add_argument("--png-dir", default=None, metavar="DIR", help="folder for PNG frames")
 
@@ -164,22 +168,29 @@ def _pct(value: float) -> str:
     return f"{100 * value:7.2f}"
 
 
+_NUMBER = re.compile(r"[+-]?\d+(\.\d*)?(e[+-]?\d+)?|-")
+
+
 def _table(rows: Sequence[Sequence[str]], header: Sequence[str]) -> str:
     widths = [max(len(str(r[i])) for r in [header, *rows]) for i in range(len(header))]
-    line = "  ".join(h.ljust(w) for h, w in zip(header, widths, strict=True))
-    out = [line, "-" * len(line)]
-    out += ["  ".join(str(c).rjust(w) if i else str(c).ljust(w)
-                      for i, (c, w) in enumerate(zip(r, widths, strict=True))) for r in rows]
+    # Columns of numbers align right (header too), columns of names left.
+    numeric = [all(_NUMBER.fullmatch(str(r[i]).strip()) for r in rows) for i in range(len(header))]
+
+    def fmt(cells: Sequence[str]) -> str:
+        return "  ".join(str(c).rjust(w) if num else str(c).ljust(w)
+                         for c, w, num in zip(cells, widths, numeric, strict=True))
+
+    line = fmt(header)
+    out = [line, "-" * len(line), *(fmt(r) for r in rows)]
     return "\n".join(out)
 
 
 def _comparison_rows(comparison: Any) -> list[list[str]]:
-    """One table row per reduced form. A translation mode has no heading to speak of and a
-    rotation mode no path, so their relative errors there are left out ("-")."""
+    """One table row per reduced form. Relative errors of a motion the run does not make
+    (the heading of a translation, the path of a rotation in place; see
+    :func:`mecanum_mj.compare.motions`) divide by nothing meaningful and are left out ("-")."""
     rows = []
-    mode = comparison.scenario.mode
-    planar = mode is None or mode.yaw == 0
-    yaw = mode is None or mode.yaw != 0
+    planar, yaw = comparison.motions
     dash = "-"
     for name, m in comparison.metrics.items():
         rows.append([
@@ -191,7 +202,7 @@ def _comparison_rows(comparison: Any) -> list[list[str]]:
             _pct(m.final_heading_error_rel) if yaw else dash,
             _pct(m.final_yaw_rate_error_rel) if yaw else dash,
             _pct(m.turn_ratio) if yaw else dash,
-            _pct(m.headline(comparison.is_rotation)),
+            _pct(comparison.headline(m)),
         ])
     return rows
 
@@ -202,45 +213,62 @@ _HEADER = ["scenario", "form", "pos err %", "vel err %", "path %", "dtheta deg",
            "head err %", "yaw-rate err %", "turn %", "headline %"]
 
 
+@contextlib.contextmanager
+def _bar(label: str, total: float, shown: bool) -> Iterator[Callable[[float], None]]:
+    """A progress bar over simulated time on stderr; yields the callback that advances it to
+    a time [s]. Not shown for short runs, several runs (they get a run bar) or JSON output."""
+    from tqdm import tqdm
+
+    with tqdm(total=round(total, 3), desc=label, unit="sim s", file=sys.stderr, leave=False,
+              bar_format=_BAR, disable=not shown) as bar:
+
+        def advance(t: float) -> None:
+            bar.update(round(min(t, bar.total) - bar.n, 3))
+
+        yield advance
+
+
 def _run_comparisons(args: argparse.Namespace, scenarios: Sequence[Any]) -> int:
     from tqdm import tqdm
 
     from mecanum_mj.compare import DEFAULT_FORMS, compare
-    from mecanum_mj.outputs import check_out_dir, write_json, write_outputs
+    from mecanum_mj.outputs import output_folder, write_json, write_outputs
 
     params = _vehicle(args)
     contact = _contact(args)
     forms = tuple(args.forms) if args.forms else DEFAULT_FORMS
     if args.video and not args.out:
         args.out = f"runs/{args.command}"  # a video needs a folder to go to
-    out = check_out_dir(args.out) if args.out else None
     results = []
-    progress = tqdm(scenarios, desc="runs", unit="run", file=sys.stderr,
-                    disable=len(scenarios) < 2 or args.json)
-    for scenario in progress:
-        progress.set_postfix_str(scenario.name)
-        with tqdm(total=round(2 * scenario.duration, 3), desc=f"{scenario.name} (contact, "
-                  "then reduced)", unit="sim s",
-                  file=sys.stderr, leave=False, bar_format=_BAR,
-                  disable=len(scenarios) > 1 or args.json or scenario.duration < 5) as bar:
-
-            def advance(t: float, bar: Any = bar) -> None:
-                bar.update(round(min(t, bar.total) - bar.n, 3))
-
-            comparison = compare(params, contact, scenario, forms=forms, progress=advance)
-        if out is not None:
-            folder = out if len(scenarios) == 1 else out / scenario.name
-            write_outputs(comparison, folder, log_rate=args.log_rate, video=args.video,
-                          ghost=forms[-1])
-        results.append(comparison)
-    if out is not None and len(scenarios) > 1:
-        write_json(out / "summary.json", {c.scenario.name: c.summary() for c in results})
+    with output_folder(args.out or None) as out:
+        progress = tqdm(scenarios, desc="runs", unit="run", file=sys.stderr,
+                        disable=len(scenarios) < 2 or args.json)
+        for scenario in progress:
+            progress.set_postfix_str(scenario.name)
+            single = len(scenarios) == 1 and not args.json
+            with _bar(f"{scenario.name}: contact, then reduced models", 2 * scenario.duration,
+                      single and scenario.duration >= 5) as advance:
+                comparison = compare(params, contact, scenario, forms=forms, progress=advance)
+            if out is not None:
+                folder = out if len(scenarios) == 1 else out / scenario.name
+                with _bar(f"{scenario.name}: rendering", scenario.duration,
+                          single and args.video) as rendered:
+                    write_outputs(comparison, folder, log_rate=args.log_rate, video=args.video,
+                                  ghost=forms[-1], progress=rendered)
+            results.append(comparison)
+        if out is not None and len(scenarios) > 1:
+            write_json(out / "summary.json", {c.scenario.name: c.summary() for c in results})
     if args.json:
         print(json.dumps([{"scenario": c.scenario.name, **c.summary()} for c in results],
                          default=float, indent=1))
         return 0
     rows = [row for c in results for row in _comparison_rows(c)]
     print(_table(rows, _HEADER))
+    for c in results:
+        if c.scenario.kind == "coast":
+            turns = [f"{name} {turn:+.2f} deg" for name, model in c.summary()["models"].items()
+                     if (turn := model["velocity_turn_deg"]) is not None]
+            print(f"{c.scenario.name}: velocity turned by " + ", ".join(turns))
     bad = [f"{c.scenario.name}:{n}" for c in results for n, d in c.directions.items()
            if not d.passed]
     if any(c.directions for c in results):
@@ -271,7 +299,8 @@ def _run_modes_reduced(args: argparse.Namespace) -> int:
 def _cmd_tour(args: argparse.Namespace) -> int:
     from mecanum_mj.scenarios import TOUR_FRICTION, TOUR_TORQUE, tour
 
-    scenario = tour(args.torque or TOUR_TORQUE, args.friction or TOUR_FRICTION)
+    scenario = tour(args.torque or TOUR_TORQUE,
+                    TOUR_FRICTION if args.friction is None else args.friction)
     return _run_comparisons(args, [scenario])
 
 

@@ -89,16 +89,41 @@ class FormMetrics:
     distance_ratio: float
     turn_ratio: float
 
-    def headline(self, rotation: bool) -> float:
-        """The run's one-number error: the larger of the final pose and final velocity
-        relative errors of the motion the run is about (yaw for rotation, else planar)."""
-        if rotation:
-            return max(self.final_heading_error_rel, self.final_yaw_rate_error_rel)
-        return max(self.final_position_error_rel, self.final_velocity_error_rel)
+    def headline(self, *, planar: bool = True, yaw: bool = False) -> float:
+        """The run's one-number error: the largest of the final pose and final velocity
+        relative errors of the motions the run is about (:func:`motions`): planar
+        (position, velocity), yaw (heading, yaw rate) or both."""
+        parts = []
+        if planar:
+            parts += [self.final_position_error_rel, self.final_velocity_error_rel]
+        if yaw:
+            parts += [self.final_heading_error_rel, self.final_yaw_rate_error_rel]
+        return max(parts) if parts else 0.0
 
 
 SCALE_FLOORS = {"path": 1e-3, "turn": 1e-3, "speed": 1e-3, "yaw_rate": 1e-3}
 """Floors of the relative-error scales [m, rad, m/s, rad/s]: a millimetre, a milliradian."""
+
+MOTION_THRESHOLDS = {"path": 0.01, "turn": 0.1}
+"""A run outside Table 2's modes is about planar motion when the contact vehicle travels at
+least 1 cm, and about yaw when it turns at least 0.1 rad (6 degrees): below those, a
+relative error divides by a scale too small to mean anything (a straight run's heading
+drift over its few milliradians of turning)."""
+
+
+def motions(scenario: Scenario, contact: Track) -> tuple[bool, bool]:
+    """(planar, yaw): which motions a run's relative errors are about.
+
+    A Table 2 mode is about the motion it names (a translation planar, a rotation yaw);
+    any other run about each motion the contact vehicle makes beyond
+    :data:`MOTION_THRESHOLDS` (planar if it makes neither).
+    """
+    if scenario.mode is not None:
+        rotation = scenario.mode.yaw != 0
+        return (not rotation, rotation)
+    planar = _path_length(contact) >= MOTION_THRESHOLDS["path"]
+    yaw = _turned(contact) >= MOTION_THRESHOLDS["turn"]
+    return (planar or not yaw, yaw)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,10 +183,14 @@ class Comparison:
     errors: dict[str, dict[str, np.ndarray]]
 
     @property
-    def is_rotation(self) -> bool:
-        """True for a rotation-in-place mode."""
-        mode = self.scenario.mode
-        return mode is not None and mode.yaw != 0
+    def motions(self) -> tuple[bool, bool]:
+        """(planar, yaw): the motions this run's headline errors are about (:func:`motions`)."""
+        return motions(self.scenario, self.tracks[CONTACT])
+
+    def headline(self, m: FormMetrics) -> float:
+        """``m``'s headline error for this run's motions."""
+        planar, yaw = self.motions
+        return m.headline(planar=planar, yaw=yaw)
 
     def metrics_dict(self) -> dict[str, float]:
         """Every metric as ``"<form>.<metric>"`` -> float, plus ``"<form>.headline"``."""
@@ -170,9 +199,9 @@ class Comparison:
             for key, value in dataclasses.asdict(m).items():
                 if key != "form":
                     out[f"{name}.{key}"] = float(value)
-            out[f"{name}.headline"] = m.headline(self.is_rotation)
+            out[f"{name}.headline"] = self.headline(m)
         for label, m in self.budget:
-            out[f"budget.{_slug(label)}"] = m.headline(self.is_rotation)
+            out[f"budget.{_slug(label)}"] = self.headline(m)
         for name, d in self.directions.items():
             out[f"{name}.direction_ok"] = float(d.passed)
         return out
@@ -191,12 +220,12 @@ class Comparison:
             }
         cr = self.contact_run
         return {
-            "scenario": self.scenario.metadata(),
+            "scenario": self.scenario.as_dict(),
             "t_end_s": float(self.tracks[CONTACT].t[-1]),
             "models": models,
-            "metrics": {name: dataclasses.asdict(m) | {"headline": m.headline(self.is_rotation)}
+            "metrics": {name: _without_form(m) | {"headline": self.headline(m)}
                         for name, m in self.metrics.items()},
-            "budget": [{"step": label, "form": m.form, "headline": m.headline(self.is_rotation),
+            "budget": [{"step": label, "headline": self.headline(m),
                         "final_position_error_rel": m.final_position_error_rel,
                         "final_velocity_error_rel": m.final_velocity_error_rel,
                         "final_heading_error_rel": m.final_heading_error_rel,
@@ -210,6 +239,10 @@ class Comparison:
                 "timestep_s": float(cr.timestep),
             },
         }
+
+
+def _without_form(m: FormMetrics) -> dict[str, float]:
+    return {k: v for k, v in dataclasses.asdict(m).items() if k != "form"}
 
 
 def _slug(label: str) -> str:

@@ -9,12 +9,13 @@ complete, so an interrupted or failed run leaves no half-written file.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import json
 import math
 import os
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -51,6 +52,24 @@ def check_out_dir(out: str | os.PathLike[str]) -> Path:
         reason = exc.strerror or type(exc).__name__
         raise ParameterError("--out", str(path), f"must be a writable folder ({reason})") from None
     return path
+
+
+@contextlib.contextmanager
+def output_folder(out: str | os.PathLike[str] | None) -> Iterator[Path | None]:
+    """:func:`check_out_dir` for the length of a run: a folder this call created is removed
+    again if the run fails and leaves it empty, so a failed command leaves nothing behind.
+    ``None`` passes through (no outputs)."""
+    if out is None:
+        yield None
+        return
+    existed = Path(out).exists()
+    path = check_out_dir(out)
+    try:
+        yield path
+    except BaseException:
+        if not existed and path.is_dir() and not any(path.iterdir()):
+            path.rmdir()
+        raise
 
 
 def atomic_write_bytes(path: Path, data: bytes) -> None:
@@ -178,10 +197,12 @@ def render_comparison(
     png_dir: Path | None = None,
     mcap_rate: float = 5.0,
     options: Any = None,
+    progress: Callable[[float], None] | None = None,
 ) -> ImageBuffer:
     """Render the contact run with the reduced model ``ghost`` as a translucent ghost.
 
-    Returns the frames logged for the MCAP (at ``mcap_rate`` per second).
+    Returns the frames logged for the MCAP (at ``mcap_rate`` per second); ``progress`` is
+    called with each rendered frame's time [s].
     """
     from mecanum_mj import render
     from mecanum_mj.model import build_spec
@@ -195,7 +216,8 @@ def render_comparison(
     buffer = ImageBuffer()
     outputs = render.RenderOutputs(video=video, gif=gif, png_dir=png_dir, mcap=buffer,
                                    mcap_rate=mcap_rate)
-    render.render_run(model, qpos, ref.t, tracks[ghost] if ghost else None, opts, outputs)
+    render.render_run(model, qpos, ref.t, tracks[ghost] if ghost else None, opts, outputs,
+                      progress=progress)
     return buffer
 
 
@@ -207,6 +229,7 @@ def write_outputs(
     video: bool = False,
     ghost: str = "corrected_rollers",
     plots: bool = True,
+    progress: Callable[[float], None] | None = None,
 ) -> dict[str, Path]:
     """Write a comparison's files into ``out`` (see the module docstring).
 
@@ -224,7 +247,8 @@ def write_outputs(
         ghost_name = ghost if ghost in tracks else next(n for n in tracks if n != CONTACT)
         images = render_comparison(tracks, comparison.contact_run.roller_angle,
                                    comparison.params, comparison.contact, ghost=ghost_name,
-                                   video=out / f"{name}.mp4", gif=out / f"{name}.gif")
+                                   video=out / f"{name}.mp4", gif=out / f"{name}.gif",
+                                   progress=progress)
         written["video"] = out / f"{name}.mp4"
         written["gif"] = out / f"{name}.gif"
     errors = {}

@@ -25,7 +25,7 @@ import dataclasses
 import io
 import math
 import os
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -671,6 +671,13 @@ class _McapSink:
 _Sink = _VideoSink | _GifSink | _PngSink | _McapSink
 
 
+def _reporting(frames: Iterable[Frame], progress: Callable[[float], None]) -> Iterator[Frame]:
+    """``frames`` unchanged, calling ``progress`` with each frame's time."""
+    for frame in frames:
+        progress(frame[0])
+        yield frame
+
+
 def _drain(frames: Iterable[Frame], sinks: Sequence[_Sink]) -> int:
     """Feed every frame to every sink; finish them all (atomically) at the end."""
     count = 0
@@ -847,9 +854,10 @@ class RenderOutputs:
 
 
 def render_run(model: mujoco.MjModel, qpos: npt.ArrayLike, t: npt.ArrayLike,
-               ghost_track: Track | None, options: RenderOptions, outputs: RenderOutputs
-               ) -> int:
-    """Render a run once and feed every requested output in the same pass.
+               ghost_track: Track | None, options: RenderOptions, outputs: RenderOutputs,
+               *, progress: Callable[[float], None] | None = None) -> int:
+    """Render a run once and feed every requested output in the same pass; ``progress``
+    is called with each frame's time [s].
 
     Files appear only when complete (temporary file + rename); on an error none of the
     unfinished video or GIF is left behind.
@@ -860,7 +868,9 @@ def render_run(model: mujoco.MjModel, qpos: npt.ArrayLike, t: npt.ArrayLike,
     if outputs.empty:
         raise ParameterError("outputs", outputs, "request at least one of video, gif, "
                              "png_dir, mcap")
-    frames = render_frames(model, qpos, t, ghost_track, options)
+    frames: Iterable[Frame] = render_frames(model, qpos, t, ghost_track, options)
+    if progress is not None:
+        frames = _reporting(frames, progress)
     sinks: list[_Sink] = []
     if outputs.png_dir is not None:
         sinks.append(_PngSink(Path(outputs.png_dir), "frame"))

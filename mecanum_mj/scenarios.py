@@ -13,16 +13,22 @@ import dataclasses
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from analytic.errors import ParameterError, check_positive, check_range
+from analytic.errors import ParameterError, check_range
 from analytic.modes import MODE_NAMES, Mode, get_mode
 from analytic.params import NUM_WHEELS, VehicleParams
 from analytic.profiles import TorqueProfile
 
 KINDS = ("mode", "tour", "coast", "csv")
+
+MAX_TORQUE = 20.0
+"""Largest wheel torque a scenario accepts [N m]: ten times what a wheel can pass to the
+floor at friction 1 (mu m g r / 4, about 2 N m for this vehicle); beyond it the wheels
+only spin."""
 
 CSV_COLUMNS = ("t", "tau1", "tau2", "tau3", "tau4")
 """Header of a torque-profile CSV: time [s] and the wheel torques [N m], wheels 1..4."""
@@ -106,6 +112,19 @@ class Scenario:
         """The vehicle this scenario runs: ``params`` with the scenario's friction, if any."""
         return params if self.friction is None else params.replace(f=self.friction)
 
+    def as_dict(self) -> dict[str, Any]:
+        """The scenario as JSON-ready values (numbers and lists), for ``summary.json``."""
+        out: dict[str, Any] = {"name": self.name, "kind": self.kind,
+                               "duration_s": float(self.duration),
+                               "q0": [float(v) for v in self.q0],
+                               "qdot0": [float(v) for v in self.qdot0],
+                               "description": self.description}
+        if self.friction is not None:
+            out["friction_N"] = [float(v) for v in self.friction]
+        if self.mode is not None:
+            out["mode"] = self.mode.name
+        return out
+
     def metadata(self) -> dict[str, str]:
         """The scenario as str -> str, for the MCAP metadata and summaries."""
         out = {"name": self.name, "kind": self.kind, "duration_s": f"{self.duration:g}",
@@ -123,7 +142,7 @@ def mode_scenario(mode: str | Mode, torque: float = 0.5, duration: float = 2.0) 
     """One Table 2 mode from rest: constant ``torque`` [N m] per driven wheel, with the
     mode's Eq. 1 sign pattern (the rotation rows corrected, PHYSICS.md erratum 6)."""
     m = get_mode(mode) if isinstance(mode, str) else mode
-    check_range("torque", torque, 0.0, 20.0, low_open=True, unit="N m")
+    check_range("torque", torque, 0.0, MAX_TORQUE, low_open=True, unit="N m")
     check_range("duration", duration, 0.0, 3600.0, low_open=True, unit="s")
     return Scenario(
         name=f"mode_{m.name}", kind="mode", mode=m, duration=float(duration),
@@ -146,8 +165,8 @@ def tour(torque: float = TOUR_TORQUE, friction: float = TOUR_FRICTION) -> Scenar
     time, and stays zero for :data:`TOUR_PAUSE` s, in which wheel friction ``friction`` [N]
     (on every wheel) stops the vehicle before the next leg begins.
     """
-    check_range("torque", torque, 0.0, 20.0, low_open=True, unit="N m")
-    check_positive("friction", friction, "N")
+    check_range("torque", torque, 0.0, MAX_TORQUE, low_open=True, unit="N m")
+    check_range("friction", friction, 0.0, 1000.0, unit="N")
     knots_t: list[float] = [0.0]
     knots_tau: list[np.ndarray] = [np.zeros(NUM_WHEELS)]
     hold = TOUR_LEG - TOUR_PAUSE - TOUR_RAMP
@@ -232,6 +251,9 @@ def read_torque_csv(path: str | Path) -> TorqueProfile:
             if not math.isfinite(v):
                 raise ParameterError(f"{path.name}:{lineno} {name}", cell or "(empty)",
                                      "must be a finite number")
+            if name != "t" and abs(v) > MAX_TORQUE:
+                raise ParameterError(f"{path.name}:{lineno} {name}", v,
+                                     f"must lie in [-{MAX_TORQUE:g}, {MAX_TORQUE:g}] N m")
             values.append(v)
         if rows and values[0] <= rows[-1][0]:
             raise ParameterError(f"{path.name}:{lineno} t", values[0],

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import logging
 import math
 from collections.abc import Callable
 
@@ -153,7 +154,7 @@ def initial_data(params: VehicleParams, contact: ContactParams, q0: npt.ArrayLik
     d.ctrl[:] = 0.0
     for _ in range(round(contact.settle_time / m.opt.timestep)):
         mujoco.mj_step(m, d)
-    _check(m, d, params, "settling")
+    _check(m, d, params, "while settling on the floor before t = 0")
     settled = np.array(d.qpos[3:7])
     quat = np.zeros(4)
     mujoco.mju_mulQuat(quat, _yaw_quat(float(q0[2])), settled)
@@ -178,13 +179,31 @@ def _vec3(name: str, value: npt.ArrayLike) -> np.ndarray:
     return arr
 
 
+LOG = logging.getLogger("mecanum_mj.mujoco")
+"""MuJoCo's warning texts go to this logger (level WARNING), not to stderr and
+``MUJOCO_LOG.TXT`` in the working folder; a warning during a run also becomes a
+:class:`SimulationError` (from ``data.warning``)."""
+
+
+LOG.addHandler(logging.NullHandler())  # silent unless the application configures logging
+
+
+def _log_warning(text: str) -> None:
+    LOG.warning("MuJoCo: %s", text)
+
+
+# Installed once, on import: MuJoCo keeps one process-wide handler, and swapping it around
+# every run would race with a Ctrl-C arriving inside the swap.
+mujoco.set_mju_user_warning(_log_warning)
+
+
 def _check(model: mujoco.MjModel, data: mujoco.MjData, params: VehicleParams, when: str) -> None:
     """Raise :class:`SimulationError` on MuJoCo warnings, NaN, divergence or tipping."""
     for w, stat in enumerate(data.warning):
         if stat.number:
             name = mujoco.mjtWarning(w).name
-            raise SimulationError(f"MuJoCo warning {name} at t={data.time:.6g} s ({when}), "
-                                  f"index {stat.lastinfo}")
+            raise SimulationError(f"MuJoCo warning {name} ({when}), index {stat.lastinfo}: "
+                                  "MuJoCo resets the state when it warns, so the run stops")
     if not (np.all(np.isfinite(data.qpos)) and np.all(np.isfinite(data.qvel))):
         bad = np.flatnonzero(~np.isfinite(np.concatenate([data.qvel])))
         joint = _dof_joint(model, int(bad[0])) if bad.size else "qpos"
@@ -386,7 +405,7 @@ def simulate_contact(
             for _ in range(k1 - k0 - 1):
                 d.ctrl[idx.actuator] = np.asarray(torque(d.time), dtype=float)
                 mujoco.mj_step(m, d)
-        _check(m, d, params, "simulate_contact")
+        _check(m, d, params, f"in the steps from t={k0 * dt:.6g} to {k1 * dt:.6g} s")
         if progress is not None and (j + 1) % report_every == 0:
             progress(float(d.time))
     if nstep % every == 0:

@@ -214,15 +214,14 @@ def point_metrics(setup: PointSetup, contact: Track, reduced: Mapping[str, Track
     :func:`mecanum_mj.compare.form_metrics` and :func:`~mecanum_mj.compare.direction_check`
     exactly as :meth:`~mecanum_mj.compare.Comparison.metrics_dict` does (without the
     error budget)."""
-    mode = setup.scenario.mode
-    rotation = mode is not None and mode.yaw != 0
+    planar, yaw = compare.motions(setup.scenario, contact)
     out: dict[str, float] = {}
     for form, track in reduced.items():
         m = compare.form_metrics(form, contact, track)
         for key, value in dataclasses.asdict(m).items():
             if key != "form":
                 out[f"{form}.{key}"] = float(value)
-        out[f"{form}.headline"] = float(m.headline(rotation))
+        out[f"{form}.headline"] = float(m.headline(planar=planar, yaw=yaw))
     for name, track in (("contact", contact), *reduced.items()):
         check = compare.direction_check(track, setup.scenario)
         if check is not None:

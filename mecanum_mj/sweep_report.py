@@ -181,6 +181,8 @@ def plot_facets(results: StoredResults, *, metric: str, x: str, hue: str | None,
                     color=cmap(j / max(1, len(hues) - 1)), label=f"{hv}" if hue else None)
             if labels:
                 ax.set_xticks(range(len(labels)), labels)
+            elif np.all(xs == np.round(xs)):
+                ax.set_xticks(xs)  # integer parameters (roller counts) on integer ticks
         ax.set_title(f"{pv}" if panel else "", fontsize=9)
         ax.grid(alpha=0.3)
     for k in range(len(panels), nrow * ncol):

@@ -48,7 +48,7 @@ def test_metrics_closed_form_for_a_faster_track():
     # RMS of a linearly growing gap over uniform samples from 0: sqrt of the mean of k^2.
     k = np.arange(201) / 200
     assert m.rms_position_error == pytest.approx(0.02 * math.sqrt(np.mean(k**2)), rel=1e-12)
-    assert m.headline(rotation=False) == pytest.approx(0.02, rel=1e-12)
+    assert m.headline(planar=True, yaw=False) == pytest.approx(0.02, rel=1e-12)
 
 
 def test_heading_metrics_closed_form():
@@ -59,7 +59,8 @@ def test_heading_metrics_closed_form():
     assert m.final_heading_error == pytest.approx(-0.1, rel=1e-12)
     assert m.final_heading_error_rel == pytest.approx(0.05, rel=1e-12)
     assert m.final_yaw_rate_error_rel == pytest.approx(0.05, rel=1e-12)
-    assert m.headline(rotation=True) == pytest.approx(0.05, rel=1e-12)
+    assert m.headline(planar=False, yaw=True) == pytest.approx(0.05, rel=1e-12)
+    assert m.headline(planar=True, yaw=True) == pytest.approx(0.05, rel=1e-12)
 
 
 @pytest.mark.parametrize("mode", MODE_NAMES)
@@ -152,3 +153,21 @@ def test_coasting_contact_model_turns_its_velocity_like_the_gyroscopic_term():
     # 2 degrees separates "has the gyroscopic effect" (32) from "has not" (0) with margin
     # for the dissipation, without claiming more agreement than that.
     assert turn["contact"] == pytest.approx(turn["corrected"], abs=2.0)
+
+
+def test_motions_of_runs_outside_the_table():
+    from analytic.profiles import TorqueProfile
+
+    profile = TorqueProfile.constant(np.zeros(4))
+    csv_like = scenarios.Scenario(name="user", kind="csv", torque=profile, duration=2.0)
+    # A spin in place is about yaw, a straight run about the plane, a turning drive both:
+    # each against MOTION_THRESHOLDS (1 cm of path, 0.1 rad of turning).
+    spin = _line_track("contact", 0.0, 1.0)
+    assert cmp.motions(csv_like, spin) == (False, True)
+    assert cmp.motions(csv_like, _line_track("contact", 0.5, 0.0)) == (True, False)
+    assert cmp.motions(csv_like, _line_track("contact", 0.5, 1.0)) == (True, True)
+    # A vehicle that barely moves is judged on the plane.
+    assert cmp.motions(csv_like, _line_track("contact", 1e-4, 1e-3)) == (True, False)
+    # Table 2 modes go by the mode, not by the track.
+    assert cmp.motions(scenarios.mode_scenario("rotate_cw"), spin) == (False, True)
+    assert cmp.motions(scenarios.mode_scenario("east"), spin) == (True, False)

@@ -73,6 +73,7 @@ def test_csv_round_trip(tmp_path):
         ("t,tau1,tau2,tau3,tau4\n0,1,2,3,4\n1,1,x,3,4\n", ":3 tau2"),
         ("t,tau1,tau2,tau3,tau4\n0,1,2,3\n", ":2 tau4"),
         ("t,tau1,tau2,tau3,tau4\n", "no samples"),
+        ("t,tau1,tau2,tau3,tau4\n0,1,2,3,4\n1,1,2,3,1e6\n", ":3 tau4"),
         ("", "empty"),
     ],
 )
