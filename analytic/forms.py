@@ -1,6 +1,6 @@
 """Named forms of the reduced model: the printed Lin & Shih equations and their corrections.
 
-Each switch of :class:`ModelForm` is one erratum of PHYSICS.md or one roller term, so a study
+Each switch of :class:`ModelForm` is one erratum of the README's list or one roller term, so a study
 can turn them on one at a time (``dataclasses.replace(FORMS["lin_shih"], gyroscopic=True)``).
 Every form has errata 1 (I_w / r^2 in m33) and 4 (S = diag(sgn(phidot))) applied.
 """

@@ -6,7 +6,7 @@ wheel frame (X_w, Y_w, Z_w) = (eps X_R, eps Y_R, Z_R). The roller whose middle i
 bottom when the wheel angle psi from it is 0 has, in the wheel frame, the axis direction
 a(psi) = (cos g, s_i sin g cos psi, s_i sin g sin psi) through A(psi) = (0, e sin psi,
 -e cos psi), with s_i = -1, +1, -1, +1 for wheels 1..4 so that at psi = 0 the axes in {R}
-are (1,-1), (1,1), (1,-1), (1,1) / sqrt2 (PHYSICS.md); psi grows as the wheel turns the
+are (1,-1), (1,1), (1,-1), (1,1) / sqrt2 (README, conventions); psi grows as the wheel turns the
 positive way. The floor contact is P = A + sigma a + rho n with sigma = -s_i sigma_G(psi),
 rho = rho_G(psi) and n the downward unit normal to a in the plane of a and Z. For the exact
 profile P = (x_c(psi), 0, -R) relative to the wheel centre: always directly below the axle,

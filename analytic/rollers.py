@@ -3,7 +3,7 @@
 A roller's axis makes the angle gamma with the wheel axle and passes at the distance
 e = R - rho_mid from it, R being the wheel (envelope) radius ``params.r``. Its surface is
 parametrised by the wheel angle psi at which a profile point touches the floor
-(PHYSICS.md, after G. Gfrerrer, "Geometry and kinematics of the Mecanum wheel", CAGD 25
+(after G. Gfrerrer, "Geometry and kinematics of the Mecanum wheel", CAGD 25
 (2008) 784-791)::
 
     sigma(psi) = R sin(psi) sin(gamma) + e tan(psi) cos^2(gamma) / sin(gamma)
@@ -71,7 +71,7 @@ def _checked_psi(params: VehicleParams, psi: npt.ArrayLike) -> np.ndarray:
 
 
 def roller_profile(params: VehicleParams, psi: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-    """The exact roller profile at wheel angles ``psi`` (Gfrerrer 2008; PHYSICS.md).
+    """The exact roller profile at wheel angles ``psi`` (Gfrerrer 2008).
 
     Args:
       params: Vehicle parameters; uses ``r`` (envelope radius R), ``gamma``, ``rho_mid``

@@ -7,9 +7,9 @@ Roller k sits at wheel angle beta_k = phase + 2 pi k / n: its centre is
 Rx(beta_k) (0, 0, -e), e = r - rho_mid, and its axis is Rx(beta_k) u_b with
 u_b = (cos gamma, s sin gamma, 0) the axis of the roller at the bottom; the handedness
 s = -1 on wheels 1 and 3 and +1 on wheels 2 and 4 gives the ground-contact axes of
-PHYSICS.md ((1,-1)/sqrt2 on wheels 1, 3 and (1,1)/sqrt2 on wheels 2, 4 in {R}).
+the README's conventions ((1,-1)/sqrt2 on wheels 1, 3 and (1,1)/sqrt2 on wheels 2, 4 in {R}).
 
-Exact profile (Gfrerrer 2008, PHYSICS.md), parametrised by the roller's angle psi from
+Exact profile (Gfrerrer 2008), parametrised by the roller's angle psi from
 the bottom at which a profile point touches the floor:
   sigma(psi) = r sin(psi) sin(gamma) + e tan(psi) cos^2(gamma) / sin(gamma)   (axial)
   rho(psi)   = sqrt((r cos(psi) - e)^2 + cos^2(gamma) (r sin(psi) - e tan(psi))^2).

@@ -8,7 +8,7 @@ Channels (``t`` is simulated time; log times are ``round(t * 1e9)`` ns):
   full 3-D pose of the contact model. A wheel frame is the wheel frame {W} of
   :mod:`mecanum_mj.geometry` (x along the outward axle, z up) at the wheel centre
   (+-a, +-b, 0), turned by phi_i about its x axis, so positive phi is clockwise looking
-  outward (PHYSICS.md). The outward axle is +X_R on wheels 1 and 4, where
+  outward (README, conventions). The outward axle is +X_R on wheels 1 and 4, where
   q_i = (cos(phi_i / 2), sin(phi_i / 2), 0, 0) (w, x, y, z), and -X_R on wheels 2 and 3,
   where {W} is also turned half a turn about Z: q_i = q_z(pi) q_x(phi_i)
   = (0, 0, sin(phi_i / 2), cos(phi_i / 2)).

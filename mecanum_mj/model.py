@@ -2,7 +2,7 @@
 
 Body tree: ``chassis`` (free joint ``root``; frame origin at the geometric centre G at
 wheel-axle height) -> four ``<wheel>_wheel`` hub bodies on hinges about the outward axle
-(positive clockwise looking outward, PHYSICS.md) -> ``n`` passive ``<wheel>_roller_kk``
+(positive clockwise looking outward, README conventions) -> ``n`` passive ``<wheel>_roller_kk``
 bodies on hinges about their own axes. Only roller collision geoms touch anything, and only
 the floor: every geom has contype = conaffinity = 0 and each roller has one explicit
 ``<pair>`` with the floor (:func:`add_floor_pairs`), so the broadphase does no work.

@@ -140,7 +140,7 @@ class Scenario:
 
 def mode_scenario(mode: str | Mode, torque: float = 0.5, duration: float = 2.0) -> Scenario:
     """One Table 2 mode from rest: constant ``torque`` [N m] per driven wheel, with the
-    mode's Eq. 1 sign pattern (the rotation rows corrected, PHYSICS.md erratum 6)."""
+    mode's Eq. 1 sign pattern (the rotation rows corrected, erratum 6 of the README)."""
     m = get_mode(mode) if isinstance(mode, str) else mode
     check_range("torque", torque, 0.0, MAX_TORQUE, low_open=True, unit="N m")
     check_range("duration", duration, 0.0, 3600.0, low_open=True, unit="s")
@@ -193,7 +193,7 @@ def tour_pauses() -> list[tuple[float, float]]:
 
 
 def coast(speed: float = 1.0, spin: float = 2.0, duration: float = 3.0) -> Scenario:
-    """Spin and translate with zero torque and no friction (PHYSICS.md erratum 3).
+    """Spin and translate with zero torque and no friction (erratum 3 of the README).
 
     Starts at ``speed`` [m/s] forward (+Y) with yaw rate ``spin`` [rad/s]. Without the
     gyroscopic term the reduced model's path is a straight line; with it the velocity turns
@@ -215,7 +215,7 @@ def read_torque_csv(path: str | Path) -> TorqueProfile:
     """A torque profile from a CSV file with header ``t,tau1,tau2,tau3,tau4``.
 
     Times in seconds, strictly increasing; torques in N m in the wheel numbering of
-    PHYSICS.md, positive clockwise looking outward; linear between samples, held after the
+    the README's conventions, positive clockwise looking outward; linear between samples, held after the
     last. Blank lines and lines starting with ``#`` are skipped.
 
     Raises:

@@ -64,7 +64,7 @@ def test_rk4_converges_at_fourth_order(form: str) -> None:
 
 
 def test_coasting_spin_and_translate() -> None:
-    """PHYSICS.md: 1 m/s with thetadot = 2 rad/s, no torque, 3 s."""
+    """The coasting case of erratum 3: 1 m/s with thetadot = 2 rad/s, no torque, 3 s."""
     kw = dict(t_end=3.0, qdot0=[1.0, 0.0, 2.0], dt=1e-3)
     ls = simulate(PARAMS, "lin_shih", None, squeeze=True, **kw)  # type: ignore[arg-type]
     co = simulate(PARAMS, "corrected", None, squeeze=True, **kw)  # type: ignore[arg-type]
@@ -87,7 +87,7 @@ def test_coasting_spin_and_translate() -> None:
     np.testing.assert_allclose(co.q[:, :2], pos, rtol=0, atol=1e-9)
     np.testing.assert_allclose(co.q[:, 2], 2.0 * t, rtol=0, atol=1e-11)
     turned = math.degrees(math.atan2(co.qdot[-1, 1], co.qdot[-1, 0]))
-    # PHYSICS.md: "the velocity turns about 32 degrees".
+    # The README: the velocity turns by about 32 degrees.
     assert 31.5 < turned < 32.5
 
 

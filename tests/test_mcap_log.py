@@ -214,7 +214,7 @@ def test_frames_place_chassis_and_wheels(run_file: str, tracks: list[Track]) -> 
 
 
 def test_positive_phi_drives_right_wheels_backward_left_forward(tmp_path: os.PathLike) -> None:
-    """PHYSICS.md: positive phidot drives a right wheel backward and a left wheel forward.
+    """Sign convention: positive phidot drives a right wheel backward and a left wheel forward.
     Rolling backward without slip, the contact point (bottom) of the rotated wheel moves
     forward relative to the centre; forward rolling moves it backward."""
     path = os.path.join(tmp_path, "spin.mcap")

@@ -21,7 +21,7 @@ from mecanum_mj.sim import (
 P = VehicleParams()
 C = ContactParams(settle_time=0.1)
 
-# Table 2 with the rotation rows as Eq. 1 has them (PHYSICS.md erratum 6): direction in {R}
+# Table 2 with the rotation rows as Eq. 1 has them (erratum 6 of the README): direction in {R}
 MODES = {
     "N": ((-1, 1, 1, -1), (0, 1, 0)), "S": ((1, -1, -1, 1), (0, -1, 0)),
     "E": ((1, 1, -1, -1), (1, 0, 0)), "W": ((-1, -1, 1, 1), (-1, 0, 0)),
