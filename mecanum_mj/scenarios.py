@@ -214,9 +214,10 @@ def coast(speed: float = 1.0, spin: float = 2.0, duration: float = 3.0) -> Scena
 def read_torque_csv(path: str | Path) -> TorqueProfile:
     """A torque profile from a CSV file with header ``t,tau1,tau2,tau3,tau4``.
 
-    Times in seconds, strictly increasing; torques in N m in the wheel numbering of
-    the README's conventions, positive clockwise looking outward; linear between samples, held after the
-    last. Blank lines and lines starting with ``#`` are skipped.
+    Times in seconds, strictly increasing; torques in N m, at most :data:`MAX_TORQUE` in
+    magnitude, in the README's wheel numbering, positive clockwise looking outward; linear
+    between samples, held after the last. Blank lines and lines starting with ``#`` are
+    skipped.
 
     Raises:
       ParameterError: a missing file or column, a value that is not a finite number, or a
