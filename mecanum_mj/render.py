@@ -37,7 +37,7 @@ from PIL import Image, ImageDraw, ImageFont
 from analytic.errors import ParameterError, SimulationError, check_range
 from mecanum_mj import names
 from mecanum_mj.atomic import atomic_path, temporary_beside
-from mecanum_mj.tracks import Track, resample
+from mecanum_mj.tracks import Track, quat_yaw, resample
 
 MAX_IMAGE_SIDE = 4096
 """Largest image side [px] this module renders; the offscreen buffer is enlarged up to it."""
@@ -255,11 +255,6 @@ def draw_overlay(image: np.ndarray, lines: Sequence[str]) -> np.ndarray:
     return np.asarray(Image.alpha_composite(base, layer).convert("RGB"))
 
 
-def _yaw(quat: np.ndarray) -> float:
-    w, x, y, z = quat
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-
-
 class FrameRenderer:
     """An offscreen renderer bound to one model and one set of options.
 
@@ -358,7 +353,7 @@ class FrameRenderer:
             here = self.data.xpos[self._chassis]
             there = self.data.mocap_pos[self._ghost_mocap]
             dpos = math.hypot(there[0] - here[0], there[1] - here[1])
-            dyaw = _yaw(self.data.mocap_quat[self._ghost_mocap]) - _yaw(
+            dyaw = quat_yaw(self.data.mocap_quat[self._ghost_mocap]) - quat_yaw(
                 self.data.xquat[self._chassis])
             dyaw = (dyaw + math.pi) % (2.0 * math.pi) - math.pi
             degrees = round(math.degrees(dyaw), 2) + 0.0  # + 0.0 turns -0.0 into 0.0

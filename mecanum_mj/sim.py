@@ -28,7 +28,7 @@ from analytic.profiles import TorqueProfile
 from mecanum_mj import model as model_lib
 from mecanum_mj import names
 from mecanum_mj.contact_params import ContactParams
-from mecanum_mj.tracks import Track
+from mecanum_mj.tracks import Track, quat_yaw, yaw_quat
 
 TorqueInput = TorqueProfile | Callable[[float], npt.ArrayLike]
 """A :class:`analytic.TorqueProfile` or a callable t [s] -> tau (4,) [N m]."""
@@ -96,16 +96,10 @@ def compiled_model(params: VehicleParams, contact: ContactParams) -> mujoco.MjMo
     return model_lib.build_model(params, contact, scene=True)
 
 
-def _yaw_quat(theta: float) -> np.ndarray:
-    return np.array([math.cos(theta / 2), 0.0, 0.0, math.sin(theta / 2)])
-
-
 def planar_pose(qpos: np.ndarray) -> np.ndarray:
     """(x, y, theta) from free-joint qpos (..., >= 7): the chassis frame's origin, which is
     G, and its yaw; theta in (-pi, pi] [m, rad]."""
-    w, x, y, z = (qpos[..., 3 + i] for i in range(4))
-    theta = np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    return np.stack([qpos[..., 0], qpos[..., 1], theta], axis=-1)
+    return np.stack([qpos[..., 0], qpos[..., 1], quat_yaw(qpos[..., 3:7])], axis=-1)
 
 
 def _world_angvel(quat: np.ndarray, local: np.ndarray) -> np.ndarray:
@@ -157,7 +151,7 @@ def initial_data(params: VehicleParams, contact: ContactParams, q0: npt.ArrayLik
     _check(m, d, params, "while settling on the floor before t = 0")
     settled = np.array(d.qpos[3:7])
     quat = np.zeros(4)
-    mujoco.mju_mulQuat(quat, _yaw_quat(float(q0[2])), settled)
+    mujoco.mju_mulQuat(quat, yaw_quat(float(q0[2])), settled)
     d.qpos[0:2] = q0[:2]
     d.qpos[3:7] = quat
     d.qvel[:] = 0.0

@@ -6,9 +6,25 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
+import numpy.typing as npt
 
 from analytic.errors import ParameterError
 from analytic.params import NUM_WHEELS
+
+
+def yaw_quat(theta: npt.ArrayLike) -> np.ndarray:
+    """Quaternion (w, x, y, z) of a turn by ``theta`` [rad] about Z, shape (..., 4)."""
+    half = 0.5 * np.asarray(theta, dtype=float)
+    zero = np.zeros_like(half)
+    return np.stack([np.cos(half), zero, zero, np.sin(half)], axis=-1)
+
+
+def quat_yaw(quat: npt.ArrayLike) -> np.ndarray:
+    """Yaw [rad] in (-pi, pi] of quaternions (w, x, y, z), shape (..., 4) -> (...): the
+    heading of the body's X axis projected on the floor."""
+    q = np.asarray(quat, dtype=float)
+    w, x, y, z = (q[..., i] for i in range(4))
+    return np.arctan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -66,10 +82,7 @@ class Track:
         if self.pos is not None and self.quat is not None:
             return self.pos, self.quat
         pos = np.column_stack([self.q[:, 0], self.q[:, 1], np.full(self.t.size, z)])
-        half = 0.5 * self.q[:, 2]
-        quat = np.column_stack([np.cos(half), np.zeros_like(half), np.zeros_like(half),
-                                np.sin(half)])
-        return pos, quat
+        return pos, yaw_quat(self.q[:, 2])
 
 
 def resample(track: Track, t: np.ndarray) -> Track:
