@@ -235,10 +235,12 @@ def build_spec(params: VehicleParams, contact: ContactParams, *, scene: bool = T
     if contact.ghost:
         _add_ghost(spec, params, contact, classes["ghost"], z0)
 
-    nq = 7 + 4 * (1 + params.n_rollers)
-    qpos = np.zeros(nq)
-    qpos[2] = z0
-    qpos[3] = 1.0
+    # Home: the chassis upright at rest height, every hinge at 0. The free joint comes first
+    # (the chassis is the first body) and takes 7 coordinates, each hinge one.
+    sizes = {mujoco.mjtJoint.mjJNT_FREE: 7, mujoco.mjtJoint.mjJNT_HINGE: 1}
+    assert spec.joints[0].name == names.ROOT_JOINT
+    qpos = np.zeros(sum(sizes[j.type] for j in spec.joints))
+    qpos[:7] = [0.0, 0.0, z0, 1.0, 0.0, 0.0, 0.0]
     key = spec.add_key(name=names.HOME_KEY, qpos=qpos.tolist())
     if contact.ghost:
         key.mpos = [0.0, 0.0, z0]
