@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pytest
 
@@ -22,7 +24,7 @@ def _many(times: np.ndarray) -> np.ndarray:
 def test_vectorized_callable_equals_the_plain_callable_bit_for_bit():
     # Polynomial torques: the same elementwise float operations whether t is a scalar or an
     # array element, so the two inputs must give identical runs, not merely close ones.
-    kw = {"t_end": 1.0, "dt": 1e-3, "qdot0": [0.1, 0.2, 0.3], "squeeze": True}
+    kw: dict[str, Any] = {"t_end": 1.0, "dt": 1e-3, "qdot0": [0.1, 0.2, 0.3], "squeeze": True}
     a = simulate(VehicleParams(), "corrected", _plain, **kw)
     b = simulate(VehicleParams(), "corrected", VectorizedTorque(_many), **kw)
     np.testing.assert_array_equal(a.q, b.q)

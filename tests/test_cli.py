@@ -55,7 +55,9 @@ def test_coast_writes_every_output(capsys, tmp_path):
     assert set(summary["models"]) == {"contact", "lin_shih", "corrected", "corrected_rollers"}
     with open(out_dir / "run.mcap", "rb") as fh:
         reader = make_reader(fh, validate_crcs=True)
-        topics = {ch.topic for ch in reader.get_summary().channels.values()}
+        summary_record = reader.get_summary()
+        assert summary_record is not None
+        topics = {ch.topic for ch in summary_record.channels.values()}
         count = sum(1 for _ in reader.iter_messages())
     assert {"/tf", "/scene", "/contact/pose", "/corrected/pose", "/errors"} <= topics
     assert count > 100

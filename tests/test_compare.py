@@ -142,7 +142,8 @@ def test_coasting_contact_model_turns_its_velocity_like_the_gyroscopic_term():
     # contact model, which knows nothing of either form, is the judge.
     c = cmp.compare(VehicleParams(), None, scenarios.coast(), budget=False)
     turn = {name: cmp._velocity_turn_deg(tr) for name, tr in c.tracks.items()}
-    assert abs(turn["lin_shih"]) < 1e-9  # straight line: rounding only
+    assert all(v is not None for v in turn.values())
+    assert abs(turn["lin_shih"] or 0.0) < 1e-9  # straight line: rounding only
     # The closed form of the reduced model: Omega = w (4 I_w / r^2) / m11' over 3 s.
     p = VehicleParams()
     m_acc = p.m_b + 4 * p.m_w + 4 * p.I_w / p.r**2

@@ -19,6 +19,7 @@ def _load_build_models():  # tools/ is scripts, not a package
 
     path = pathlib.Path(__file__).resolve().parents[1] / "tools" / "build_models.py"
     spec = importlib.util.spec_from_file_location("build_models", path)
+    assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

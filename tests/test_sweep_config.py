@@ -38,7 +38,8 @@ def test_ranges_and_all_modes():
         scenario={"mode": "all"}))
     axes = {a.key: a.values for a in cfg.axes}
     # linspace's values differ from the decimal literals by rounding only.
-    np.testing.assert_allclose(axes["vehicle.m_roller"], [0.01, 0.02, 0.03], rtol=1e-12)
+    np.testing.assert_allclose(np.array(axes["vehicle.m_roller"], dtype=float),
+                               [0.01, 0.02, 0.03], rtol=1e-12)
     assert axes["vehicle.n_rollers"] == (8, 10, 12)
     assert all(isinstance(n, int) for n in axes["vehicle.n_rollers"])
     assert axes["scenario.mode"] == MODE_NAMES
@@ -115,7 +116,7 @@ def test_a_sweep_needs_points_and_only_numeric_ranges_can_be_sampled():
 
 
 def test_point_keys_hash_the_parameters_not_their_order():
-    a = {"vehicle.n_rollers": 8, "scenario.mode": "north"}
+    a: dict[str, bool | int | float | str] = {"vehicle.n_rollers": 8, "scenario.mode": "north"}
     b = dict(reversed(list(a.items())))
     assert point_hash(a) == point_hash(b)
     assert point_hash(a) != point_hash({**a, "vehicle.n_rollers": 10})
@@ -160,7 +161,8 @@ def test_shipped_sweeps_are_valid_and_found_by_name(path):
 def test_a_csv_scenario_path_is_relative_to_the_sweep_file(tmp_path):
     from mecanum_mj.scenarios import write_torque_csv
 
-    write_torque_csv(tmp_path / "push.csv", [0.0, 0.5], [[0, 0, 0, 0], [-0.2, 0.2, 0.2, -0.2]])
+    write_torque_csv(tmp_path / "push.csv", [0.0, 0.5],
+                     np.array([[0, 0, 0, 0], [-0.2, 0.2, 0.2, -0.2]]))
     sweep = tmp_path / "s.toml"
     sweep.write_text('[base]\nscenario.kind = "csv"\nscenario.path = "push.csv"\n'
                      '[grid]\nvehicle.n_rollers = [8, 10]\n')

@@ -27,7 +27,7 @@ def test_a_batch_of_different_models_matches_single_runs_bit_for_bit():
         ref = sim.simulate_contact(setup.vehicle, setup.contact, setup.scenario.torque,
                                    setup.scenario.duration, q0=setup.scenario.q0,
                                    qdot0=setup.scenario.qdot0)
-        assert result.status == "ok"
+        assert result.status == "ok" and result.track is not None
         np.testing.assert_array_equal(result.track.t, ref.t)
         np.testing.assert_array_equal(result.track.q, ref.q)
         np.testing.assert_array_equal(result.track.phidot, ref.phidot)
