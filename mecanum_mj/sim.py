@@ -14,7 +14,7 @@ import dataclasses
 import functools
 import logging
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import mujoco
 import mujoco.rollout
@@ -100,12 +100,6 @@ def planar_pose(qpos: np.ndarray) -> np.ndarray:
     """(x, y, theta) from free-joint qpos (..., >= 7): the chassis frame's origin, which is
     G, and its yaw; theta in (-pi, pi] [m, rad]."""
     return np.stack([qpos[..., 0], qpos[..., 1], quat_yaw(qpos[..., 3:7])], axis=-1)
-
-
-def _world_angvel(quat: np.ndarray, local: np.ndarray) -> np.ndarray:
-    mat = np.zeros(9)
-    mujoco.mju_quat2Mat(mat, quat)
-    return mat.reshape(3, 3) @ local
 
 
 def _spin_contact_rollers(model: mujoco.MjModel, data: mujoco.MjData, idx: ModelIndex) -> None:
@@ -370,8 +364,7 @@ def simulate_contact(
 
     def record(j: int, u: np.ndarray) -> None:
         rec_q[j] = d.qpos[:7]
-        rec_v[j, :3] = d.qvel[:3]
-        rec_v[j, 3:] = _world_angvel(d.qpos[3:7], d.qvel[3:6])
+        rec_v[j] = d.qvel[:6]  # linear in the world frame, angular in the body frame
         phi[j] = d.qpos[idx.wheel_qpos]
         phidot[j] = d.qvel[idx.wheel_dof]
         tau[j] = u
@@ -410,11 +403,59 @@ def simulate_contact(
     t = np.arange(nrec) * every * dt
     q = planar_pose(rec_q)
     q[:, 2] = np.unwrap(q[:, 2])
-    qdot = np.column_stack([rec_v[:, 0], rec_v[:, 1], rec_v[:, 5]])
+    qdot = np.column_stack([rec_v[:, 0], rec_v[:, 1],
+                            world_yaw_rate(rec_q[:, 3:7], rec_v[:, 3:6])])
     return ContactRun(name=CONTACT, t=t, q=q, qdot=qdot, phi=phi, phidot=phidot, tau=tau,
                       pos=rec_q[:, :3],
                       quat=rec_q[:, 3:7], roller_angle=rollers, contacts=contacts,
                       max_roller_contacts=max_roller, timestep=dt)
+
+
+STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
+"""The state ``mujoco.rollout`` starts from and records: time, qpos, qvel, ..."""
+
+
+def state_addresses(model: mujoco.MjModel) -> tuple[int, int]:
+    """Offsets of qpos and qvel in a :data:`STATE` vector."""
+    return (mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_TIME),
+            mujoco.mj_stateSize(model, mujoco.mjtState.mjSTATE_TIME
+                                | mujoco.mjtState.mjSTATE_QPOS))
+
+
+def initial_state(params: VehicleParams, contact: ContactParams, q0: npt.ArrayLike,
+                  qdot0: npt.ArrayLike, *, model: mujoco.MjModel
+                  ) -> tuple[np.ndarray, np.ndarray]:
+    """(:data:`STATE` vector, qacc warm start) of :func:`initial_data`, for a rollout."""
+    d = initial_data(params, contact, q0, qdot0, model=model)
+    state = np.zeros(mujoco.mj_stateSize(model, STATE))
+    mujoco.mj_getState(model, d, state, STATE)
+    return state, np.array(d.qacc_warmstart)
+
+
+def rollout_states(models: Sequence[mujoco.MjModel],
+                   starts: Sequence[tuple[np.ndarray, np.ndarray]], control: np.ndarray, *,
+                   nthread: int) -> np.ndarray:
+    """Run B models (one per run; they share a structure) from their :func:`initial_state`
+    under per-step controls (B, N, nu) with ``mujoco.rollout`` on ``nthread`` threads
+    (0: the calling thread). Returns the states (B, N + 1, nstate), the start included.
+
+    A run matches :func:`simulate_contact` step for step (same start, same warm start).
+    """
+    init = np.array([s for s, _ in starts])
+    warm = np.array([w for _, w in starts])
+    datas = [mujoco.MjData(models[0]) for _ in range(max(1, nthread))]
+    with mujoco.rollout.Rollout(nthread=nthread) as pool:
+        state, _ = pool.rollout(list(models), datas, init, control, initial_warmstart=warm)
+    return np.concatenate([init[:, None], state], axis=1)
+
+
+def world_yaw_rate(quat: np.ndarray, local: np.ndarray) -> np.ndarray:
+    """z component of the world angular velocity from a free joint's local one:
+    the third row of the rotation of ``quat`` (..., 4) times ``local`` (..., 3)."""
+    w, x, y, z = (quat[..., i] for i in range(4))
+    row = np.stack([2.0 * (x * z - w * y), 2.0 * (y * z + w * x),
+                    1.0 - 2.0 * (x * x + y * y)], axis=-1)
+    return np.sum(row * local, axis=-1)
 
 
 def rollout_contact(
@@ -467,23 +508,12 @@ def rollout_contact(
         raise ParameterError("record_every", record_every, "must be an integer >= 1")
     m = compiled_model(params, contact)
     idx = model_index(m, params)
-    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    nstate = mujoco.mj_stateSize(m, spec)
-    init = np.zeros((batch, nstate))
-    warm = np.zeros((batch, m.nv))
-    for b in range(batch):
-        d = initial_data(params, contact, q0a[min(b, q0a.shape[0] - 1)],
-                         qd0a[min(b, qd0a.shape[0] - 1)], model=m)
-        mujoco.mj_getState(m, d, init[b], spec)
-        warm[b] = d.qacc_warmstart
+    starts = [initial_state(params, contact, q0a[min(b, q0a.shape[0] - 1)],
+                            qd0a[min(b, qd0a.shape[0] - 1)], model=m) for b in range(batch)]
     control = np.zeros((batch, taua.shape[1], m.nu))
     control[:, :, idx.actuator] = taua
-    datas = [mujoco.MjData(m) for _ in range(max(1, nthread))]
-    with mujoco.rollout.Rollout(nthread=nthread) as pool:
-        state, _ = pool.rollout(m, datas, init, control, initial_warmstart=warm)
-    full = np.concatenate([init[:, None], state], axis=1)
-    qadr = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME)
-    vadr = mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_TIME | mujoco.mjtState.mjSTATE_QPOS)
+    full = rollout_states([m] * batch, starts, control, nthread=nthread)
+    qadr, vadr = state_addresses(m)
     for b in range(batch):
         check_states(full[b, :, 0], full[b, :, qadr:qadr + m.nq], full[b, :, vadr:vadr + m.nv],
                      m.opt.timestep, where=f"rollout run {b}")

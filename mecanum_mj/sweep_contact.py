@@ -64,17 +64,6 @@ class ContactResult:
         return cls(None, status, f"{type(exc).__name__}: {exc}")
 
 
-_STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS
-
-
-def _world_yaw_rate(quat: np.ndarray, local: np.ndarray) -> np.ndarray:
-    """z component of the world angular velocity from the free joint's local one."""
-    w, x, y, z = (quat[..., i] for i in range(4))
-    row = np.stack([2.0 * (x * z - w * y), 2.0 * (y * z + w * x),
-                    1.0 - 2.0 * (x * x + y * y)], axis=-1)
-    return np.sum(row * local, axis=-1)
-
-
 def run_contact_batch(setups: Sequence[PointSetup], *, nthread: int = 1,
                       record_dt: float = 0.01) -> list[ContactResult]:
     """Run the contact model of points that share a structure (:func:`structure_key`).
@@ -94,36 +83,29 @@ def run_contact_batch(setups: Sequence[PointSetup], *, nthread: int = 1,
         raise ParameterError("setups", f"{len(keys)} structures",
                              "one batch takes points of one structure (structure_key)")
     results: list[ContactResult | None] = [None] * len(setups)
-    models, inits, warms, controls, live = [], [], [], [], []
+    models, starts, controls, live = [], [], [], []
     for b, setup in enumerate(setups):
         try:
             m = sim.compiled_model(setup.vehicle, setup.contact)
             idx = sim.model_index(m, setup.vehicle)
             scen = setup.scenario
-            d = sim.initial_data(setup.vehicle, setup.contact, scen.q0, scen.qdot0, model=m)
+            start = sim.initial_state(setup.vehicle, setup.contact, scen.q0, scen.qdot0,
+                                      model=m)
             nstep = round(float(scen.duration) / m.opt.timestep)
-            init = np.zeros(mujoco.mj_stateSize(m, _STATE))
-            mujoco.mj_getState(m, d, init, _STATE)
             ctrl = np.zeros((nstep, m.nu))
             ctrl[:, idx.actuator] = scen.torque.sample(np.arange(nstep) * m.opt.timestep)
         except MecanumError as exc:
             results[b] = ContactResult.failure(exc)
             continue
         models.append(m)
-        inits.append(init)
-        warms.append(np.array(d.qacc_warmstart))
+        starts.append(start)
         controls.append(ctrl)
         live.append((b, idx))
     if live:
-        m0 = models[0]
-        datas = [mujoco.MjData(m0) for _ in range(max(1, nthread))]
-        with mujoco.rollout.Rollout(nthread=nthread if nthread > 1 else 0) as pool:
-            state, _ = pool.rollout(models, datas, np.array(inits), np.array(controls),
-                                    initial_warmstart=np.array(warms))
-        state = np.concatenate([np.array(inits)[:, None, :], state], axis=1)
+        state = sim.rollout_states(models, starts, np.array(controls),
+                                   nthread=nthread if nthread > 1 else 0)
         for j, (b, idx) in enumerate(live):
-            results[b] = _track(setups[b], models[j], idx, state[j],
-                                np.array(controls[j]), record_dt)
+            results[b] = _track(setups[b], models[j], idx, state[j], controls[j], record_dt)
     return [r if r is not None else ContactResult(None, "failed", "not run") for r in results]
 
 
@@ -131,8 +113,9 @@ def _track(setup: PointSetup, m: mujoco.MjModel, idx: sim.ModelIndex, state: np.
            ctrl: np.ndarray, record_dt: float) -> ContactResult:
     dt = m.opt.timestep
     t = state[:, 0]
-    qpos = state[:, 1:1 + m.nq]
-    qvel = state[:, 1 + m.nq:1 + m.nq + m.nv]
+    qadr, vadr = sim.state_addresses(m)
+    qpos = state[:, qadr:qadr + m.nq]
+    qvel = state[:, vadr:vadr + m.nv]
     try:
         sim.check_states(t, qpos, qvel, dt)
     except SimulationError as exc:
@@ -142,12 +125,12 @@ def _track(setup: PointSetup, m: mujoco.MjModel, idx: sim.ModelIndex, state: np.
     qp, qv = qpos[sel], qvel[sel]
     q = sim.planar_pose(qp)
     q[:, 2] = np.unwrap(q[:, 2])
-    yaw_rate = _world_yaw_rate(qp[:, 3:7], qv[:, 3:6])
+    yaw_rate = sim.world_yaw_rate(qp[:, 3:7], qv[:, 3:6])
     qdot = np.column_stack([qv[:, 0], qv[:, 1], yaw_rate])
     tau_steps = ctrl[:, idx.actuator]
     tau = tau_steps[np.minimum(sel, tau_steps.shape[0] - 1)]
     if tau.shape != (sel.size, NUM_WHEELS):
         raise SimulationError("torque record has the wrong shape")
-    track = Track(name="contact", t=sel * dt, q=q, qdot=qdot, phi=qp[:, idx.wheel_qpos],
+    track = Track(name=sim.CONTACT, t=sel * dt, q=q, qdot=qdot, phi=qp[:, idx.wheel_qpos],
                   phidot=qv[:, idx.wheel_dof], tau=tau, pos=qp[:, :3], quat=qp[:, 3:7])
     return ContactResult(track)
