@@ -177,6 +177,7 @@ def test_metadata_holds_params_scenario_versions_and_status(run_file: str) -> No
     assert metadata["scenario"] == {"scenario": "circle", "duration": "2"}
     for package in ("mecanum-mj", "mujoco", "numpy", "mcap", "foxglove-schemas-protobuf"):
         assert metadata["versions"][package] not in ("", "not installed")
+    assert {"git_commit", "python", "platform", "scipy"} <= set(metadata["versions"])
     assert metadata["run"]["status"] == "complete"
     for record in metadata.values():
         assert all(isinstance(k, str) and isinstance(v, str) for k, v in record.items())

@@ -49,6 +49,7 @@ from mecanum_mj.compare.models import (
     reduced_tracks,
 )
 from mecanum_mj.model.params import ContactParams
+from mecanum_mj.provenance import provenance
 from mecanum_mj.scenarios import Scenario
 from mecanum_mj.sim import CONTACT, ContactRun, simulate_contact
 from mecanum_mj.tracks import Track, pose_errors
@@ -160,6 +161,7 @@ class Comparison:
         energy = energy_summary(self)
         if energy:
             out["energy"] = energy
+        out["provenance"] = provenance(self.contact)
         return out
 
 

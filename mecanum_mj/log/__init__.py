@@ -24,8 +24,8 @@ from mecanum_mj.log.writer import (
     Compression,
     McapRunWriter,
     ModelState,
-    package_versions,
     params_metadata,
+    versions_metadata,
     write_run,
 )
 
@@ -53,7 +53,7 @@ __all__ = [
     "RowLayout",
     "SignalSchema",
     "SignalSeries",
-    "package_versions",
     "params_metadata",
+    "versions_metadata",
     "write_run",
 ]

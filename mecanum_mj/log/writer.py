@@ -51,7 +51,6 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import enum
-import importlib.metadata
 import itertools
 import json
 import math
@@ -97,6 +96,7 @@ from mecanum_mj.log.layout import (
 )
 from mecanum_mj.log.live import LiveServer
 from mecanum_mj.log.signals import Field, FieldKind, SignalEncoder, SignalSchema, SignalSeries
+from mecanum_mj.provenance import provenance
 from mecanum_mj.tracks import Track, resample
 
 WORLD_FRAME = "world"
@@ -138,9 +138,6 @@ LAYOUTS = tuple(ChannelLayout)
 """Channel layouts of the per-step signals (:class:`ChannelLayout`)."""
 _COMPRESSION = {Compression.LZ4: CompressionType.LZ4, Compression.ZSTD: CompressionType.ZSTD}
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-_VERSIONED = ("mecanum-mj", "mujoco", "numpy", "mcap", "mcap-protobuf-support",
-              "foxglove-schemas-protobuf", "trimesh")
-
 _STATE_FIELDS: tuple[tuple[str, str], ...] = (
     ("x", "x of G in {I} [m]"),
     ("y", "y of G in {I} [m]"),
@@ -196,15 +193,12 @@ class ModelState:
                 raise ParameterError(field, value, f"needs {width} numbers")
 
 
-def package_versions() -> dict[str, str]:
-    """Installed versions of the packages a run depends on (``"not installed"`` if absent)."""
-    versions = {}
-    for package in _VERSIONED:
-        try:
-            versions[package] = importlib.metadata.version(package)
-        except importlib.metadata.PackageNotFoundError:
-            versions[package] = "not installed"
-    return versions
+def versions_metadata() -> dict[str, str]:
+    """The MCAP ``versions`` record: :func:`mecanum_mj.provenance.provenance` as str -> str
+    (package versions by name, ``git_commit``, ``python``, ``platform``)."""
+    record = provenance()
+    return {**record["versions"], "git_commit": record["git_commit"] or "none",
+            "python": record["python"], "platform": record["platform"]}
 
 
 def params_metadata(params: VehicleParams) -> dict[str, str]:
@@ -355,7 +349,7 @@ class McapRunWriter:
             self._setup_channels()
             self._writer.add_metadata("params", params_metadata(params))
             self._writer.add_metadata("scenario", scenario)
-            self._writer.add_metadata("versions", package_versions())
+            self._writer.add_metadata("versions", versions_metadata())
         except BaseException:
             self._discard()
             raise
@@ -857,7 +851,7 @@ __all__ = [
     "Compression",
     "McapRunWriter",
     "ModelState",
-    "package_versions",
     "params_metadata",
+    "versions_metadata",
     "write_run",
 ]

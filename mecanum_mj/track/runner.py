@@ -33,6 +33,7 @@ from analytic.kinematics import inverse_kinematics
 from analytic.params import NUM_WHEELS, VehicleParams
 from analytic.paths import DesiredPath
 from mecanum_mj.model.params import ContactParams, ContactPreset
+from mecanum_mj.provenance import provenance
 from mecanum_mj.scenarios import TOUR_FRICTION
 from mecanum_mj.sim import CONTACT
 from mecanum_mj.track.paths import desired_path, path_label
@@ -191,9 +192,11 @@ class TrackResult:
     runs: Mapping[str, PlantRun]
 
     def summary(self) -> dict[str, object]:
-        """``summary.json``: the spec and ``"tracking"``, plant -> metrics."""
+        """``summary.json``: the spec, ``"tracking"`` (plant -> metrics) and the
+        ``"provenance"`` of the run (:func:`mecanum_mj.provenance.provenance`)."""
         return {"scenario": self.spec.metadata(),
-                "tracking": {n: r.metrics.as_dict() for n, r in self.runs.items()}}
+                "tracking": {n: r.metrics.as_dict() for n, r in self.runs.items()},
+                "provenance": provenance(self.spec.contact)}
 
 
 def run_plant(controller: Controller, plant: Plant, *, t_end: float,
