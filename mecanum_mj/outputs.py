@@ -47,6 +47,7 @@ from mecanum_mj.log import (
 from mecanum_mj.model import geometry
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.plots import plot_errors, plot_figure6, plot_figure7
+from mecanum_mj.provenance import provenance
 from mecanum_mj.scenarios import tour_pauses
 from mecanum_mj.sim import CONTACT
 from mecanum_mj.sim.energy import SERIES_FIELDS
@@ -117,7 +118,8 @@ def save_arrays(path: Path, comparison: Comparison) -> None:
     arrays["contact_run/roller_angle"] = comparison.contact_run.roller_angle
     meta = {"tracks": list(comparison.tracks), "params": _dataclass_dict(comparison.params),
             "contact": comparison.contact.flat(),
-            "scenario": comparison.scenario.metadata()}
+            "scenario": comparison.scenario.metadata(),
+            "provenance": provenance(comparison.contact)}
     arrays["meta"] = np.frombuffer(json.dumps(meta, default=json_default).encode(), np.uint8)
     with atomic_path(path) as tmp:
         np.savez_compressed(tmp, **arrays)  # type: ignore[arg-type]

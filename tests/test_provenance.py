@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib.metadata
 import json
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -14,8 +15,9 @@ from contact_presets import FAST
 
 from analytic.params import VehicleParams
 from mecanum_mj import scenarios
-from mecanum_mj.compare import compare
+from mecanum_mj.compare import Comparison, compare
 from mecanum_mj.model.params import ContactParams, ContactPreset
+from mecanum_mj.outputs import save_arrays
 from mecanum_mj.provenance import (
     contact_provenance,
     git_commit,
@@ -56,9 +58,21 @@ def test_contact_changed_from_a_preset_names_none() -> None:
     assert record["settings"]["damping"] == 20.0
 
 
-def test_summary_carries_provenance() -> None:
+@pytest.fixture(scope="module")
+def comparison() -> Comparison:
     scenario = scenarios.mode_scenario("north", torque=0.5, duration=0.1)
-    comparison = compare(VehicleParams(n_rollers=10), FAST, scenario, forms=["corrected"])
+    return compare(VehicleParams(n_rollers=10), FAST, scenario, forms=["corrected"])
+
+
+def test_summary_carries_provenance(comparison: Comparison) -> None:
     back = json.loads(json.dumps(comparison.summary()))
     assert back["provenance"]["versions"]["mujoco"] == mujoco.__version__
     assert back["provenance"]["contact"] == json.loads(json.dumps(contact_provenance(FAST)))
+
+
+def test_run_arrays_carry_provenance(comparison: Comparison, tmp_path: Path) -> None:
+    path = tmp_path / "run.npz"
+    save_arrays(path, comparison)
+    meta = json.loads(bytes(np.load(path)["meta"]).decode())
+    assert meta["provenance"]["versions"]["numpy"] == np.__version__
+    assert meta["provenance"]["contact"]["preset"] == "fast"
