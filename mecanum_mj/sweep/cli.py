@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from mecanum_mj.lifecycle import ExitStatus, run_command
 from mecanum_mj.sweep.execute import default_workers
@@ -25,23 +26,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        help="run on the Dask scheduler at ADDRESS, e.g. tcp://host:8786")
     parser.add_argument("--force", action="store_true",
                         help="resume into a folder that holds a different sweep, reusing "
-                             "the points whose parameters are unchanged")
+                             "the points whose parameters are unchanged, or rows of other "
+                             "mecanum-mj, mujoco, numpy or scipy versions, recomputing them")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the sweep the parsed options describe; print where the results are.
 
-    Returns 0 when every point is ok, 1 when some failed or were invalid (the table says
-    which and why). Errors (an invalid sweep file or folder: 2) and interrupts end it under
+    Returns 0 when every point is ok, 1 when some failed or were invalid (one line on
+    stderr says how many, the first error and where the rows are; the table says which
+    and why). Errors (an invalid sweep file or folder: 2) and interrupts end it under
     the policy of :mod:`mecanum_mj.lifecycle`.
     """
     scheduler = "local" if args.dask else args.scheduler
     result = run_sweep(args.file, args.out, workers=args.workers, scheduler=scheduler,
                        progress=not args.no_progress, force=args.force, out_name="--out")
     print(result.describe())
-    return ExitStatus.OK if result.counts.get("ok", 0) == sum(result.counts.values()) \
-        else ExitStatus.FAILED
+    failures = result.describe_failures()
+    if not failures:
+        return ExitStatus.OK
+    print(f"mecanum-mj sweep: {failures}", file=sys.stderr)
+    return ExitStatus.FAILED
 
 
 def main(argv: list[str] | None = None) -> int:

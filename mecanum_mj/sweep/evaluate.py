@@ -2,16 +2,18 @@
 
 Three steps, split so each runs where it is cheapest:
 
-1. :func:`prepare` builds every point's vehicle, contact model and scenario (invalid
-   combinations are recorded, not run).
-2. :func:`contact_batch` (on the workers) runs the contact model of a batch of points that
-   share a model structure in one ``mujoco.rollout`` (:func:`mecanum_mj.sim.run_contact_batch`);
-   :func:`reduced_runs` (in the calling process) runs every point's reduced-model forms in
-   one vectorised :func:`analytic.integrate.simulate` call per (duration, torque knots),
-   and the finite-roller model, when among the forms, in one batched call per vehicle and
-   (duration, torque knots) (:func:`mecanum_mj.compare.finite_roller_runs`).
-3. :func:`score` turns one point's tracks into the comparison metrics
-   (:mod:`mecanum_mj.compare`).
+1. :func:`prepare` (in the calling process) builds every point's vehicle, contact model and
+   scenario (invalid combinations are recorded, not run), and :func:`plan_batches` groups
+   the valid points into batches of one contact-model structure.
+2. :func:`point_batch` (on the workers) evaluates one batch whole: the contact model of its
+   points in one ``mujoco.rollout`` (:func:`contact_batch`,
+   :func:`mecanum_mj.sim.run_contact_batch`), their reduced-model forms in one vectorised
+   :func:`analytic.integrate.simulate` call per (duration, torque knots) and the
+   finite-roller model, when among the forms, in one batched call per vehicle and
+   (duration, torque knots) (:func:`reduced_runs`,
+   :func:`mecanum_mj.compare.finite_roller_runs`).
+3. :func:`score` (in the same worker batch) turns one point's tracks into the comparison
+   metrics (:mod:`mecanum_mj.compare`), so a batch comes back as finished rows.
 """
 
 from __future__ import annotations
@@ -118,14 +120,20 @@ def _cost(setup: PointSetup) -> float:
     return steps * (5 + 4 * setup.vehicle.n_rollers)
 
 
-def contact_batch(batch: Batch, *, nthread: int = 1) -> list[ContactOutcome]:
-    """Run one batch's contact model (a picklable worker function).
+def contact_batch(batch: Batch, setups: Mapping[str, PointSetup], *, nthread: int = 1
+                  ) -> list[ContactOutcome]:
+    """Run one batch's contact model in one rollout, the points in ``batch.jobs`` order.
+
+    Args:
+      batch: The points.
+      setups: Point id -> setup, for (at least) every point of ``batch``.
+      nthread: ``mujoco.rollout`` threads.
 
     Nothing a point does escapes: if the batched rollout itself fails, each point is run
     alone so that only the culprit is recorded as failed.
     """
-    setups = [resolve(dict(params)) for _, params in batch.jobs]
-    runs = [(s.vehicle, s.contact, s.scenario) for s in setups]
+    runs = [(setups[pid].vehicle, setups[pid].contact, setups[pid].scenario)
+            for pid, _ in batch.jobs]
     try:
         results = run_contact_batch(runs, nthread=nthread, record_dt=RECORD_DT)
     except Exception:
@@ -136,6 +144,31 @@ def contact_batch(batch: Batch, *, nthread: int = 1) -> list[ContactOutcome]:
             except Exception as exc:
                 results.append(ContactResult.failure(exc))
     return [ContactOutcome(pid, r) for (pid, _), r in zip(batch.jobs, results, strict=True)]
+
+
+def point_batch(batch: Batch, *, forms: Sequence[str], nthread: int = 1) -> list[Outcome]:
+    """Evaluate one batch of points to its outcomes (a picklable worker function).
+
+    Every point of the batch runs its contact model (:func:`contact_batch`), its reduced
+    forms and finite-roller model (:func:`reduced_runs`, vectorised across the batch) and
+    is scored (:func:`score`) here, so the caller can store each outcome as it arrives.
+    The batch, not the worker that runs it, fixes every array operation, so the outcomes
+    are the same whatever the number of workers.
+
+    Args:
+      batch: The points, by id and parameters (rebuilt here with
+        :func:`~mecanum_mj.sweep.space.resolve`).
+      forms: The models compared with the contact model (:data:`~mecanum_mj.compare.MODEL_NAMES`).
+      nthread: ``mujoco.rollout`` threads for the contact batch.
+
+    Returns:
+      One outcome per point, in ``batch.jobs`` order, with every metric of
+      :func:`point_metrics` (the caller keeps those it records).
+    """
+    setups = {pid: resolve(dict(params)) for pid, params in batch.jobs}
+    contacts = contact_batch(batch, setups, nthread=nthread)
+    reduced = reduced_runs(setups, forms)
+    return [score(setups[c.point_id], c, reduced[c.point_id], forms) for c in contacts]
 
 
 def _decimation(n_steps: int) -> int:

@@ -1,32 +1,67 @@
 """The results folder of a sweep: a CSV table written row by row (flushed and fsync'd, so
-a killed sweep loses no finished point) and a manifest that ties the folder to one sweep.
+a killed sweep loses no finished point) and a manifest that ties the folder to one sweep
+and records what computed its rows.
 
 Folder layout::
 
-    sweep.json     manifest: sweep name, hash of the sweep file, column names
+    sweep.json     manifest: sweep name, hashes of the sweep file and of the code, column
+                   names, the provenance of the last run (:func:`mecanum_mj.provenance.provenance`)
+                   and the table of version sets its rows were computed with
     results.csv    one row per finished point: point_id, index, status, error,
-                   the swept parameters, the kept metrics
+                   versions_id (a key of the manifest's version sets), the swept
+                   parameters, the kept metrics
+
+A version set is what can make two rows of the same point differ: the package and
+numerical library versions, the git commit, the code hash, Python and the platform.
 """
 
 from __future__ import annotations
 
 import csv
 import dataclasses
+import hashlib
 import io
 import json
 import math
 import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 from analytic.errors import ParameterError
 from mecanum_mj.files import atomic_path, read_input, write_json
+from mecanum_mj.provenance import numerical_versions
 from mecanum_mj.sim import RunStatus
 
 RESULTS_FILE = "results.csv"
 MANIFEST_FILE = "sweep.json"
 ID_COLUMNS = ("point_id", "index", "status", "error")
+"""The columns every results table has (tables written before provenance lack the next)."""
+VERSIONS_COLUMN = "versions_id"
+"""The column of each row's version set, a key of the manifest's ``version_sets``."""
+VERSION_SETS_KEY = "version_sets"
+"""The manifest's (and the summary's) table of version sets, by :data:`VERSIONS_COLUMN`."""
+CONTEXT_KEY = "contact"
+"""The key of a provenance record that describes the run's settings, not its versions."""
+
+
+def version_set(record: Mapping[str, Any], code_hash: str) -> dict[str, Any]:
+    """What computed a row: a :func:`~mecanum_mj.provenance.provenance` record without its
+    contact settings (the row's parameters say those), with the code hash."""
+    return {**{k: v for k, v in record.items() if k != CONTEXT_KEY}, "code_hash": code_hash}
+
+
+def versions_id(versions: Mapping[str, Any]) -> str:
+    """12-hex-digit key of a version set (SHA-256 of its canonical JSON)."""
+    text = json.dumps(versions, sort_keys=True, separators=(",", ":"), default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def version_differences(old: Mapping[str, str], new: Mapping[str, str]) -> str:
+    """``"mujoco 3.3.0 (now 3.3.7), numpy ..."`` for the packages whose versions differ
+    between two :func:`~mecanum_mj.provenance.numerical_versions` maps ("" when none)."""
+    return ", ".join(f"{p} {old.get(p, 'unknown')} (now {new.get(p, 'unknown')})"
+                     for p in new if old.get(p) != new[p])
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,7 +193,11 @@ class ResultStore:
     Opening a folder that holds results of the same sweep keeps every complete row whose
     point is still planned; opening one of a different sweep (another source hash) raises
     unless ``force`` is given, in which case rows of points with identical parameters
-    (same point id, so the same physics) and the same columns are kept.
+    (same point id, so the same physics) and the same columns are kept. Rows computed
+    with other numerical versions (:func:`~mecanum_mj.provenance.numerical_versions`: the
+    package, mujoco, numpy, scipy) are never mixed with new ones: opening such a folder
+    raises, and with ``force`` those rows are dropped (so recomputed). Every row written
+    records the version set of this run (:data:`VERSIONS_COLUMN`).
 
     Args:
       out_dir: The sweep folder (created if missing).
@@ -167,12 +206,15 @@ class ResultStore:
       columns: Columns after the id columns: swept parameters then metrics.
       planned: Point ids of the sweep; rows of other points are dropped.
       code_hash: Hash of the code that computes the rows ("" to not check it).
+      provenance: What computes the rows now (:func:`mecanum_mj.provenance.provenance`
+        of the sweep's contact settings); recorded in the manifest.
       force: Resume into a folder that holds a different sweep, or rows computed by
-        different code.
+        different code (kept), or with different numerical versions (recomputed).
 
     Raises:
-      ParameterError: ``out_dir`` holds a different sweep, or rows of different code,
-        and ``force`` is not set.
+      ParameterError: ``out_dir`` holds a different sweep, rows of different code, or
+        rows of other numerical versions (naming each package that differs), and
+        ``force`` is not set.
     """
 
     def __init__(
@@ -184,11 +226,17 @@ class ResultStore:
         columns: Sequence[str],
         planned: Sequence[str],
         code_hash: str = "",
+        provenance: Mapping[str, Any] | None = None,
         force: bool = False,
     ) -> None:
         self.out_dir = Path(out_dir)
         self.out_dir.mkdir(parents=True, exist_ok=True)
-        self.columns = (*ID_COLUMNS, *columns)
+        self.columns = (*ID_COLUMNS, VERSIONS_COLUMN, *columns)
+        self.provenance: dict[str, Any] = dict(provenance or {})
+        current = version_set(self.provenance, code_hash)
+        self.versions_id = versions_id(current)
+        numerical = numerical_versions(self.provenance)
+        old_sets: dict[str, Any] = {}
         manifest_path = self.out_dir / MANIFEST_FILE
         results_path = self.out_dir / RESULTS_FILE
         self._created = not manifest_path.exists() and not results_path.exists()
@@ -208,18 +256,35 @@ class ResultStore:
                     f"{str(old.get('code_hash'))[:12]}, now {code_hash[:12]}); choose "
                     "another folder, or pass --force to mix them",
                 )
+            stored = old.get("provenance")
+            differ = version_differences(
+                numerical_versions(stored if isinstance(stored, dict) else {}), numerical)
+            if differ and not force:
+                raise ParameterError(
+                    "out_dir", os.fspath(self.out_dir),
+                    f"holds rows computed with other numerical versions: {differ}; choose "
+                    "another folder, or pass --force to recompute them",
+                )
+            sets = old.get(VERSION_SETS_KEY)
+            old_sets = sets if isinstance(sets, dict) else {}
         kept: dict[str, dict[str, str]] = {}
         if results_path.exists():
             header, rows = _read_rows(results_path)
             wanted = set(planned)
             if set(self.columns) <= set(header):
                 for row in rows:
-                    if row["point_id"] in wanted:
+                    row_set = old_sets.get(row[VERSIONS_COLUMN])
+                    if row["point_id"] in wanted and isinstance(row_set, dict) \
+                            and numerical_versions(row_set) == numerical:
                         kept[row["point_id"]] = row
         self.done: dict[str, dict[str, str]] = kept
+        self.version_sets: dict[str, Any] = {
+            key: old_sets[key] for key in sorted({r[VERSIONS_COLUMN] for r in kept.values()})}
+        self.version_sets[self.versions_id] = current
         self._rewrite(results_path, list(kept.values()))
         manifest = {"name": name, "source_hash": source_hash, "code_hash": code_hash,
-                    "columns": list(self.columns)}
+                    "columns": list(self.columns), "provenance": self.provenance,
+                    VERSION_SETS_KEY: self.version_sets}
         write_json(manifest_path, manifest)
         self._fh: TextIO = open(results_path, "a", encoding="utf-8", newline="")
         self._writer = csv.writer(self._fh, lineterminator="\n")
@@ -241,6 +306,7 @@ class ResultStore:
             "index": index,
             "status": outcome.status.value,
             "error": outcome.error.replace("\n", " "),
+            VERSIONS_COLUMN: self.versions_id,
             **varied,
             **outcome.metrics,
         }
