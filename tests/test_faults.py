@@ -374,6 +374,28 @@ def test_pool_workers_die_with_their_sweep_and_no_row_is_lost(tmp_path, capsys, 
     assert_clean(out)
 
 
+def test_a_sweep_killed_after_its_first_row_reuses_it_and_stores_every_point_once(tmp_path):
+    from mecanum_mj.sweep.run import run_sweep
+    from mecanum_mj.sweep.store import read_results
+
+    sweep, out = _sweep_file(tmp_path), tmp_path / "out"
+    # SIGKILL right after the first row is durable, two pool workers running.
+    killed = subprocess.run(
+        [sys.executable, "-c", DRIVER, "mecanum_mj.sweep.store:ResultStore.write", "SIGKILL",
+         "after@1", "sweep-api", str(sweep), "--out", str(out), "--workers", "2",
+         "--no-progress"], cwd=REPO, env=_env(), capture_output=True, text=True,
+        timeout=180, start_new_session=True)
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
+    (saved,) = read_results(out).rows
+    resumed = run_sweep(sweep, out, workers=2, progress=False)
+    assert (resumed.reused, resumed.computed) == (1, 3)
+    rows = read_results(out).rows
+    assert sorted(r["point_id"] for r in rows) == sorted({r["point_id"] for r in rows})
+    assert len(rows) == 4
+    assert saved in rows  # reused as it was stored, not recomputed
+    assert_clean(out)
+
+
 def test_a_read_only_output_folder_is_named_exit_2(tmp_path, capsys):
     disk = tmp_path / "readonly"
     disk.mkdir()

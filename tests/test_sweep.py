@@ -177,3 +177,113 @@ def test_the_command_line_runs_and_resumes(tmp_path, capsys):
     path.write_text(path.read_text().replace('"west"', '"east"'))
     assert sweep_cli.main(args) == 2
     assert "--force" in capsys.readouterr().err
+
+
+def test_each_batch_is_stored_as_soon_as_it_is_evaluated(tmp_path, monkeypatch):
+    from mecanum_mj.sweep import evaluate
+    from mecanum_mj.sweep.store import ResultStore
+
+    # Six points in two batches of three (one per roller count), run in this process: the
+    # first row must be durable before the second batch's reduced runs start.
+    reduced_points: list[int] = []
+    reduced_at_write: list[int] = []
+    original_reduced, original_write = evaluate.reduced_runs, ResultStore.write
+
+    def reduced(setups, forms):
+        reduced_points.append(len(setups))
+        return original_reduced(setups, forms)
+
+    def write(self, index, varied, outcome):
+        original_write(self, index, varied, outcome)
+        reduced_at_write.append(sum(reduced_points))
+
+    monkeypatch.setattr(evaluate, "reduced_runs", reduced)
+    monkeypatch.setattr(ResultStore, "write", write)
+    run_sweep(_config(), tmp_path, workers=1, progress=False, report=False)
+    assert reduced_points == [3, 3]  # vectorised across a batch, one call per batch
+    assert reduced_at_write == [3, 3, 3, 6, 6, 6]
+
+
+def test_manifest_rows_and_summary_record_the_provenance(serial):
+    import mujoco
+
+    from mecanum_mj.provenance import numerical_versions, provenance
+    from mecanum_mj.sweep.store import MANIFEST_FILE, VERSIONS_COLUMN
+
+    out, result = serial
+    manifest = json.loads((out / MANIFEST_FILE).read_text())
+    record = manifest["provenance"]
+    assert record["versions"]["mujoco"] == mujoco.__version__
+    assert numerical_versions(record) == numerical_versions(provenance())
+    # Every point of the sweep runs the base contact model: the fast preset, resolved.
+    assert record["contact"]["preset"] == "fast"
+    assert record["contact"]["settings"]["timestep"] == 0.002
+    ids = {r[VERSIONS_COLUMN] for r in read_results(out).rows}
+    assert len(ids) == 1 and ids <= set(manifest["version_sets"])
+    (only,) = ids
+    assert manifest["version_sets"][only]["versions"] == record["versions"]
+    assert manifest["version_sets"][only]["code_hash"] == manifest["code_hash"]
+    summary = json.loads(result.summary.read_text())
+    assert summary["provenance"] == record
+    assert summary["version_sets"] == manifest["version_sets"]
+
+
+def test_the_common_contact_is_none_when_a_contact_key_is_swept():
+    from mecanum_mj.model.params import ContactParams
+    from mecanum_mj.sweep.evaluate import prepare
+    from mecanum_mj.sweep.run import common_contact
+
+    setups, _ = prepare(_config().points())
+    assert common_contact(setups.values(), []) == ContactParams.preset("fast")
+    swept = _config(grid={"contact": {"damping": [8.0, 12.0]}})
+    setups, _ = prepare(swept.points())
+    assert common_contact(setups.values(), []) is None
+
+
+def _cli_sweep(tmp_path, grid, capsys, *extra):
+    from mecanum_mj.sweep import cli as sweep_cli
+
+    path = tmp_path / "small.toml"
+    path.write_text(f'[sweep]\nmetrics = ["*.headline"]\n'
+                    f'[base]\nscenario.duration = {DURATION}\n{FAST_SWEEP}[grid]\n{grid}')
+    capsys.readouterr()
+    code = sweep_cli.main([str(path), "--out", str(tmp_path / "out"), "--workers", "1",
+                           "--no-progress", *extra])
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def test_a_resume_under_other_numerical_versions_is_refused_unless_forced(tmp_path, capsys):
+    from mecanum_mj.sweep.store import MANIFEST_FILE
+
+    grid = 'scenario.mode = ["north", "west"]\n'
+    assert _cli_sweep(tmp_path, grid, capsys)[0] == 0
+    before = _rows(tmp_path / "out")
+    manifest_path = tmp_path / "out" / MANIFEST_FILE
+    manifest = json.loads(manifest_path.read_text())
+    now = manifest["provenance"]["versions"]["mujoco"]
+    manifest["provenance"]["versions"]["mujoco"] = "0.0.1"  # as if run under another MuJoCo
+    for versions in manifest["version_sets"].values():
+        versions["versions"]["mujoco"] = "0.0.1"
+    manifest_path.write_text(json.dumps(manifest))
+    code, _, err = _cli_sweep(tmp_path, grid, capsys)
+    assert code == 2
+    (line,) = err.splitlines()
+    assert f"mujoco 0.0.1 (now {now})" in line and "--force" in line
+    assert _rows(tmp_path / "out") == before  # refused before touching the table
+    code, out, _ = _cli_sweep(tmp_path, grid, capsys, "--force")
+    assert code == 0 and "2 computed, 0 reused" in out
+    # Recomputed in this process by the same code: the same rows.
+    assert _rows(tmp_path / "out") == before
+    assert json.loads(manifest_path.read_text())["provenance"]["versions"]["mujoco"] == now
+
+
+def test_failed_or_invalid_points_are_named_on_stderr(tmp_path, capsys):
+    # 12 rollers of 35 g exceed the wheel's spin inertia: one invalid point of two.
+    code, _, err = _cli_sweep(tmp_path, "vehicle.n_rollers = [10, 12]\n"
+                              "vehicle.m_roller = [0.035]\n", capsys)
+    assert code == 1
+    (line,) = err.splitlines()
+    assert line.startswith("mecanum-mj sweep: 1 of 2 points not ok (0 failed, 1 invalid)")
+    assert "point 1 (invalid)" in line and "m_roller" in line
+    assert str(tmp_path / "out" / RESULTS_FILE) in line

@@ -11,7 +11,7 @@ import pytest
 from analytic.errors import ParameterError
 from analytic.modes import MODE_NAMES
 from mecanum_mj.sweep.config import config_from_dict, load_config, point_hash
-from mecanum_mj.sweep.space import resolve
+from mecanum_mj.sweep.space import resolve, resolve_point
 
 SWEEPS = Path(__file__).resolve().parents[1] / "mecanum_mj" / "sweep" / "sweeps"
 
@@ -200,3 +200,23 @@ def test_contact_preset_key_applies_before_the_other_contact_keys():
     assert steps == [0.00025, 0.002]
     with pytest.raises(ParameterError, match="preset"):
         config_from_dict(_grid(contact={"preset": ["slow"]}))
+
+
+@pytest.mark.parametrize("base, meant", [
+    ({"scenario": {"kind": "track", "contact_preset": "fast"}}, "contact.preset"),
+    ({"scenario": {"n_rollers": 10}}, "vehicle.n_rollers"),
+])
+def test_a_misplaced_key_names_the_key_it_means(base, meant):
+    with pytest.raises(ParameterError) as err:
+        config_from_dict({"base": base, "grid": {"vehicle": {"m_b": [9.0]}}})
+    assert f"did you mean {meant!r}?" in err.value.valid
+    assert "valid parameters are" in err.value.valid
+
+
+def test_a_track_point_takes_the_contact_preset_key():
+    cfg = config_from_dict({"base": {"scenario": {"kind": "track", "duration": 1.0},
+                                     "contact": {"preset": "fast"}},
+                            "grid": {"control": {"omega_position": [5.0]}}})
+    spec = resolve_point(cfg.points()[0].mapping)
+    # fast is 2 ms, shortened to 5/3 ms to divide the 5 ms control period (200 Hz).
+    assert spec.contact.solver.timestep == pytest.approx(0.005 / 3, rel=1e-12)

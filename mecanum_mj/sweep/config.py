@@ -106,10 +106,21 @@ def _flatten(where: str, table: Mapping[str, Any], *, leaf_tables: bool) -> dict
     return out
 
 
+def _meant(key: str, specs: Mapping[str, ParamSpec]) -> list[str]:
+    """The known keys an unknown ``key`` most likely means: the same field under another
+    namespace (``scenario.n_rollers``: ``vehicle.n_rollers``) or a key written into the
+    field (``scenario.contact_preset``: ``contact.preset``)."""
+    field = key.partition(".")[2]
+    return [k for k in specs if k != key and field in (k.partition(".")[2],
+                                                        k.replace(".", "_"))]
+
+
 def _spec(specs: Mapping[str, ParamSpec], where: str, key: str, value: Any) -> ParamSpec:
     if key not in specs:
+        meant = _meant(key, specs)
+        hint = f"; did you mean {' or '.join(map(repr, meant))}?" if meant else ""
         raise ParameterError(f"{where}.{key}", value,
-                             f"unknown parameter; valid parameters are {sorted(specs)}")
+                             f"unknown parameter{hint} valid parameters are {sorted(specs)}")
     return specs[key]
 
 

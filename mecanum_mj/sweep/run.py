@@ -247,7 +247,9 @@ def run_sweep(
         (``tcp://host:8786``). Dask is the optional extra ``mecanum-mj[cluster]``.
       progress: Show a progress bar with the time left on stderr.
       force: Resume into a folder that holds a different sweep (reusing only points whose
-        parameters are unchanged) or rows computed by a different version of the code.
+        parameters are unchanged) or rows computed by a different version of the code
+        (kept), or with other numerical versions (mecanum-mj, mujoco, numpy, scipy:
+        recomputed).
       report: Write ``summary.json`` and the plots (skip for timing the work alone).
       out_name: How messages name ``out_dir`` (the command line's ``--out``).
 
@@ -257,8 +259,8 @@ def run_sweep(
     Raises:
       ParameterError: for an invalid sweep file or scheduler address (before any work and
         before any file is written), a folder that cannot be written, is in use by another
-        run (:class:`~mecanum_mj.files.FolderLock`) or holds another sweep or rows of other
-        code, without ``force``.
+        run (:class:`~mecanum_mj.files.FolderLock`) or holds another sweep, rows of other
+        code or rows of other numerical versions, without ``force``.
       SimulationError: when a worker process dies (finished points stay saved).
     """
     start = time.perf_counter()
