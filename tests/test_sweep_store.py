@@ -86,3 +86,43 @@ def test_rows_of_other_code_are_refused_unless_forced(tmp_path):
         store("c2")
     with store("c2", force=True) as s:
         assert set(s.done) == {"a"}
+
+
+def _record(mujoco="3.0.0", commit=None):
+    """A provenance record (:func:`mecanum_mj.provenance.provenance`) of made-up versions."""
+    return {"versions": {"mecanum-mj": "0.1.0", "mujoco": mujoco, "numpy": "2.0.0",
+                         "scipy": "1.14.0"}, "git_commit": commit, "python": "3.11.7",
+            "platform": "CPython 3.11.7, Linux, x86_64"}
+
+
+def _versioned(tmp_path, record, code="c1", force=False):
+    return ResultStore(tmp_path, name="t", source_hash="h", columns=COLUMNS,
+                       planned=["a", "b"], code_hash=code, provenance=record, force=force)
+
+
+def test_rows_of_other_numerical_versions_are_refused_or_recomputed(tmp_path):
+    with _versioned(tmp_path, _record()) as s:
+        s.write(0, {}, Outcome("a", RunStatus.OK, metrics={"corrected.err": 1.0}))
+    with pytest.raises(ParameterError, match=r"mujoco 3\.0\.0 \(now 3\.1\.0\).*--force"):
+        _versioned(tmp_path, _record("3.1.0"))
+    assert [r["point_id"] for r in read_results(tmp_path).rows] == ["a"]  # left as it was
+    with _versioned(tmp_path, _record("3.1.0"), force=True) as s:
+        assert s.done == {}  # to be recomputed, never mixed
+    manifest = json.loads((tmp_path / MANIFEST_FILE).read_text())
+    assert manifest["provenance"]["versions"]["mujoco"] == "3.1.0"
+    assert list(manifest["version_sets"]) == [s.versions_id]
+
+
+def test_each_row_names_the_version_set_that_computed_it(tmp_path):
+    with _versioned(tmp_path, _record(commit="1" * 40)) as s:
+        s.write(0, {}, Outcome("a", RunStatus.OK, metrics={"corrected.err": 1.0}))
+    # Other code, the same numerical versions: forced, the rows are kept and mixed.
+    with _versioned(tmp_path, _record(commit="2" * 40), code="c2", force=True) as s:
+        assert set(s.done) == {"a"}
+        s.write(1, {}, Outcome("b", RunStatus.OK, metrics={"corrected.err": 2.0}))
+    manifest = json.loads((tmp_path / MANIFEST_FILE).read_text())
+    sets = manifest["version_sets"]
+    by_point = {r["point_id"]: sets[r["versions_id"]] for r in read_results(tmp_path).rows}
+    assert (by_point["a"]["git_commit"], by_point["a"]["code_hash"]) == ("1" * 40, "c1")
+    assert (by_point["b"]["git_commit"], by_point["b"]["code_hash"]) == ("2" * 40, "c2")
+    assert "contact" not in by_point["a"]  # settings are the rows' parameters, not versions
