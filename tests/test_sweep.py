@@ -221,8 +221,11 @@ def test_manifest_rows_and_summary_record_the_provenance(serial):
     ids = {r[VERSIONS_COLUMN] for r in read_results(out).rows}
     assert len(ids) == 1 and ids <= set(manifest["version_sets"])
     (only,) = ids
-    assert manifest["version_sets"][only]["versions"] == record["versions"]
-    assert manifest["version_sets"][only]["code_hash"] == manifest["code_hash"]
+    assert manifest["version_sets"][only]["versions"] == numerical_versions(record)
+    (run,) = manifest["version_sets"][only]["runs"]
+    assert run["versions"] == record["versions"]
+    assert (run["git_commit"], run["code_hash"]) == (record["git_commit"],
+                                                     manifest["code_hash"])
     summary = json.loads(result.summary.read_text())
     assert summary["provenance"] == record
     assert summary["version_sets"] == manifest["version_sets"]

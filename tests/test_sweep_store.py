@@ -121,8 +121,16 @@ def test_each_row_names_the_version_set_that_computed_it(tmp_path):
         assert set(s.done) == {"a"}
         s.write(1, {}, Outcome("b", RunStatus.OK, metrics={"corrected.err": 2.0}))
     manifest = json.loads((tmp_path / MANIFEST_FILE).read_text())
-    sets = manifest["version_sets"]
-    by_point = {r["point_id"]: sets[r["versions_id"]] for r in read_results(tmp_path).rows}
-    assert (by_point["a"]["git_commit"], by_point["a"]["code_hash"]) == ("1" * 40, "c1")
-    assert (by_point["b"]["git_commit"], by_point["b"]["code_hash"]) == ("2" * 40, "c2")
-    assert "contact" not in by_point["a"]  # settings are the rows' parameters, not versions
+    rows = read_results(tmp_path).rows
+    # The key depends on the numerical versions alone: one set, both runs listed in it.
+    (key,) = {r["versions_id"] for r in rows}
+    entry = manifest["version_sets"][key]
+    assert entry["versions"] == {"mecanum-mj": "0.1.0", "mujoco": "3.0.0", "numpy": "2.0.0",
+                                 "scipy": "1.14.0"}
+    assert [(r["git_commit"], r["code_hash"]) for r in entry["runs"]] == [("1" * 40, "c1"),
+                                                                          ("2" * 40, "c2")]
+    assert all("contact" not in r for r in entry["runs"])  # the rows' parameters say those
+    with _versioned(tmp_path, _record("3.1.0"), force=True) as s:
+        s.write(0, {}, Outcome("a", RunStatus.OK, metrics={"corrected.err": 1.0}))
+    (other,) = {r["versions_id"] for r in read_results(tmp_path).rows}
+    assert other != key

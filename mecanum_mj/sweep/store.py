@@ -11,8 +11,13 @@ Folder layout::
                    versions_id (a key of the manifest's version sets), the swept
                    parameters, the kept metrics
 
-A version set is what can make two rows of the same point differ: the package and
-numerical library versions, the git commit, the code hash, Python and the platform.
+A version set is what rows may share and never mix across: the versions of the package and
+of the numerical libraries (:func:`mecanum_mj.provenance.numerical_versions`). Its entry in
+the manifest lists, beside those versions, every run that wrote into the folder under them
+(the full versions, git commit, code hash, Python and platform), so rows mixed on purpose
+(``force`` over another code hash) stay traceable. The key depends on the versions alone,
+so the same code on the same libraries writes the same table, byte for byte, whatever the
+commit or the machine.
 """
 
 from __future__ import annotations
@@ -45,14 +50,15 @@ CONTEXT_KEY = "contact"
 """The key of a provenance record that describes the run's settings, not its versions."""
 
 
-def version_set(record: Mapping[str, Any], code_hash: str) -> dict[str, Any]:
-    """What computed a row: a :func:`~mecanum_mj.provenance.provenance` record without its
-    contact settings (the row's parameters say those), with the code hash."""
+def run_record(record: Mapping[str, Any], code_hash: str) -> dict[str, Any]:
+    """What a run computes rows with: a :func:`~mecanum_mj.provenance.provenance` record
+    without its contact settings (the rows' parameters say those), with the code hash."""
     return {**{k: v for k, v in record.items() if k != CONTEXT_KEY}, "code_hash": code_hash}
 
 
-def versions_id(versions: Mapping[str, Any]) -> str:
-    """12-hex-digit key of a version set (SHA-256 of its canonical JSON)."""
+def versions_id(versions: Mapping[str, str]) -> str:
+    """12-hex-digit key of a version set, the SHA-256 of the canonical JSON of its
+    :func:`~mecanum_mj.provenance.numerical_versions`."""
     text = json.dumps(versions, sort_keys=True, separators=(",", ":"), default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:12]
 
@@ -233,9 +239,8 @@ class ResultStore:
         self.out_dir.mkdir(parents=True, exist_ok=True)
         self.columns = (*ID_COLUMNS, VERSIONS_COLUMN, *columns)
         self.provenance: dict[str, Any] = dict(provenance or {})
-        current = version_set(self.provenance, code_hash)
-        self.versions_id = versions_id(current)
         numerical = numerical_versions(self.provenance)
+        self.versions_id = versions_id(numerical)
         old_sets: dict[str, Any] = {}
         manifest_path = self.out_dir / MANIFEST_FILE
         results_path = self.out_dir / RESULTS_FILE
@@ -280,7 +285,12 @@ class ResultStore:
         self.done: dict[str, dict[str, str]] = kept
         self.version_sets: dict[str, Any] = {
             key: old_sets[key] for key in sorted({r[VERSIONS_COLUMN] for r in kept.values()})}
-        self.version_sets[self.versions_id] = current
+        entry = self.version_sets.setdefault(self.versions_id,
+                                             {"versions": numerical, "runs": []})
+        runs = entry.get("runs")
+        runs = list(runs) if isinstance(runs, list) else []
+        run = run_record(self.provenance, code_hash)
+        entry["runs"] = runs if run in runs else [*runs, run]
         self._rewrite(results_path, list(kept.values()))
         manifest = {"name": name, "source_hash": source_hash, "code_hash": code_hash,
                     "columns": list(self.columns), "provenance": self.provenance,
