@@ -166,10 +166,11 @@ def run_tasks(
     """Start ``fn(task, nthread=...)`` for every task now; the returned stream yields
     (task index, result) as each finishes (in completion order).
 
-    Pool tasks are submitted before this returns, so the caller can do other work (the
-    reduced-model batch) while they run. ``fn`` must be picklable (a module-level function)
-    and must not raise for a failing point: it records point failures in its result. An
-    exception that escapes it is a bug or a dead worker and stops the run.
+    Pool tasks are submitted before this returns, so the caller can do other work while
+    they run. ``fn`` must be picklable (a module-level function, or a
+    ``functools.partial`` of one) and must not raise for a failing point: it records
+    point failures in its result. An exception that escapes it is a bug or a dead worker
+    and stops the run.
 
     Args:
       fn: The batch function.
