@@ -36,4 +36,12 @@ def check_samples(name: str, value: object, duration: float, rate: float) -> Non
                f"{count * BYTES_PER_SAMPLE / 1e9:.3g} GB)")
 
 
-__all__ = ["BYTES_PER_SAMPLE", "MAX_SAMPLES", "MAX_STEPS", "check_samples", "check_steps"]
+def check_more_steps(name: str, taken: int, more: int) -> None:
+    """Refuse advancing a plant (a stepped model, one call at a time) by ``more`` steps
+    when it has taken ``taken`` since its start: no run passes :data:`MAX_STEPS` in all."""
+    check_work(name, more, taken + more, MAX_STEPS,
+               f"steps since the start ({taken} taken, {more} more)")
+
+
+__all__ = ["BYTES_PER_SAMPLE", "MAX_SAMPLES", "MAX_STEPS", "check_more_steps", "check_samples",
+           "check_steps"]

@@ -15,6 +15,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from analytic.bounds import check_steps
 from analytic.control.base import Controller, ControllerLog, wrap_angle
 from analytic.errors import check_positive
 from analytic.forms import ModelForm
@@ -107,12 +108,14 @@ def run_closed_loop(controller: Controller, *, plant_params: VehicleParams | Non
       q0, qdot0: Initial state; None starts on the path (its pose and velocity at t = 0).
 
     Raises:
-      ParameterError: a control rate above the physics rate, or a period that is not a
-        whole number of physics steps.
+      ParameterError: a control rate above the physics rate, a period that is not a
+        whole number of physics steps, or a run of more than
+        :data:`analytic.bounds.MAX_STEPS` steps.
     """
     controller.loop.substeps(dt)
     duration = controller.path.duration if t_end is None else t_end
     check_positive("t_end", duration, "s")
+    check_steps("t_end", duration, duration, dt)
     n = math.ceil(duration / dt - 1e-9)
     params = controller.model.params if plant_params is None else plant_params
     start = controller.path.sample(0.0)

@@ -14,6 +14,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
+from analytic.bounds import check_more_steps
 from analytic.coefficients import nonzero_terms
 from analytic.dynamics import BodyModel, body_model
 from analytic.errors import ParameterError, SimulationError, check_positive
@@ -91,10 +92,16 @@ class ReducedPlant:
         return np.concatenate([self.q, self.qdot])
 
     def advance(self, tau: npt.ArrayLike, steps: int = 1) -> None:
-        """Hold torques ``tau`` (4,) [N m] for ``steps`` integration steps."""
+        """Hold torques ``tau`` (4,) [N m] for ``steps`` integration steps.
+
+        Raises:
+          ParameterError: bad torques, or more than :data:`analytic.bounds.MAX_STEPS`
+            steps since the last :meth:`reset`.
+        """
         t = np.asarray(tau, dtype=float)
         if t.shape != (NUM_WHEELS,) or not np.all(np.isfinite(t)):
             raise ParameterError("tau", t.tolist(), "must be 4 finite wheel torques [N m]")
+        check_more_steps("steps", self.steps, steps)
         force = (self.model.G @ t).tolist()
         state = self._state
         for _ in range(steps):

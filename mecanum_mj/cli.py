@@ -292,8 +292,9 @@ def _track_specs(args: argparse.Namespace) -> list[Any]:
     position, heading, velocity, yaw_rate = noise_std
     noise = SensorNoise(position_std=position, heading_std=heading, velocity_std=velocity,
                         yaw_rate_std=yaw_rate, seed=args.seed)
-    loop = LoopSettings(control_rate=args.control_rate, torque_limit=args.torque_limit,
-                        noise=noise)
+    with _track_options():
+        loop = LoopSettings(control_rate=args.control_rate, torque_limit=args.torque_limit,
+                            noise=noise)
     friction = float(TOUR_FRICTION if args.friction is None else args.friction)
     params = VehicleParams().replace(f=(friction,) * NUM_WHEELS)
     if args.rollers is not None:
@@ -301,10 +302,29 @@ def _track_specs(args: argparse.Namespace) -> list[Any]:
     gains = _gains(args.controller, args.gain)
     contact = contact_for(args.contact_preset, loop)
     plants = tuple(args.plants) if args.plants else DEFAULT_PLANTS
-    return [TrackSpec(path=args.path, controller=args.controller, design_form=design,
-                      plants=plants, loop=loop, gains=gains, params=params, contact=contact,
-                      t_end=args.duration)
-            for design in (args.design_form or ["corrected_rollers"])]
+    with _track_options():
+        return [TrackSpec(path=args.path, controller=args.controller, design_form=design,
+                          plants=plants, loop=loop, gains=gains, params=params,
+                          contact=contact, t_end=args.duration)
+                for design in (args.design_form or ["corrected_rollers"])]
+
+
+_TRACK_OPTIONS = {"t_end": "--duration", "control_rate": "--control-rate",
+                  "torque_limit": "--torque-limit"}
+"""The options of ``track`` by the field of :class:`~mecanum_mj.track.TrackSpec` or
+:class:`~analytic.control.LoopSettings` they set, for messages."""
+
+
+@contextlib.contextmanager
+def _track_options() -> Iterator[None]:
+    """A ParameterError of a field the command line sets is raised again naming the
+    option (``t_end`` as ``--duration``)."""
+    try:
+        yield
+    except ParameterError as exc:
+        if exc.name not in _TRACK_OPTIONS:
+            raise
+        raise ParameterError(_TRACK_OPTIONS[exc.name], exc.value, exc.valid) from None
 
 
 _TRACK_HEADER = ["design", "plant", "RMS pos mm", "max pos mm", "RMS head deg",

@@ -8,6 +8,7 @@ import dataclasses
 import numpy as np
 import numpy.typing as npt
 
+from analytic.bounds import MAX_SAMPLES, check_samples
 from analytic.control.settings import ControllerKind, LoopSettings
 from analytic.dynamics import BodyModel, body_model
 from analytic.errors import ParameterError
@@ -67,6 +68,8 @@ class Controller(abc.ABC):
             raise ParameterError("path", type(path).__name__, "must be a DesiredPath")
         if not isinstance(loop, LoopSettings):
             raise ParameterError("loop", type(loop).__name__, "must be a LoopSettings")
+        # reset() samples the path once per control period (the table of desired()).
+        check_samples("control_rate", loop.control_rate, path.duration, loop.control_rate)
         self.path = path
         self.model: BodyModel = body_model(params, design_form)
         self.loop = loop
@@ -94,9 +97,17 @@ class Controller(abc.ABC):
         Args:
           t: Plant time [s].
           measured_state: (x, y, theta, xdot, ydot, thetadot), shape (6,).
+
+        Raises:
+          ParameterError: a bad state, or a sample beyond the
+            :data:`analytic.bounds.MAX_SAMPLES` the log holds (each keeps the state, the
+            torques and the estimates).
         """
         period = self.loop.period
         if t >= (self._next_sample - 1e-9) * period:
+            if len(self._log["t"]) >= MAX_SAMPLES:  # what the log holds per sample
+                raise ParameterError("t", t, f"a controller logs at most {MAX_SAMPLES:.3g} "
+                                     "samples between resets (analytic.bounds.MAX_SAMPLES)")
             state = np.asarray(measured_state, dtype=float)
             if state.shape != (len(STATE_NAMES),) or not np.all(np.isfinite(state)):
                 raise ParameterError("measured_state", state.tolist(),

@@ -23,6 +23,7 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
+from analytic.bounds import check_more_steps
 from analytic.errors import ParameterError
 from analytic.finite_rollers import DEFAULT_DT as FINITE_ROLLERS_DT
 from analytic.finite_rollers import MODEL_NAME as FINITE_ROLLERS
@@ -64,6 +65,13 @@ class Plant(abc.ABC):
 
     name: str
     dt: float
+    _steps_taken: int = 0
+
+    def _count_steps(self, steps: int) -> None:
+        """Refuse, before they are taken, ``steps`` more physics steps that would pass
+        :data:`analytic.bounds.MAX_STEPS` since :meth:`start` (every advance calls it)."""
+        check_more_steps("steps", self._steps_taken, steps)
+        self._steps_taken += steps
 
     @abc.abstractmethod
     def start(self, q0: npt.ArrayLike, qdot0: npt.ArrayLike) -> None:
@@ -103,6 +111,7 @@ class _AnalyticPlant(Plant):
     def start(self, q0: npt.ArrayLike, qdot0: npt.ArrayLike) -> None:
         self._plant.reset(q0, qdot0)
         self._samples = []
+        self._steps_taken = 0
 
     @property
     def t(self) -> float:
@@ -113,6 +122,7 @@ class _AnalyticPlant(Plant):
         return self._plant.state
 
     def advance(self, tau: np.ndarray, steps: int) -> None:
+        self._count_steps(steps)
         self._plant.advance(tau, steps)
 
 
@@ -179,6 +189,7 @@ class ContactPlant(Plant):
         self.data = initial_data(self.params, self.contact, q0, qdot0, model=self.model)
         self._yaw = float(np.asarray(q0, dtype=float)[2])
         self._states, self._tau = [], []
+        self._steps_taken = 0
 
     def _data(self) -> mujoco.MjData:
         if self.data is None:
@@ -201,6 +212,7 @@ class ContactPlant(Plant):
 
     def advance(self, tau: np.ndarray, steps: int) -> None:
         d = self._data()
+        self._count_steps(steps)
         t0 = d.time
         d.ctrl[self._idx.actuator] = tau
         with mujoco_warnings():
@@ -269,13 +281,36 @@ def make_plant(name: str, params: VehicleParams, *, contact: ContactParams | Non
     contact = contact if contact is not None else ContactParams.preset("reference")
     if name == CONTACT:
         return ContactPlant(params, contact)
+    dt = plant_dt(name, contact, control_period)
     if name == FINITE_ROLLERS:
-        return FiniteRollersPlant(params, contact,
-                                  dt=control_period / math.ceil(control_period
-                                                                / FINITE_ROLLERS_DT - 1e-9))
+        return FiniteRollersPlant(params, contact, dt=dt)
+    return ReducedFormPlant(params, name, dt=dt)
+
+
+def plant_dt(name: str, contact: ContactParams, control_period: float) -> float:
+    """The physics step [s] of the plant named ``name`` under a control period T [s]: the
+    contact model's timestep; for ``finite_rollers`` T / ceil(T / h) with h its default
+    step (:data:`analytic.finite_rollers.DEFAULT_DT`), T itself when shorter; for a reduced
+    form :func:`reduced_dt`.
+
+    Raises:
+      ParameterError: an unknown plant name.
+    """
+    if name == CONTACT:
+        return contact.solver.timestep
+    if name == FINITE_ROLLERS:
+        return control_period / math.ceil(control_period / FINITE_ROLLERS_DT - 1e-9)
     if name not in FORMS:
         raise ParameterError("plant", name, f"must be one of {', '.join(PLANT_NAMES)}")
-    return ReducedFormPlant(params, name, dt=reduced_dt(control_period))
+    return reduced_dt(control_period)
+
+
+def max_plant_dt(name: str, contact: ContactParams) -> float:
+    """The largest physics step [s] the plant named ``name`` takes under any control
+    period (:func:`plant_dt`): what a run's length costs it at the least."""
+    if name == CONTACT:
+        return contact.solver.timestep
+    return FINITE_ROLLERS_DT if name == FINITE_ROLLERS else REDUCED_DT
 
 
 def reduced_dt(control_period: float) -> float:
@@ -289,4 +324,4 @@ def reduced_dt(control_period: float) -> float:
 
 __all__ = ["DEFAULT_PLANTS", "PLANT_NAMES", "REDUCED_DT", "ContactPlant",
            "FiniteRollersPlant", "Plant", "ReducedFormPlant",
-           "make_plant", "reduced_dt"]
+           "make_plant", "max_plant_dt", "plant_dt", "reduced_dt"]

@@ -17,6 +17,7 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
+from analytic.bounds import MAX_SAMPLES, check_samples, check_steps
 from analytic.closed_loop import TrackingMetrics, tracking_metrics
 from analytic.control import (
     AdaptiveGains,
@@ -28,6 +29,7 @@ from analytic.control import (
     make_controller,
 )
 from analytic.errors import ParameterError, check_positive
+from analytic.finite_rollers import MODEL_NAME as FINITE_ROLLERS
 from analytic.forms import FORMS
 from analytic.kinematics import inverse_kinematics
 from analytic.params import NUM_WHEELS, VehicleParams
@@ -36,7 +38,14 @@ from mecanum_mj.model.params import ContactParams, ContactPreset
 from mecanum_mj.scenarios import TOUR_FRICTION
 from mecanum_mj.sim import CONTACT
 from mecanum_mj.track.paths import desired_path, path_label
-from mecanum_mj.track.plants import DEFAULT_PLANTS, PLANT_NAMES, Plant, make_plant, reduced_dt
+from mecanum_mj.track.plants import (
+    DEFAULT_PLANTS,
+    PLANT_NAMES,
+    Plant,
+    make_plant,
+    max_plant_dt,
+    plant_dt,
+)
 from mecanum_mj.tracks import Track
 
 DESIRED = "desired"
@@ -91,6 +100,10 @@ class TrackSpec:
       params: The vehicle of the design and of every plant.
       contact: The contact model's settings (default: the ``reference`` preset).
       t_end: Length of the run [s]; None for the path's duration.
+
+    Raises:
+      ParameterError: a bad field, or a run beyond the bounds of :mod:`analytic.bounds`,
+        refused before anything is allocated (:meth:`check_work`).
     """
 
     path: str = "tour"
@@ -119,10 +132,46 @@ class TrackSpec:
         if self.t_end is not None:
             check_positive("t_end", self.t_end, "s")
         object.__setattr__(self, "desired", desired_path(self.path))
+        self.check_work()
         self.make_controller()  # checks the gains against the kind
-        for plant in plants:  # a control rate above a plant's physics rate
-            self.loop.substeps(self.contact.solver.timestep if plant == CONTACT
-                               else reduced_dt(self.loop.period))
+
+    def check_work(self) -> None:
+        """Refuse a run beyond :mod:`analytic.bounds`, in this order, each naming its
+        field and the valid range:
+
+        1. its length (``t_end``, or the ``path`` when it sets the length): each plant's
+           steps at its largest physics step (:func:`~mecanum_mj.track.plants.max_plant_dt`)
+           at most :data:`~analytic.bounds.MAX_STEPS`;
+        2. the control rate: at least one control period in the run, at most
+           :data:`~analytic.bounds.MAX_SAMPLES` samples in it and at most each plant's
+           physics rate, its period a whole number of the plant's steps;
+        3. the path's own length (longer than a run given ``t_end``): its samples at the
+           control rate (the controller's table of desired poses) at most
+           :data:`~analytic.bounds.MAX_SAMPLES`;
+        4. each plant's steps as run: K = ceil(duration / T) periods of T / dt steps.
+        """
+        duration, rate, period = self.duration, self.loop.control_rate, self.loop.period
+        length = ("t_end", self.t_end) if self.t_end is not None else ("path", self.path)
+        for plant in self.plants:
+            check_steps(*length, duration, max_plant_dt(plant, self.contact))
+        # finite_rollers steps at the control period when it is shorter than its own step.
+        physics = {p: 1.0 / max_plant_dt(p, self.contact) for p in self.plants
+                   if p != FINITE_ROLLERS}
+        top, why = MAX_SAMPLES / duration, f"at most {MAX_SAMPLES:.3g} samples"
+        for p, r in physics.items():
+            if r < top:
+                top, why = r, f"at most the physics rate of {p}"
+        if not (1.0 / duration <= rate <= top):
+            raise ParameterError("control_rate", rate,
+                                 f"must lie in [{1.0 / duration:.6g}, {top:.6g}] Hz for a "
+                                 f"{duration:g} s run: at least one control period in it, "
+                                 f"{why}")
+        check_samples("path", self.path, self.desired.duration, rate)
+        periods = max(1, math.ceil(duration / period - 1e-9))
+        for plant in self.plants:
+            dt = plant_dt(plant, self.contact, period)
+            self.loop.substeps(dt)  # a period that is not a whole number of steps
+            check_steps(*length, periods * period, dt)
 
     @property
     def name(self) -> str:
