@@ -20,7 +20,6 @@ cruises, and falls back the same way (:func:`_ramped_phase`).
 from __future__ import annotations
 
 import abc
-import csv
 import dataclasses
 import math
 import os
@@ -32,6 +31,7 @@ from scipy.interpolate import CubicSpline
 
 from analytic.errors import ParameterError, check_positive, check_range
 from analytic.modes import get_mode
+from analytic.tables import read_time_table
 
 PATH_COLUMNS = ("t", "x", "y", "theta")
 """Header of a desired-path CSV: time [s], position of G in {I} [m], heading [rad]."""
@@ -381,47 +381,12 @@ class SplinePath(DesiredPath):
 
 
 def read_path_csv(path: str | os.PathLike[str]) -> SplinePath:
-    """A :class:`SplinePath` from a CSV with the header ``t,x,y,theta``.
+    """A :class:`SplinePath` from a CSV with the header ``t,x,y,theta``, read under the
+    rules of :func:`analytic.tables.read_time_table` (at least 2 rows).
 
     Raises:
       ParameterError: a missing file, a wrong header, or a bad row; the message names the
         file, the line and the column (1-based) and says what is valid.
     """
-    name = os.fspath(path)
-    try:
-        with open(name, newline="") as fh:
-            rows = list(csv.reader(fh))
-    except OSError as exc:
-        raise ParameterError("path", name, f"cannot be read ({exc.strerror})") from None
-    lines = [(i + 1, row) for i, row in enumerate(rows)
-             if row and not (len(row) == 1 and not row[0].strip())]
-    if not lines:
-        raise ParameterError(name, "empty", f"needs a header {','.join(PATH_COLUMNS)}")
-    header_line, header = lines[0]
-    if tuple(h.strip() for h in header) != PATH_COLUMNS:
-        raise ParameterError(f"{name}:{header_line}", ",".join(header),
-                             f"the header must be {','.join(PATH_COLUMNS)}")
-    values: list[list[float]] = []
-    for line, row in lines[1:]:
-        if len(row) != len(PATH_COLUMNS):
-            raise ParameterError(f"{name}:{line}", ",".join(row),
-                                 f"needs {len(PATH_COLUMNS)} columns "
-                                 f"({','.join(PATH_COLUMNS)}), got {len(row)}")
-        out = []
-        for col, (cell, cname) in enumerate(zip(row, PATH_COLUMNS, strict=True), start=1):
-            try:
-                val = float(cell)
-            except ValueError:
-                val = math.nan
-            if not math.isfinite(val):
-                raise ParameterError(f"{name}:{line} column {col} ({cname})", cell,
-                                     "must be a finite number")
-            out.append(val)
-        if values and out[0] <= values[-1][0]:
-            raise ParameterError(f"{name}:{line} column 1 (t)", row[0],
-                                 f"times must increase strictly (previous {values[-1][0]:g} s)")
-        values.append(out)
-    if len(values) < 2:
-        raise ParameterError(name, f"{len(values)} rows", "needs at least 2 data rows")
-    arr = np.array(values)
-    return SplinePath(t=arr[:, 0], q=arr[:, 1:])
+    table = read_time_table(path, PATH_COLUMNS, what="path", min_rows=2)
+    return SplinePath(t=table.values[:, 0], q=table.values[:, 1:])

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import math
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -23,7 +22,7 @@ from analytic.modes import MODE_NAMES, Mode, get_mode
 from analytic.params import NUM_WHEELS, VehicleParams
 from analytic.paths import TOUR_LEG, TOUR_LEGS, TOUR_STOP
 from analytic.profiles import TorqueProfile
-from mecanum_mj.files import read_input
+from analytic.tables import read_time_table
 from mecanum_mj.model.params import MAX_TORQUE
 
 KINDS = ("mode", "tour", "coast", "csv")
@@ -208,59 +207,27 @@ def coast(*, speed: float = 1.0, spin: float = 2.0, duration: float = 3.0) -> Sc
 
 
 def read_torque_csv(path: str | Path) -> TorqueProfile:
-    """A torque profile from a CSV file with header ``t,tau1,tau2,tau3,tau4``.
+    """A torque profile from a CSV file with header ``t,tau1,tau2,tau3,tau4``, read under
+    the rules of :func:`analytic.tables.read_time_table` (a byte-order mark accepted, blank
+    and ``#`` lines skipped, times increasing).
 
-    Times in seconds, strictly increasing; torques in N m, at most :data:`MAX_TORQUE` in
-    magnitude, in the README's wheel numbering, positive clockwise looking outward; linear
-    between samples, held after the last. Blank lines and lines starting with ``#`` are
-    skipped.
+    Times in seconds; torques in N m, at most :data:`MAX_TORQUE` in magnitude, in the
+    README's wheel numbering, positive clockwise looking outward; linear between samples,
+    held after the last.
 
     Raises:
-      ParameterError: a missing file or column, a value that is not a finite number, or a
-        time that does not increase; the message names the file, the line and the column.
+      ParameterError: a missing file or column, a value that is not a finite number or out
+        of range, or a time that does not increase; the message names the file, the line
+        and the column.
     """
-    path = Path(path)
-    text = read_input(path, "csv")
-    lines = [(n, line) for n, line in enumerate(text.splitlines(), start=1)
-             if line.strip() and not line.lstrip().startswith("#")]
-    if not lines:
-        raise ParameterError("csv", str(path), f"is empty; needs a header {','.join(CSV_COLUMNS)}")
-    try:
-        parsed = list(csv.reader([line for _, line in lines]))
-    except csv.Error as exc:
-        raise ParameterError("csv", str(path), f"is not a CSV table ({exc})") from None
-    reader = iter(parsed)
-    header = [h.strip() for h in next(reader)]
-    missing = [c for c in CSV_COLUMNS if c not in header]
-    if missing:
-        raise ParameterError(f"{path.name} header", ",".join(header),
-                             f"is missing column(s) {', '.join(missing)}; needs "
-                             f"{','.join(CSV_COLUMNS)}")
-    cols = [header.index(c) for c in CSV_COLUMNS]
-    rows: list[list[float]] = []
-    for (lineno, _), row in zip(lines[1:], reader, strict=True):
-        values = []
-        for c, name in zip(cols, CSV_COLUMNS, strict=True):
-            cell = row[c].strip() if c < len(row) else ""
-            try:
-                v = float(cell)
-            except ValueError:
-                v = math.nan
-            if not math.isfinite(v):
-                raise ParameterError(f"{path.name}:{lineno} {name}", cell or "(empty)",
-                                     "must be a finite number")
-            if name != "t" and abs(v) > MAX_TORQUE:
-                raise ParameterError(f"{path.name}:{lineno} {name}", v,
-                                     f"must lie in [-{MAX_TORQUE:g}, {MAX_TORQUE:g}] N m")
-            values.append(v)
-        if rows and values[0] <= rows[-1][0]:
-            raise ParameterError(f"{path.name}:{lineno} t", values[0],
-                                 f"times must increase strictly (previous {rows[-1][0]:g} s)")
-        rows.append(values)
-    if not rows:
-        raise ParameterError("csv", str(path), "has a header but no samples")
-    data = np.asarray(rows)
-    return TorqueProfile(t=data[:, 0], tau=data[:, 1:])
+    table = read_time_table(path, CSV_COLUMNS, what="csv")
+    beyond = np.argwhere(np.abs(table.values[:, 1:]) > MAX_TORQUE)
+    if beyond.size:
+        row, wheel = (int(i) for i in beyond[0])
+        raise ParameterError(table.where(row, CSV_COLUMNS[1 + wheel]),
+                             float(table.values[row, 1 + wheel]),
+                             f"must lie in [-{MAX_TORQUE:g}, {MAX_TORQUE:g}] N m")
+    return TorqueProfile(t=table.values[:, 0], tau=table.values[:, 1:])
 
 
 def csv_scenario(path: str | Path, *, duration: float | None = None) -> Scenario:

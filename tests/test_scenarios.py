@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 from contact_presets import FAST
@@ -70,18 +72,18 @@ def test_csv_round_trip(tmp_path):
     [
         ("t,tau1,tau2,tau3\n0,1,2,3\n", "tau4"),
         ("t,tau1,tau2,tau3,tau4\n0,1,2,3,nan\n", "tau4"),
-        ("t,tau1,tau2,tau3,tau4\n0,1,2,3,4\n0,1,2,3,4\n", ":3 t"),
-        ("t,tau1,tau2,tau3,tau4\n0,1,2,3,4\n1,1,x,3,4\n", ":3 tau2"),
-        ("t,tau1,tau2,tau3,tau4\n0,1,2,3\n", ":2 tau4"),
+        ("t,tau1,tau2,tau3,tau4\n0,1,2,3,4\n0,1,2,3,4\n", ":3 column 1 (t)"),
+        ("t,tau1,tau2,tau3,tau4\n0,1,2,3,4\n1,1,x,3,4\n", ":3 column 3 (tau2)"),
+        ("t,tau1,tau2,tau3,tau4\n0,1,2,3\n", ":2 column 5 (tau4)"),
         ("t,tau1,tau2,tau3,tau4\n", "no samples"),
-        ("t,tau1,tau2,tau3,tau4\n0,1,2,3,4\n1,1,2,3,1e6\n", ":3 tau4"),
+        ("t,tau1,tau2,tau3,tau4\n0,1,2,3,4\n1,1,2,3,1e6\n", ":3 column 5 (tau4)"),
         ("", "empty"),
     ],
 )
 def test_malformed_csv_names_line_and_column(tmp_path, text, needle):
     path = tmp_path / "bad.csv"
     path.write_text(text)
-    with pytest.raises(ParameterError, match=needle.replace("(", r"\(")):
+    with pytest.raises(ParameterError, match=re.escape(needle)):
         scenarios.csv_scenario(path)
 
 

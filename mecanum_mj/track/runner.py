@@ -36,7 +36,6 @@ from analytic.params import NUM_WHEELS, VehicleParams
 from analytic.paths import DesiredPath
 from mecanum_mj.model.params import ContactParams, ContactPreset
 from mecanum_mj.scenarios import TOUR_FRICTION
-from mecanum_mj.sim import CONTACT
 from mecanum_mj.track.paths import desired_path, path_label
 from mecanum_mj.track.plants import (
     DEFAULT_PLANTS,
