@@ -656,9 +656,13 @@ def _cmd_csv(args: argparse.Namespace) -> int:
 
 def _cmd_render(args: argparse.Namespace) -> int:
     from mecanum_mj import render
-    from mecanum_mj.files import safe_name
+    from mecanum_mj.files import made_folder, output_set, safe_name
     from mecanum_mj.outputs import load_arrays, render_comparison
+    from mecanum_mj.render.sinks import check_target
 
+    for option, path, suffix in (("--video", args.video, ".mp4"), ("--gif", args.gif, ".gif")):
+        if path:
+            check_target(path, (suffix,), name=option)
     tracks, rollers, params, contact, scenario = load_arrays(args.run)
     ghost = None if args.ghost == "none" else args.ghost
     if ghost is not None and ghost not in tracks:
@@ -667,12 +671,6 @@ def _cmd_render(args: argparse.Namespace) -> int:
     if not (args.video or args.gif or args.png_dir):
         base = Path(args.run) if Path(args.run).is_dir() else Path(args.run).parent
         args.video = str(base / f"{safe_name(scenario.get('name', 'run'))}.mp4")
-    if args.png_dir:
-        try:
-            Path(args.png_dir).mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ParameterError("--png-dir", args.png_dir,
-                                 f"must be a folder that can be created ({exc.strerror})") from None
     t = tracks["contact"].t
     check_samples("--fps", args.fps, float(t[-1] - t[0]), args.fps)
     options = render.RenderOptions(width=args.width, height=args.height, fps=args.fps,
@@ -681,10 +679,16 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from mecanum_mj.scenarios import tour
 
     phases = tour().phase_starts() if scenario.get("kind") == "tour" else ()
-    render_comparison(tracks, rollers, params, contact, ghost=ghost, phases=phases,
-                      video=Path(args.video) if args.video else None,
-                      gif=Path(args.gif) if args.gif else None,
-                      png_dir=Path(args.png_dir) if args.png_dir else None, options=options)
+    # Every output of the render appears when all are complete, or none (and no folder
+    # made for the frames) when it fails.
+    with output_set(), contextlib.ExitStack() as stack:
+        if args.png_dir:
+            stack.enter_context(made_folder(args.png_dir, "--png-dir"))
+        render_comparison(tracks, rollers, params, contact, ghost=ghost, phases=phases,
+                          video=Path(args.video) if args.video else None,
+                          gif=Path(args.gif) if args.gif else None,
+                          png_dir=Path(args.png_dir) if args.png_dir else None,
+                          options=options)
     for label, path in (("video", args.video), ("gif", args.gif), ("frames", args.png_dir)):
         if path:
             print(f"{label}: {path}")

@@ -10,6 +10,9 @@ One home for every write of the package:
 - :func:`atomic_path`: the temporary path of a :class:`PartialFile`, for writers that take a
   file name (matplotlib, Pillow, numpy, csv).
 - :func:`write_bytes` and :func:`write_json`: whole files in one call.
+- :func:`output_set`: the files of one run as one transaction: every file above completes
+  under its temporary name and all are renamed together when the run succeeds, or all
+  removed (:class:`OutputSet`).
 
 And of the folders they go to, and the files read from the user:
 
@@ -25,6 +28,7 @@ And of the folders they go to, and the files read from the user:
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import errno
 import fcntl
 import json
@@ -43,6 +47,10 @@ import numpy as np
 
 from analytic.errors import ParameterError
 from analytic.inputs import read_input, read_input_bytes
+from mecanum_mj.lifecycle import deferred_signals
+
+NAME_MAX = 255
+"""Longest file name [bytes] of the usual file systems (ext4, xfs, tmpfs, btrfs)."""
 
 
 def temporary_beside(path: str | os.PathLike[str]) -> Path:
@@ -52,8 +60,12 @@ def temporary_beside(path: str | os.PathLike[str]) -> Path:
     right format.
     """
     path = Path(path)
+    # A name of NAME_MAX bytes less the dot, the random part and the suffix: a target whose
+    # own name is near the limit still gets a temporary beside it.
+    room = NAME_MAX - len(f"..{secrets.token_hex(4)}{path.suffix}".encode())
+    stem = path.stem.encode()[:max(room, 1)].decode(errors="ignore")
     for _ in range(100):
-        tmp = path.parent / f".{path.stem}.{secrets.token_hex(4)}{path.suffix}"
+        tmp = path.parent / f".{stem}.{secrets.token_hex(4)}{path.suffix}"
         try:
             # Mode 0o666 less the umask, like the file a plain open() would create.
             os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
@@ -83,19 +95,30 @@ class PartialFile:
         self._done = False
 
     def commit(self) -> Path:
-        """Rename the temporary file onto the target (once); returns the target."""
+        """Rename the temporary file onto the target (once); returns the target. Within an
+        :func:`output_set` the file is complete but the rename waits for the set's end:
+        the set owns it from here on."""
         if not self._done:
             self._done = True
-            try:
-                os.replace(self.temp, self.target)
-            finally:
-                self.temp.unlink(missing_ok=True)
+            current = _OUTPUT_SET.get()
+            if current is not None:
+                current.add(self)
+                return self.target
+            self._rename()
         return self.target
 
+    def _rename(self) -> None:
+        try:
+            os.replace(self.temp, self.target)
+        finally:
+            self.temp.unlink(missing_ok=True)
+
     def discard(self) -> None:
-        """Remove the temporary file; the target is left as it was (idempotent)."""
-        self._done = True
-        self.temp.unlink(missing_ok=True)
+        """Remove the temporary file; the target is left as it was (idempotent; nothing
+        once committed)."""
+        if not self._done:
+            self._done = True
+            self.temp.unlink(missing_ok=True)
 
     def __enter__(self) -> PartialFile:
         return self
@@ -114,6 +137,78 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     removed whatever happens otherwise."""
     with PartialFile(path) as part:
         yield part.temp
+
+
+class OutputSet:
+    """The files of one run, each complete under its temporary name, renamed onto their
+    targets together when the run succeeds (:func:`output_set`), all removed when it fails,
+    with the folders made for them.
+
+    A run thus leaves all its outputs or none: a full disk at the last file leaves no
+    ``run.npz`` of a run without its ``summary.json``. The renames run with signals held
+    back (:func:`~mecanum_mj.lifecycle.deferred_signals`); a rename that fails (a target
+    turned into a folder meanwhile) removes the temporaries not yet renamed.
+    """
+
+    def __init__(self) -> None:
+        self.parts: list[PartialFile] = []
+        self.folders: list[Path] = []
+
+    def add(self, part: PartialFile) -> None:
+        """Take over a complete :class:`PartialFile`, renamed at :meth:`commit`."""
+        self.parts.append(part)
+
+    def add_folders(self, folders: list[Path]) -> None:
+        """Folders made for the set's files (deepest first), removed at :meth:`discard`
+        when left empty."""
+        self.folders[:0] = folders
+
+    def commit(self) -> None:
+        """Rename every file onto its target, in the order they were completed."""
+        with deferred_signals():
+            done = 0
+            try:
+                for part in self.parts:
+                    part._rename()
+                    done += 1
+            except BaseException:
+                self.parts = self.parts[done:]
+                self.discard()
+                raise
+
+    def discard(self) -> None:
+        """Remove every temporary, then the set's folders left empty."""
+        for part in self.parts:
+            part.temp.unlink(missing_ok=True)
+        self.parts = []
+        remove_empty(self.folders)
+        self.folders = []
+
+
+_OUTPUT_SET: contextvars.ContextVar[OutputSet | None] = contextvars.ContextVar(
+    "mecanum_mj_output_set", default=None)
+
+
+@contextlib.contextmanager
+def output_set() -> Iterator[OutputSet]:
+    """For the length of the block, every :class:`PartialFile` (so every write of this
+    module) and every folder :func:`writable_folder` makes belongs to one
+    :class:`OutputSet`: committed together when the block succeeds, discarded when it
+    raises (interrupts included). A block inside another joins the outer set."""
+    outer = _OUTPUT_SET.get()
+    if outer is not None:
+        yield outer
+        return
+    current = OutputSet()
+    token = _OUTPUT_SET.set(current)
+    try:
+        yield current
+    except BaseException:
+        _OUTPUT_SET.reset(token)
+        current.discard()
+        raise
+    _OUTPUT_SET.reset(token)
+    current.commit()
 
 
 def write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
@@ -189,37 +284,73 @@ def remove_stale(folder: str | os.PathLike[str]) -> list[Path]:
     return removed
 
 
-def writable_folder(out: str | os.PathLike[str], name: str = "--out") -> Path:
-    """Create ``out`` if needed and make sure files can be written there.
+def missing_folders(path: str | os.PathLike[str]) -> list[Path]:
+    """``path`` and those of its parents that do not exist, deepest first (what making it
+    creates). A name the system refuses (too long) counts as missing."""
+    missing = []
+    for folder in [Path(path), *Path(path).parents]:
+        try:
+            if folder.exists():
+                break
+        except OSError:
+            pass
+        missing.append(folder)
+    return missing
 
-    Raises:
-      ParameterError: the folder cannot be created or written (names ``name``, the folder
-        and why).
-    """
+
+def remove_empty(folders: list[Path]) -> None:
+    """Remove ``folders`` (deepest first) as long as they are empty."""
+    for folder in folders:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
+
+
+def _made(out: str | os.PathLike[str], name: str) -> tuple[Path, list[Path]]:
     path = Path(out)
+    created = missing_folders(path)
     try:
         path.mkdir(parents=True, exist_ok=True)
         with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-"):
             pass
     except OSError as exc:
+        remove_empty(created)
         reason = exc.strerror or type(exc).__name__
         raise ParameterError(name, str(path), f"must be a writable folder ({reason})") from None
+    return path, created
+
+
+def writable_folder(out: str | os.PathLike[str], name: str = "--out") -> Path:
+    """Create ``out`` if needed and make sure files can be written there; within an
+    :func:`output_set` the folders made belong to the set.
+
+    Raises:
+      ParameterError: the folder cannot be created or written (names ``name``, the folder
+        and why).
+    """
+    path, created = _made(out, name)
+    current = _OUTPUT_SET.get()
+    if current is not None:
+        current.add_folders(created)
     return path
 
 
 @contextlib.contextmanager
 def made_folder(out: str | os.PathLike[str], name: str = "--out") -> Iterator[Path]:
-    """:func:`writable_folder` for the length of a block: a folder this call created is
-    removed again if the block fails (any exception, interrupts included) and leaves it
-    empty."""
-    existed = Path(out).exists()
-    path = writable_folder(out, name)
+    """:func:`writable_folder` for the length of a block: the folders this call created
+    (``out`` and its missing parents, ``runs/`` of ``runs/coast``) are removed again if the
+    block fails (any exception, interrupts included) and leaves them empty; within an
+    :func:`output_set`, when the set is discarded."""
+    current = _OUTPUT_SET.get()
+    if current is not None:
+        yield writable_folder(out, name)
+        return
+    path, created = _made(out, name)
     try:
         yield path
     except BaseException:
-        if not existed:
-            with contextlib.suppress(OSError):
-                path.rmdir()  # only if empty
+        remove_empty(created)
         raise
 
 
@@ -326,7 +457,7 @@ def safe_name(name: object, default: str = "run") -> str:
     return cleaned[:100] or default
 
 
-__all__ = ["LOCK_FILE", "TEMPORARY_NAME", "FolderLock", "PartialFile", "atomic_path",
-           "claimed_folder", "json_default", "made_folder", "read_input", "read_input_bytes",
-           "remove_stale", "safe_name", "temporary_beside", "writable_folder", "write_bytes",
-           "write_json"]
+__all__ = ["LOCK_FILE", "NAME_MAX", "TEMPORARY_NAME", "FolderLock", "OutputSet", "PartialFile",
+           "atomic_path", "claimed_folder", "json_default", "made_folder", "missing_folders",
+           "output_set", "read_input", "read_input_bytes", "remove_empty", "remove_stale",
+           "safe_name", "temporary_beside", "writable_folder", "write_bytes", "write_json"]

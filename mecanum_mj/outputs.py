@@ -31,6 +31,7 @@ from mecanum_mj.files import (
     claimed_folder,
     json_default,
     made_folder,
+    output_set,
     read_input_bytes,
     safe_name,
     writable_folder,
@@ -75,11 +76,13 @@ def check_out_dir(out: str | os.PathLike[str]) -> Path:
 def output_folder(out: str | os.PathLike[str] | None) -> Iterator[Path | None]:
     """The output folder for the length of a run (:func:`mecanum_mj.files.claimed_folder`):
     locked against a second run, cleared of what a killed run left, and removed again if
-    the run fails and leaves it empty. ``None`` passes through (no outputs)."""
+    the run fails and leaves it empty. Every file the run writes there belongs to one
+    :func:`~mecanum_mj.files.output_set`: all appear when the run succeeds, none when it
+    fails. ``None`` passes through (no outputs)."""
     if out is None:
         yield None
         return
-    with claimed_folder(out, "--out") as path:
+    with claimed_folder(out, "--out") as path, output_set():
         yield path
 
 
@@ -204,8 +207,30 @@ def render_comparison(
     ``phases`` (start time [s], name) and the contact model's wheel torques.
 
     Returns the frames logged for the MCAP (at ``mcap_rate`` per second), each with its
-    camera view; ``progress`` is called with each rendered frame's time [s].
+    camera view; ``progress`` is called with each rendered frame's time [s]. The files
+    appear together or not at all (:func:`~mecanum_mj.files.output_set`).
     """
+    with output_set():
+        return _render_comparison(tracks, roller_angle, params, contact, ghost=ghost,
+                                  video=video, gif=gif, png_dir=png_dir, mcap_rate=mcap_rate,
+                                  options=options, progress=progress, phases=phases)
+
+
+def _render_comparison(
+    tracks: Mapping[str, Track],
+    roller_angle: np.ndarray,
+    params: VehicleParams,
+    contact: ContactParams,
+    *,
+    ghost: str | None,
+    video: Path | None,
+    gif: Path | None,
+    png_dir: Path | None,
+    mcap_rate: float,
+    options: Any,
+    progress: Callable[[float], None] | None,
+    phases: Sequence[tuple[float, str]],
+) -> ImageBuffer:
     from mecanum_mj import render
     from mecanum_mj.render.overlay import torque_line
 
@@ -245,13 +270,14 @@ def write_outputs(
     progress: Callable[[float], None] | None = None,
     live: LiveServer | None = None,
 ) -> dict[str, Path]:
-    """Write a comparison's files into ``out`` (see the module docstring); with ``live``,
-    the MCAP's channels are also served to the Foxglove app as they are written.
+    """Write a comparison's files into ``out`` (see the module docstring), all or none
+    (:func:`~mecanum_mj.files.output_set`); with ``live``, the MCAP's channels are also
+    served to the Foxglove app as they are written.
 
     Returns:
       Output kind -> path written.
     """
-    with made_folder(out, "--out") as folder:
+    with output_set(), made_folder(out, "--out") as folder:
         return _write_outputs(comparison, folder, log_rate=log_rate, video=video,
                               ghost=ghost, plots=plots, progress=progress, live=live)
 

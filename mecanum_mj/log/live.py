@@ -11,6 +11,7 @@ time after the first.
 from __future__ import annotations
 
 import dataclasses
+import socket
 import time
 import types
 from typing import Any
@@ -46,6 +47,19 @@ class LiveOptions:
             raise ParameterError("speed", self.speed, "must be a finite number > 0")
 
 
+def _check_host(host: str) -> None:
+    """Refuse a host that is no address of this machine (unresolvable, or one a socket
+    cannot bind), before the server blames the port for it."""
+    try:
+        family, kind, _, _, address = socket.getaddrinfo(host, None, type=socket.SOCK_STREAM)[0]
+        with socket.socket(family, kind) as probe:
+            probe.bind((address[0], 0))
+    except OSError as exc:  # socket.gaierror too
+        reason = exc.strerror or str(exc) or type(exc).__name__
+        raise ParameterError("--live-host", host, f"must be an address of this machine to "
+                             f"serve on ({reason})") from None
+
+
 class LiveServer:
     """A Foxglove WebSocket server for one run (a context manager).
 
@@ -56,6 +70,7 @@ class LiveServer:
 
     def __init__(self, options: LiveOptions | None = None, *, name: str = "mecanum-mj") -> None:
         self.options = options or LiveOptions()
+        _check_host(self.options.host)
         self._context = foxglove.Context()
         try:
             self._server = foxglove.start_server(name=name, host=self.options.host,

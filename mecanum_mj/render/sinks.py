@@ -18,7 +18,7 @@ import numpy as np
 from PIL import Image
 
 from analytic.errors import ParameterError, check_range, is_integer
-from mecanum_mj.files import PartialFile, atomic_path
+from mecanum_mj.files import PartialFile, atomic_path, temporary_beside
 from mecanum_mj.log.images import ImageFormat
 from mecanum_mj.render.frames import Frame
 
@@ -46,6 +46,11 @@ def check_target(path: str | os.PathLike[str], suffixes: tuple[str, ...], name: 
                              "choose another output path")
     if path.is_dir():
         raise ParameterError(name, str(path), "is a directory; give a file name")
+    try:  # what the writers do: a temporary beside the target (os.access trusts root)
+        temporary_beside(path).unlink()
+    except OSError as exc:
+        raise ParameterError(name, str(path), f"cannot be written in {str(parent)!r} "
+                             f"({exc.strerror or type(exc).__name__})") from None
     return path
 
 

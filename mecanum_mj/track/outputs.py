@@ -19,7 +19,7 @@ import numpy as np
 
 from analytic.control import ADAPTED, ADAPTED_UNITS
 from analytic.errors import ParameterError
-from mecanum_mj.files import write_json
+from mecanum_mj.files import output_set, write_json
 from mecanum_mj.log import ImageBuffer, write_run
 from mecanum_mj.outputs import (
     MCAP,
@@ -47,7 +47,8 @@ def ordered_tracks(result: TrackResult) -> list[Track]:
 def write_track_outputs(result: TrackResult, out: Path, *, log_rate: float = 100.0,
                         video: bool = False, plots: bool = True,
                         progress: Callable[[float], None] | None = None) -> dict[str, Path]:
-    """Write a tracking run's files into ``out`` (module docstring).
+    """Write a tracking run's files into ``out`` (module docstring), all or none
+    (:func:`~mecanum_mj.files.output_set`).
 
     Raises:
       ParameterError: ``video`` without the contact model among the plants.
@@ -55,7 +56,14 @@ def write_track_outputs(result: TrackResult, out: Path, *, log_rate: float = 100
     Returns:
       Output kind -> path written.
     """
-    out = check_out_dir(out)
+    with output_set():
+        return _write_track_outputs(result, check_out_dir(out), log_rate=log_rate,
+                                    video=video, plots=plots, progress=progress)
+
+
+def _write_track_outputs(result: TrackResult, out: Path, *, log_rate: float, video: bool,
+                         plots: bool, progress: Callable[[float], None] | None
+                         ) -> dict[str, Path]:
     spec = result.spec
     tracks = ordered_tracks(result)
     contact = result.runs.get(CONTACT)
