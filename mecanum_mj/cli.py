@@ -366,6 +366,8 @@ def _cmd_track(args: argparse.Namespace) -> int:
                              "--plants")
     if args.video and not args.out:
         args.out = "runs/track"
+    if args.out:  # the MCAP's samples, refused before the runs rather than after them
+        check_samples("--log-rate", args.log_rate, specs[0].duration, args.log_rate)
     results = []
     with output_folder(args.out or None) as out:
         for spec in specs:

@@ -18,7 +18,7 @@ import numpy as np
 from PIL import Image
 
 from analytic.errors import ParameterError, check_range, is_integer
-from mecanum_mj.files import PartialFile, atomic_path, temporary_beside
+from mecanum_mj.files import NAME_MAX, PartialFile, atomic_path, temporary_beside
 from mecanum_mj.log.images import ImageFormat
 from mecanum_mj.render.frames import Frame
 
@@ -44,6 +44,8 @@ def check_target(path: str | os.PathLike[str], suffixes: tuple[str, ...], name: 
     if not os.access(parent, os.W_OK | os.X_OK):
         raise ParameterError(name, str(path), f"directory {str(parent)!r} is not writable; "
                              "choose another output path")
+    if len(path.name.encode()) > NAME_MAX:
+        raise ParameterError(name, str(path), f"its name is longer than {NAME_MAX} bytes")
     if path.is_dir():
         raise ParameterError(name, str(path), "is a directory; give a file name")
     try:  # what the writers do: a temporary beside the target (os.access trusts root)

@@ -292,10 +292,20 @@ def build_track(parts: Mapping[str, Mapping[str, Value]], plants: tuple[str, ...
     preset = contact_fields.pop(PRESET_KEY.partition(".")[2], DEFAULT_PRESET)
     contact = contact_for(str(preset), loop, **contact_fields)
     duration = scen.get("duration")
-    return TrackSpec(path=str(scen.get("path", "tour")), controller=kind,
-                     design_form=str(scen.get("design_form", "corrected_rollers")),
-                     plants=plants, loop=loop, gains=gains, params=vehicle, contact=contact,
-                     t_end=None if duration is None else float(duration))
+    try:
+        return TrackSpec(path=str(scen.get("path", "tour")), controller=kind,
+                         design_form=str(scen.get("design_form", "corrected_rollers")),
+                         plants=plants, loop=loop, gains=gains, params=vehicle,
+                         contact=contact, t_end=None if duration is None else float(duration))
+    except ParameterError as exc:  # the spec's checks of work, named by the sweep's keys
+        if exc.name not in _TRACK_KEYS:
+            raise
+        raise ParameterError(_TRACK_KEYS[exc.name], exc.value, exc.valid) from None
+
+
+_TRACK_KEYS = {"t_end": "scenario.duration", "path": "scenario.path",
+               "control_rate": "control.control_rate"}
+"""The sweep key of each :class:`~mecanum_mj.track.TrackSpec` field its checks name."""
 
 
 def resolve_point(params: Mapping[str, Value], *, plants: tuple[str, ...] = ("contact",)

@@ -4,6 +4,7 @@ CSV file of ``t,x,y,theta`` (:func:`analytic.paths.read_path_csv`)."""
 from __future__ import annotations
 
 import enum
+import os
 from pathlib import Path
 
 from analytic.errors import ParameterError
@@ -31,14 +32,15 @@ def desired_path(spec: str) -> DesiredPath:
 
     Raises:
       ParameterError: neither a built-in name nor an existing file (the message lists the
-        names), or a CSV with a bad header or row (file, line and column).
+        names), not a regular file, or a CSV with a bad header or row (file, line and
+        column).
     """
     if spec in PATH_NAMES:
         name = PathName(spec)
         if name is PathName.TOUR:
             return tour_path()
         return CirclePath() if name is PathName.CIRCLE else FigureEightPath()
-    if not Path(spec).is_file():
+    if not os.path.lexists(spec):  # what exists is read, or refused as not a regular file
         raise ParameterError("path", spec, f"must be one of {', '.join(PATH_NAMES)} or a CSV "
                              "file of t,x,y,theta")
     return read_path_csv(spec)
