@@ -251,6 +251,60 @@ def test_a_full_disk_while_the_mcap_is_finished_leaves_no_part_file(tmp_path, mo
     assert not (out / "run.mcap").exists()
 
 
+@pytest.mark.parametrize(
+    ("target", "argv"),
+    [
+        # The last file of one run (its summary.json), once run.npz, the MCAP and the
+        # figures are complete.
+        ("mecanum_mj.outputs:", ["modes", "--mode", "north", *SHORT]),
+        # The summary of several runs, once every run's folder is complete.
+        ("mecanum_mj.files:", ["modes", "--mode", "north", "east", *SHORT]),
+        ("mecanum_mj.track.outputs:", ["track", "circle", "--plants", "lin_shih",
+                                       "--duration", "0.2"]),
+    ],
+    ids=["modes-one", "modes-two", "track"],
+)
+def test_a_full_disk_at_the_last_file_leaves_no_output_at_all(tmp_path, monkeypatch, capsys,
+                                                              target, argv):
+    _no_space(monkeypatch, target, "write_json")
+    out = tmp_path / "out"
+    proc = _main(capsys, *argv, "--out", str(out))
+    assert_one_line(proc, ExitStatus.FAILED, "no space left on device")
+    assert not out.exists(), sorted(p.name for p in out.rglob("*"))  # all or nothing
+
+
+def test_a_full_disk_at_the_gif_leaves_no_video_either(tmp_path, monkeypatch, capsys):
+    if not _gl_works():
+        pytest.skip("no headless GL backend")
+    run = tmp_path / "coast"
+    assert _main(capsys, "coast", *SHORT, "--out", str(run)).returncode == 0
+    before = sorted(p.name for p in run.iterdir())
+    _no_space(monkeypatch, "PIL.Image:Image", "save")  # the GIF is saved after the MP4
+    proc = _main(capsys, "render", str(run), "--width", "32", "--height", "32", "--fps", "5",
+                 "--video", str(run / "v.mp4"), "--gif", str(run / "v.gif"), "--png-dir",
+                 str(tmp_path / "frames" / "png"))
+    assert_one_line(proc, ExitStatus.FAILED, "no space left on device")
+    assert sorted(p.name for p in run.iterdir()) == before
+    assert not (tmp_path / "frames").exists()  # nor the folders made for the frames
+
+
+def test_a_failed_run_into_the_default_folder_leaves_no_runs_folder(tmp_path, monkeypatch,
+                                                                    capsys):
+    from analytic.errors import SimulationError
+
+    def diverge(*args, **kwargs):
+        raise SimulationError("diverged at t = 0 s (injected)")
+
+    import importlib
+
+    monkeypatch.setattr(importlib.import_module("mecanum_mj.compare"), "compare", diverge)
+    monkeypatch.chdir(tmp_path)
+    for argv in (["coast", *SHORT], ["modes", "--mode", "north", *SHORT, "--video"]):
+        proc = _main(capsys, *argv)  # runs/coast and runs/modes by default
+        assert_one_line(proc, ExitStatus.FAILED, "injected")
+        assert not list(tmp_path.iterdir())
+
+
 def _small_tmpfs(tmp_path: Path, size: str) -> Path:
     folder = tmp_path / "tmpfs"
     folder.mkdir()

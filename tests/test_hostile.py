@@ -322,6 +322,30 @@ def test_hostile_command_line(files, capsys, argv, status, fragment):
     assert _listing(files) == before  # nothing written, nothing left behind
 
 
+def test_every_command_has_its_hostile_cases():
+    from mecanum_mj.cli import _COMMANDS
+
+    counts = {name: sum(1 for argv, _, _ in CLI_CASES if argv[:1] == [name])
+              for name in _COMMANDS}
+    # A handful each at least: a usage error, a bound, a bad file or folder.
+    assert min(counts.values()) >= 5, counts
+
+
+def test_a_controller_refuses_a_sample_beyond_what_its_log_holds(monkeypatch):
+    import analytic.control.base as base
+    from analytic.control import make_controller
+    from analytic.paths import CirclePath
+
+    monkeypatch.setattr(base, "MAX_SAMPLES", 3)  # the bound made small enough to reach
+    controller = make_controller("adaptive", CirclePath())
+    period, start = controller.loop.period, np.concatenate([CirclePath().start, np.zeros(3)])
+    for k in range(3):
+        controller.torque(k * period, start)
+    with pytest.raises(ParameterError, match="logs at most 3 samples"):
+        controller.torque(3 * period, start)
+    assert controller.log().estimates.shape == (3, len(controller.estimate_names))
+
+
 def test_a_csv_saved_with_a_byte_order_mark_is_read(files):
     from mecanum_mj.scenarios import read_torque_csv
 
@@ -397,6 +421,85 @@ def _write_run(**kw):
         track = Track(name="contact", t=t, q=z3, qdot=z3, phi=z4, phidot=z4, tau=z4)
         return write_run(kw.pop("path", "/tmp/never.mcap"), [track], params=VehicleParams(),
                          **kw)
+
+    return call
+
+
+def _track(**kw):
+    def call():
+        from mecanum_mj.track import TrackSpec
+
+        loop = kw.pop("loop", None)
+        if loop is not None:
+            from analytic.control import LoopSettings
+
+            kw["loop"] = LoopSettings(**loop)
+        return TrackSpec(**kw)
+
+    return call
+
+
+def _run_tracking(**kw):
+    def call():
+        from mecanum_mj.track import TrackSpec, run_tracking
+
+        return run_tracking(TrackSpec(**kw))
+
+    return call
+
+
+def _controller(kind: str, **loop):
+    def call():
+        from analytic.control import LoopSettings, make_controller
+        from analytic.paths import CirclePath
+
+        return make_controller(kind, CirclePath(), loop=LoopSettings(**loop))
+
+    return call
+
+
+def _closed_loop(**kw):
+    def call():
+        from analytic.closed_loop import run_closed_loop
+        from analytic.control import make_controller
+        from analytic.paths import CirclePath
+
+        return run_closed_loop(make_controller("computed_torque", CirclePath()), **kw)
+
+    return call
+
+
+def _plant_steps(name: str, steps: int):
+    """A plant of mecanum_mj.track asked for ``steps`` steps in one advance, which is
+    refused before the first one."""
+    def call():
+        from analytic.params import VehicleParams
+        from mecanum_mj.model.params import ContactParams
+        from mecanum_mj.track import make_plant
+
+        plant = make_plant(name, VehicleParams(), contact=ContactParams.preset("fast"))
+        plant.start(np.zeros(3), np.zeros(3))
+        plant.advance(np.zeros(4), 1)
+        return plant.advance(np.zeros(4), steps)
+
+    return call
+
+
+def _reduced_plant_steps(steps: int):
+    def call():
+        from analytic.params import VehicleParams
+        from analytic.plant import ReducedPlant
+
+        return ReducedPlant(VehicleParams()).advance(np.zeros(4), steps)
+
+    return call
+
+
+def _finite_rollers(**kw):
+    def call():
+        from analytic.finite_rollers import simulate_finite_rollers
+
+        return simulate_finite_rollers(**kw)
 
     return call
 
@@ -490,6 +593,27 @@ API_CASES: list[tuple[Any, str]] = [
     (_sweep(workers="2"), "workers"),
     (_sweep(scheduler="notanaddress"), "--scheduler"),
     (_sweep(out="/proc/never"), "out_dir"),
+    # Tracking, the plants and the controllers: every bound before any work.
+    (_run_tracking(path="circle", t_end=1e9), "t_end=1000000000.0 is invalid: asks for "
+     "4e+12 steps"),
+    (_track(loop={"control_rate": 1e9}), "control_rate=1000000000.0 is invalid: must lie in"),
+    (_track(path="circle", plants=("lin_shih",), t_end=0.5, loop={"control_rate": 1e-3}),
+     "control_rate=0.001 is invalid: must lie in [2, 1000] Hz"),
+    (_track(path="circle", plants=("finite_rollers",), loop={"control_rate": 1e9}),
+     "at most 2e+06 samples"),
+    (_track(path="circle", plants=("finite_rollers",), t_end=1e5), "asks for 2.5e+07 steps"),
+    (_track(path="circle", t_end=0), "t_end"),
+    (_track(path="nowhere.csv"), "path='nowhere.csv'"),
+    (_controller("adaptive", control_rate=1e9), "control_rate=1000000000.0 is invalid: asks "
+     "for 9.5e+09 samples"),
+    (_controller("feedforward", control_rate=1e9), "control_rate"),
+    (_closed_loop(t_end=1e9), "t_end=1000000000.0 is invalid: asks for 1e+12 steps"),
+    (_reduced_plant_steps(10**8), "steps=100000000 is invalid: asks for 1e+08 steps"),
+    (_plant_steps("lin_shih", 10**8), "steps=100000000 is invalid: asks for 1e+08 steps "
+     "since the start (1 taken"),
+    (_plant_steps("finite_rollers", 10**8), "asks for 1e+08 steps since the start"),
+    (_plant_steps("contact", 10**8), "asks for 1e+08 steps since the start"),
+    (_finite_rollers(t_end=1e6), "bound"),
 ]
 
 
