@@ -15,8 +15,10 @@ The policy, the same for every command (:func:`run_command`):
 
 One cleanup path: SIGINT and SIGTERM both raise :class:`Interrupted`, a
 ``KeyboardInterrupt``, in the main thread, so they unwind exactly like an exception: every
-:class:`~mecanum_mj.files.PartialFile` is discarded, output folders the run created and
-left empty are removed (:func:`mecanum_mj.files.claimed_folder`), pool workers are stopped
+:class:`~mecanum_mj.files.PartialFile` is discarded, with the run's whole
+:func:`~mecanum_mj.files.output_set` (a failed run leaves none of its outputs), output
+folders the run created and left empty are removed (:func:`mecanum_mj.files.claimed_folder`,
+their parents too), pool workers are stopped
 (:mod:`mecanum_mj.sweep.execute`). A second signal during that unwinding is noted and not
 raised, so cleanup runs to its end; :func:`deferred_signals` holds signals back over a
 critical section (finishing an MCAP file) the same way. What a SIGKILL leaves behind is
