@@ -105,7 +105,7 @@ def test_malformed_csv_one_line_no_output(capsys, tmp_path):
     bad.write_text("t,tau1,tau2,tau3,tau4\n0,0,0,0,0\n0,1,1,1,1\n")
     out_dir = tmp_path / "out"
     code, _, err = _run(capsys, "csv", str(bad), "--out", str(out_dir))
-    assert code == 2 and "bad.csv:3 t" in err and len(err.strip().splitlines()) == 1
+    assert code == 2 and "bad.csv:3 column 1 (t)" in err and len(err.strip().splitlines()) == 1
     assert not out_dir.exists() or not any(out_dir.iterdir())
 
 

@@ -202,8 +202,8 @@ def test_track_command_json_per_design_form(capsys) -> None:
     (["nowhere"], "path='nowhere'"),
     (["circle", "--gain", "omega_position=-2"], "omega_position=-2.0"),
     (["circle", "--gain", "bogus=1"], "omega_position, zeta_position"),
-    (["circle", "--control-rate", "8000"], "must not exceed the physics rate"),
-    (["circle", "--torque-limit", "0"], "torque_limit"),
+    (["circle", "--control-rate", "8000"], "at most the physics rate of lin_shih"),
+    (["circle", "--torque-limit", "0"], "--torque-limit"),
     (["circle", "--noise", "-1"], "position_std"),
     (["circle", "--plants", "lin_shih", "--video"], "--video"),
 ])
