@@ -150,9 +150,9 @@ class TrackSpec:
         4. each plant's steps as run: K = ceil(duration / T) periods of T / dt steps.
         """
         duration, rate, period = self.duration, self.loop.control_rate, self.loop.period
-        length = ("t_end", self.t_end) if self.t_end is not None else ("path", self.path)
+        blame, value = ("t_end", self.t_end) if self.t_end is not None else ("path", self.path)
         for plant in self.plants:
-            check_steps(*length, duration, max_plant_dt(plant, self.contact))
+            check_steps(blame, value, duration, max_plant_dt(plant, self.contact))
         # finite_rollers steps at the control period when it is shorter than its own step.
         physics = {p: 1.0 / max_plant_dt(p, self.contact) for p in self.plants
                    if p != FINITE_ROLLERS}
@@ -170,7 +170,7 @@ class TrackSpec:
         for plant in self.plants:
             dt = plant_dt(plant, self.contact, period)
             self.loop.substeps(dt)  # a period that is not a whole number of steps
-            check_steps(*length, periods * period, dt)
+            check_steps(blame, value, periods * period, dt)
 
     @property
     def name(self) -> str:
