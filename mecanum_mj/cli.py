@@ -578,8 +578,13 @@ def _check_work(args: argparse.Namespace, scenario: Any, contact: Any) -> None:
         raise ParameterError("--duration", duration,
                              f"must be at least one recording interval ({RECORD_DT:g} s)")
     timestep = contact.solver.timestep
-    blame = "--timestep" if getattr(args, "timestep", None) is not None else "--duration"
-    check_steps(blame, timestep if blame == "--timestep" else duration, duration, timestep)
+    if getattr(args, "timestep", None) is not None:
+        blame, value = "--timestep", timestep
+    elif args.command == "csv" and args.duration is None:  # the file's last time sets it
+        blame, value = "csv", args.file
+    else:
+        blame, value = "--duration", duration
+    check_steps(blame, value, duration, timestep)
     if getattr(args, "out", None):
         check_samples("--log-rate", args.log_rate, duration, args.log_rate)
 

@@ -37,6 +37,7 @@ FILES: dict[str, bytes | str | None] = {
     "words.csv": CSV_HEADER + "zero,0,0,0,0\n",
     "short.csv": CSV_HEADER + "0,0,0\n",
     "negdur.csv": CSV_HEADER + "-1,0,0,0,0\n",
+    "late.csv": CSV_HEADER + "0,0,0,0,0\n3000,0,0,0,0\n",
     "bom.csv": "\ufeff" + CSV_HEADER + "0,0.1,0.1,0.1,0.1\n0.1,0.1,0.1,0.1,0.1\n",
     "binary.toml": b"\x00\x01\x02\xff\xfe" * 50,
     "latin1.toml": '[sweep]\nname = "caf\xe9"\n'.encode("latin-1"),
@@ -179,6 +180,8 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
     (["csv", "{dir}/loop.csv"], BAD, "cannot be read"),
     (["csv", "{dir}/bom.csv", "--duration", "1e-6"], BAD, "at least one recording interval"),
     (["csv", "{dir}/bom.csv", "--duration", "1e9"], BAD, "duration"),
+    (["csv", "{dir}/late.csv"], BAD, "late.csv' is invalid: asks for 1.2e+07 steps"),
+    (["csv", "{dir}/late.csv", "--timestep", "1e-4"], BAD, "--timestep"),
     # Render.
     (["render"], BAD, "run"),
     (["render", "{dir}/nowhere"], BAD, "cannot be read"),

@@ -160,7 +160,8 @@ class TrackSpec:
         for p, r in physics.items():
             if r < top:
                 top, why = r, f"at most the physics rate of {p}"
-        if not (1.0 / duration <= rate <= top):
+        # 1e-9 relative: the rounding the runner allows in counting periods and substeps.
+        if not (1.0 / duration <= rate * (1 + 1e-9) and rate <= top * (1 + 1e-9)):
             raise ParameterError("control_rate", rate,
                                  f"must lie in [{1.0 / duration:.6g}, {top:.6g}] Hz for a "
                                  f"{duration:g} s run: at least one control period in it, "
