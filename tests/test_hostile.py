@@ -325,6 +325,31 @@ def test_hostile_command_line(files, capsys, argv, status, fragment):
     assert _listing(files) == before  # nothing written, nothing left behind
 
 
+BOUND_CASES = [c for c in CLI_CASES if c[0][:1] == ["track"]
+               and any(w in c[2] for w in ("asks for", "must lie in", "samples",
+                                           "--control-rate=", "physics rate"))]
+"""The tracking cases refused by a bound of :mod:`analytic.bounds`."""
+
+
+@pytest.mark.parametrize(("argv", "status", "fragment"), BOUND_CASES,
+                         ids=[" ".join(c[0])[:60] for c in BOUND_CASES])
+def test_track_bounds_refuse_before_any_controller_or_plant_exists(files, capsys, monkeypatch,
+                                                                   argv, status, fragment):
+    import analytic.control.base as base
+    import mecanum_mj.track.runner as runner
+
+    def worked(*args, **kwargs):
+        raise AssertionError("work started before the refusal")
+
+    # Where the work (and the memory) begins: the controller's table, then the plants.
+    monkeypatch.setattr(base.Controller, "reset", worked)
+    monkeypatch.setattr(runner, "make_plant", worked)
+    assert len(BOUND_CASES) >= 6  # the duration, both rate ends, the path, the samples
+    code = _status(_argv(argv, files))
+    err = capsys.readouterr().err
+    assert code == status and fragment in err and "work started" not in err, err
+
+
 def test_every_command_has_its_hostile_cases():
     from mecanum_mj.cli import _COMMANDS
 
@@ -498,6 +523,16 @@ def _reduced_plant_steps(steps: int):
     return call
 
 
+def _track_point(**kw):
+    def call():
+        from mecanum_mj.sweep.space import resolve_point
+
+        return resolve_point({"scenario.kind": "track", "scenario.path": "circle", **kw},
+                             plants=("contact", "lin_shih"))
+
+    return call
+
+
 def _finite_rollers(**kw):
     def call():
         from analytic.finite_rollers import simulate_finite_rollers
@@ -617,6 +652,9 @@ API_CASES: list[tuple[Any, str]] = [
     (_plant_steps("finite_rollers", 10**8), "asks for 1e+08 steps since the start"),
     (_plant_steps("contact", 10**8), "asks for 1e+08 steps since the start"),
     (_finite_rollers(t_end=1e6), "bound"),
+    (_track_point(**{"scenario.duration": 1e9}), "scenario.duration=1000000000.0 is invalid: "
+     "asks for 4e+12 steps"),
+    (_track_point(**{"control.control_rate": 1e9}), "control.control_rate"),
 ]
 
 
