@@ -24,7 +24,9 @@ errors as float64) [bytes], for the message of a refused log rate."""
 def check_steps(name: str, value: object, duration: float, timestep: float) -> None:
     """Refuse a run of more than :data:`MAX_STEPS` steps of ``timestep`` over ``duration``."""
     check_work(name, value, duration / timestep, MAX_STEPS,
-               f"steps (duration {duration:g} s / timestep {timestep:g} s)")
+               f"steps (duration {duration:g} s / timestep {timestep:g} s)",
+               valid=f"a duration of at most {MAX_STEPS * timestep:.6g} s at this timestep, "
+                     f"or a timestep of at least {duration / MAX_STEPS:.3g} s")
 
 
 def check_samples(name: str, value: object, duration: float, rate: float) -> None:
@@ -33,14 +35,17 @@ def check_samples(name: str, value: object, duration: float, rate: float) -> Non
     count = duration * rate
     check_work(name, value, count, MAX_SAMPLES,
                f"samples (duration {duration:g} s x {rate:g} Hz, about "
-               f"{count * BYTES_PER_SAMPLE / 1e9:.3g} GB)")
+               f"{count * BYTES_PER_SAMPLE / 1e9:.3g} GB)",
+               valid=f"a rate of at most {MAX_SAMPLES / duration:.6g} Hz for this duration, "
+                     f"or a duration of at most {MAX_SAMPLES / rate:.6g} s at this rate")
 
 
 def check_more_steps(name: str, taken: int, more: int) -> None:
     """Refuse advancing a plant (a stepped model, one call at a time) by ``more`` steps
     when it has taken ``taken`` since its start: no run passes :data:`MAX_STEPS` in all."""
     check_work(name, more, taken + more, MAX_STEPS,
-               f"steps since the start ({taken} taken, {more} more)")
+               f"steps since the start ({taken} taken, {more} more)",
+               valid=f"at most {MAX_STEPS - taken} more steps")
 
 
 __all__ = ["BYTES_PER_SAMPLE", "MAX_SAMPLES", "MAX_STEPS", "check_more_steps", "check_samples",

@@ -94,7 +94,8 @@ def float_array(name: str, value: Any, what: str = "numbers") -> np.ndarray:
         raise ParameterError(name, value, f"must be {what}") from None
 
 
-def check_work(name: str, value: Any, count: float, bound: float, what: str) -> None:
+def check_work(name: str, value: Any, count: float, bound: float, what: str, *,
+               valid: str = "") -> None:
     """Refuse, before any work, a request of ``count`` units of work (steps, samples,
     points) above ``bound``, naming the bound.
 
@@ -105,10 +106,12 @@ def check_work(name: str, value: Any, count: float, bound: float, what: str) -> 
       bound: The most accepted.
       what: The unit of work and how it was counted, e.g. "contact steps (duration /
         timestep)".
+      valid: What values are valid, said after the bound (e.g. "at most 2500 s at this
+        timestep").
     """
     if not count <= bound:
         raise ParameterError(name, value, f"asks for {count:.3g} {what}, above the bound of "
-                             f"{bound:.3g}")
+                             f"{bound:.3g}" + (f"; valid: {valid}" if valid else ""))
 
 
 P = ParamSpec("P")
