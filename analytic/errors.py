@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import inspect
 import math
 import numbers
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
 from typing import Any, ParamSpec, TypeVar
 
 import numpy as np
@@ -112,6 +113,19 @@ def check_work(name: str, value: Any, count: float, bound: float, what: str, *,
     if not count <= bound:
         raise ParameterError(name, value, f"asks for {count:.3g} {what}, above the bound of "
                              f"{bound:.3g}" + (f"; valid: {valid}" if valid else ""))
+
+
+@contextlib.contextmanager
+def parameters_named(names: Mapping[str, str]) -> Iterator[None]:
+    """Within the block, a :class:`ParameterError` of a parameter in ``names`` is raised
+    again under the name it maps to (the command-line option or the sweep key that set
+    it: ``t_end`` as ``--duration``), its value and valid range unchanged."""
+    try:
+        yield
+    except ParameterError as exc:
+        if exc.name not in names:
+            raise
+        raise ParameterError(names[exc.name], exc.value, exc.valid) from None
 
 
 P = ParamSpec("P")

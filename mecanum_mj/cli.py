@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from analytic.bounds import check_samples, check_steps
-from analytic.errors import ParameterError
+from analytic.errors import ParameterError, parameters_named
 from analytic.forms import FORMS
 from analytic.layout import LAYOUT_NAMES
 from analytic.modes import MODE_NAMES
@@ -292,7 +292,7 @@ def _track_specs(args: argparse.Namespace) -> list[Any]:
     position, heading, velocity, yaw_rate = noise_std
     noise = SensorNoise(position_std=position, heading_std=heading, velocity_std=velocity,
                         yaw_rate_std=yaw_rate, seed=args.seed)
-    with _track_options():
+    with parameters_named(_TRACK_OPTIONS):
         loop = LoopSettings(control_rate=args.control_rate, torque_limit=args.torque_limit,
                             noise=noise)
     friction = float(TOUR_FRICTION if args.friction is None else args.friction)
@@ -302,7 +302,7 @@ def _track_specs(args: argparse.Namespace) -> list[Any]:
     gains = _gains(args.controller, args.gain)
     contact = contact_for(args.contact_preset, loop)
     plants = tuple(args.plants) if args.plants else DEFAULT_PLANTS
-    with _track_options():
+    with parameters_named(_TRACK_OPTIONS):
         return [TrackSpec(path=args.path, controller=args.controller, design_form=design,
                           plants=plants, loop=loop, gains=gains, params=params,
                           contact=contact, t_end=args.duration)
@@ -315,16 +315,6 @@ _TRACK_OPTIONS = {"t_end": "--duration", "control_rate": "--control-rate",
 :class:`~analytic.control.LoopSettings` they set, for messages."""
 
 
-@contextlib.contextmanager
-def _track_options() -> Iterator[None]:
-    """A ParameterError of a field the command line sets is raised again naming the
-    option (``t_end`` as ``--duration``)."""
-    try:
-        yield
-    except ParameterError as exc:
-        if exc.name not in _TRACK_OPTIONS:
-            raise
-        raise ParameterError(_TRACK_OPTIONS[exc.name], exc.value, exc.valid) from None
 
 
 _TRACK_HEADER = ["design", "plant", "RMS pos mm", "max pos mm", "RMS head deg",

@@ -35,7 +35,7 @@ from analytic.control import (
     LoopSettings,
     SensorNoise,
 )
-from analytic.errors import MecanumError, ParameterError
+from analytic.errors import MecanumError, ParameterError, parameters_named
 from analytic.forms import FORMS
 from analytic.params import NUM_WHEELS, VehicleParams
 from mecanum_mj import scenarios
@@ -292,15 +292,11 @@ def build_track(parts: Mapping[str, Mapping[str, Value]], plants: tuple[str, ...
     preset = contact_fields.pop(PRESET_KEY.partition(".")[2], DEFAULT_PRESET)
     contact = contact_for(str(preset), loop, **contact_fields)
     duration = scen.get("duration")
-    try:
+    with parameters_named(_TRACK_KEYS):  # the spec's checks of work, by the sweep's keys
         return TrackSpec(path=str(scen.get("path", "tour")), controller=kind,
                          design_form=str(scen.get("design_form", "corrected_rollers")),
                          plants=plants, loop=loop, gains=gains, params=vehicle,
                          contact=contact, t_end=None if duration is None else float(duration))
-    except ParameterError as exc:  # the spec's checks of work, named by the sweep's keys
-        if exc.name not in _TRACK_KEYS:
-            raise
-        raise ParameterError(_TRACK_KEYS[exc.name], exc.value, exc.valid) from None
 
 
 _TRACK_KEYS = {"t_end": "scenario.duration", "path": "scenario.path",
