@@ -326,6 +326,7 @@ def test_a_real_full_disk_is_named_and_leaves_no_partial_file(tmp_path, video):
         assert_one_line(proc, ExitStatus.FAILED, "no space left on device")
         assert "Broken pipe" not in proc.stderr and "FFMPEG" not in proc.stderr
         assert_clean(out)
+        assert not out.exists()  # no output of the failed run, nor the folder it made
     finally:
         subprocess.run(["umount", str(disk)], check=False)
 
