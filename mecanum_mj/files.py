@@ -299,12 +299,11 @@ def missing_folders(path: str | os.PathLike[str]) -> list[Path]:
 
 
 def remove_empty(folders: list[Path]) -> None:
-    """Remove ``folders`` (deepest first) as long as they are empty."""
+    """Remove those of ``folders`` (deepest first, so a parent after its children) that
+    are empty."""
     for folder in folders:
-        try:
+        with contextlib.suppress(OSError):
             folder.rmdir()
-        except OSError:
-            return
 
 
 def _made(out: str | os.PathLike[str], name: str) -> tuple[Path, list[Path]]:
