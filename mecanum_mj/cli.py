@@ -315,8 +315,6 @@ _TRACK_OPTIONS = {"t_end": "--duration", "control_rate": "--control-rate",
 :class:`~analytic.control.LoopSettings` they set, for messages."""
 
 
-
-
 _TRACK_HEADER = ["design", "plant", "RMS pos mm", "max pos mm", "RMS head deg",
                  "max head deg", "RMS tau N m", "peak tau N m", "saturated"]
 
