@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from analytic.bounds import check_samples, check_steps
-from analytic.errors import ParameterError
+from analytic.errors import ParameterError, parameters_named
 from analytic.forms import FORMS
 from analytic.layout import LAYOUT_NAMES
 from analytic.modes import MODE_NAMES
@@ -292,8 +292,9 @@ def _track_specs(args: argparse.Namespace) -> list[Any]:
     position, heading, velocity, yaw_rate = noise_std
     noise = SensorNoise(position_std=position, heading_std=heading, velocity_std=velocity,
                         yaw_rate_std=yaw_rate, seed=args.seed)
-    loop = LoopSettings(control_rate=args.control_rate, torque_limit=args.torque_limit,
-                        noise=noise)
+    with parameters_named(_TRACK_OPTIONS):
+        loop = LoopSettings(control_rate=args.control_rate, torque_limit=args.torque_limit,
+                            noise=noise)
     friction = float(TOUR_FRICTION if args.friction is None else args.friction)
     params = VehicleParams().replace(f=(friction,) * NUM_WHEELS)
     if args.rollers is not None:
@@ -301,10 +302,17 @@ def _track_specs(args: argparse.Namespace) -> list[Any]:
     gains = _gains(args.controller, args.gain)
     contact = contact_for(args.contact_preset, loop)
     plants = tuple(args.plants) if args.plants else DEFAULT_PLANTS
-    return [TrackSpec(path=args.path, controller=args.controller, design_form=design,
-                      plants=plants, loop=loop, gains=gains, params=params, contact=contact,
-                      t_end=args.duration)
-            for design in (args.design_form or ["corrected_rollers"])]
+    with parameters_named(_TRACK_OPTIONS):
+        return [TrackSpec(path=args.path, controller=args.controller, design_form=design,
+                          plants=plants, loop=loop, gains=gains, params=params,
+                          contact=contact, t_end=args.duration)
+                for design in (args.design_form or ["corrected_rollers"])]
+
+
+_TRACK_OPTIONS = {"t_end": "--duration", "control_rate": "--control-rate",
+                  "torque_limit": "--torque-limit"}
+"""The options of ``track`` by the field of :class:`~mecanum_mj.track.TrackSpec` or
+:class:`~analytic.control.LoopSettings` they set, for messages."""
 
 
 _TRACK_HEADER = ["design", "plant", "RMS pos mm", "max pos mm", "RMS head deg",
@@ -346,6 +354,8 @@ def _cmd_track(args: argparse.Namespace) -> int:
                              "--plants")
     if args.video and not args.out:
         args.out = "runs/track"
+    if args.out:  # the MCAP's samples, refused before the runs rather than after them
+        check_samples("--log-rate", args.log_rate, specs[0].duration, args.log_rate)
     results = []
     with output_folder(args.out or None) as out:
         for spec in specs:
@@ -556,8 +566,13 @@ def _check_work(args: argparse.Namespace, scenario: Any, contact: Any) -> None:
         raise ParameterError("--duration", duration,
                              f"must be at least one recording interval ({RECORD_DT:g} s)")
     timestep = contact.solver.timestep
-    blame = "--timestep" if getattr(args, "timestep", None) is not None else "--duration"
-    check_steps(blame, timestep if blame == "--timestep" else duration, duration, timestep)
+    if getattr(args, "timestep", None) is not None:
+        blame, value = "--timestep", timestep
+    elif args.command == "csv" and args.duration is None:  # the file's last time sets it
+        blame, value = "csv", args.file
+    else:
+        blame, value = "--duration", duration
+    check_steps(blame, value, duration, timestep)
     if getattr(args, "out", None):
         check_samples("--log-rate", args.log_rate, duration, args.log_rate)
 
@@ -636,9 +651,13 @@ def _cmd_csv(args: argparse.Namespace) -> int:
 
 def _cmd_render(args: argparse.Namespace) -> int:
     from mecanum_mj import render
-    from mecanum_mj.files import safe_name
+    from mecanum_mj.files import made_folder, output_set, safe_name
     from mecanum_mj.outputs import load_arrays, render_comparison
+    from mecanum_mj.render.sinks import check_target
 
+    for option, path, suffix in (("--video", args.video, ".mp4"), ("--gif", args.gif, ".gif")):
+        if path:
+            check_target(path, (suffix,), name=option)
     tracks, rollers, params, contact, scenario = load_arrays(args.run)
     ghost = None if args.ghost == "none" else args.ghost
     if ghost is not None and ghost not in tracks:
@@ -647,12 +666,6 @@ def _cmd_render(args: argparse.Namespace) -> int:
     if not (args.video or args.gif or args.png_dir):
         base = Path(args.run) if Path(args.run).is_dir() else Path(args.run).parent
         args.video = str(base / f"{safe_name(scenario.get('name', 'run'))}.mp4")
-    if args.png_dir:
-        try:
-            Path(args.png_dir).mkdir(parents=True, exist_ok=True)
-        except OSError as exc:
-            raise ParameterError("--png-dir", args.png_dir,
-                                 f"must be a folder that can be created ({exc.strerror})") from None
     t = tracks["contact"].t
     check_samples("--fps", args.fps, float(t[-1] - t[0]), args.fps)
     options = render.RenderOptions(width=args.width, height=args.height, fps=args.fps,
@@ -661,10 +674,16 @@ def _cmd_render(args: argparse.Namespace) -> int:
     from mecanum_mj.scenarios import tour
 
     phases = tour().phase_starts() if scenario.get("kind") == "tour" else ()
-    render_comparison(tracks, rollers, params, contact, ghost=ghost, phases=phases,
-                      video=Path(args.video) if args.video else None,
-                      gif=Path(args.gif) if args.gif else None,
-                      png_dir=Path(args.png_dir) if args.png_dir else None, options=options)
+    # Every output of the render appears when all are complete, or none (and no folder
+    # made for the frames) when it fails.
+    with output_set(), contextlib.ExitStack() as stack:
+        if args.png_dir:
+            stack.enter_context(made_folder(args.png_dir, "--png-dir"))
+        render_comparison(tracks, rollers, params, contact, ghost=ghost, phases=phases,
+                          video=Path(args.video) if args.video else None,
+                          gif=Path(args.gif) if args.gif else None,
+                          png_dir=Path(args.png_dir) if args.png_dir else None,
+                          options=options)
     for label, path in (("video", args.video), ("gif", args.gif), ("frames", args.png_dir)):
         if path:
             print(f"{label}: {path}")

@@ -37,6 +37,7 @@ FILES: dict[str, bytes | str | None] = {
     "words.csv": CSV_HEADER + "zero,0,0,0,0\n",
     "short.csv": CSV_HEADER + "0,0,0\n",
     "negdur.csv": CSV_HEADER + "-1,0,0,0,0\n",
+    "late.csv": CSV_HEADER + "0,0,0,0,0\n3000,0,0,0,0\n",
     "bom.csv": "\ufeff" + CSV_HEADER + "0,0.1,0.1,0.1,0.1\n0.1,0.1,0.1,0.1,0.1\n",
     "binary.toml": b"\x00\x01\x02\xff\xfe" * 50,
     "latin1.toml": '[sweep]\nname = "caf\xe9"\n'.encode("latin-1"),
@@ -72,6 +73,14 @@ FILES: dict[str, bytes | str | None] = {
     "durbound.toml": "[base]\nscenario.duration = 1e9\n[grid]\nvehicle.n_rollers = [8]\n",
     "ok.toml": "[base]\nscenario.duration = 0.1\ncontact.timestep = 0.002\n"
                "[grid]\nvehicle.n_rollers = [8]\n",
+    "longpath.csv": "t,x,y,theta\n0,0,0,0\n1e6,1,0,0\n",
+    "tinystep.csv": "t,x,y,theta\n0,0,0,0\n1e-300,1,0,0\n",
+    "pathnan.csv": "t,x,y,theta\n0,0,0,0\n1,nan,0,0\n",
+    "pathhead.csv": "t,x,y\n0,0,0\n1,0,0\n",
+    "trackdur.toml": '[base]\nscenario.kind = "track"\nscenario.path = "circle"\n'
+                     "scenario.duration = 1e9\n[grid]\ncontrol.torque_limit = [1.0]\n",
+    "trackrate.toml": '[base]\nscenario.kind = "track"\nscenario.path = "circle"\n'
+                      "[grid]\ncontrol.control_rate = [1e9]\n",
     "text.npz": "not a zip",
     "a_file": "a file, not a folder",
 }
@@ -144,6 +153,11 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
     (["coast", *SHORT, "--log-rate", "1e12"], BAD, "--log-rate"),
     (["coast", *SHORT, "--video", "--log-rate", "0"], BAD, "--log-rate"),
     (["coast", *SHORT, "--out", "/sys/mecanum-mj-out"], BAD, "--out"),
+    (["coast", *SHORT, "--out", "{dir}/" + "o" * 300], BAD, "--out"),
+    (["coast", *SHORT, "--live", "--live-host", "999.1.1.1", "--out", "{dir}/never"], BAD,
+     "--live-host"),
+    (["coast", *SHORT, "--live", "--live-port", "70000", "--out", "{dir}/never"], BAD,
+     "port"),
     # CSV profiles.
     (["csv"], BAD, "file"),
     (["csv", "{dir}/missing.csv"], BAD, "missing.csv"),
@@ -152,13 +166,13 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
     (["csv", "{dir}/nul.csv"], BAD, "NUL"),
     (["csv", "{dir}/empty.csv"], BAD, "is empty"),
     (["csv", "{dir}/header.csv"], BAD, "no samples"),
-    (["csv", "{dir}/nan.csv"], BAD, "nan.csv:2 tau1"),
-    (["csv", "{dir}/inf.csv"], BAD, "inf.csv:2 tau2"),
-    (["csv", "{dir}/huge.csv"], BAD, "huge.csv:2 tau1"),
-    (["csv", "{dir}/back.csv"], BAD, "back.csv:4 t"),
+    (["csv", "{dir}/nan.csv"], BAD, "nan.csv:2 column 2 (tau1)"),
+    (["csv", "{dir}/inf.csv"], BAD, "inf.csv:2 column 3 (tau2)"),
+    (["csv", "{dir}/huge.csv"], BAD, "huge.csv:2 column 2 (tau1)"),
+    (["csv", "{dir}/back.csv"], BAD, "back.csv:4 column 1 (t)"),
     (["csv", "{dir}/cols.csv"], BAD, "missing column"),
-    (["csv", "{dir}/words.csv"], BAD, "words.csv:2 t"),
-    (["csv", "{dir}/short.csv"], BAD, "short.csv:2 tau3"),
+    (["csv", "{dir}/words.csv"], BAD, "words.csv:2 column 1 (t)"),
+    (["csv", "{dir}/short.csv"], BAD, "short.csv:2 column 4 (tau3)"),
     (["csv", "{dir}/negdur.csv"], BAD, "duration"),
     (["csv", "{dir}/fifo.csv"], BAD, "is a FIFO"),
     (["csv", "{dir}/folder.csv"], BAD, "folder.csv"),
@@ -166,6 +180,8 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
     (["csv", "{dir}/loop.csv"], BAD, "cannot be read"),
     (["csv", "{dir}/bom.csv", "--duration", "1e-6"], BAD, "at least one recording interval"),
     (["csv", "{dir}/bom.csv", "--duration", "1e9"], BAD, "duration"),
+    (["csv", "{dir}/late.csv"], BAD, "late.csv' is invalid: asks for 1.2e+07 steps"),
+    (["csv", "{dir}/late.csv", "--timestep", "1e-4"], BAD, "--timestep"),
     # Render.
     (["render"], BAD, "run"),
     (["render", "{dir}/nowhere"], BAD, "cannot be read"),
@@ -181,6 +197,11 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
     (["render", "{dir}/x", "--width", "abc"], BAD, "--width"),
     (["render", "{dir}/x", "--fps", "-1"], BAD, "--fps"),
     (["render", "{dir}/x", "--height", "1.5"], BAD, "--height"),
+    (["render", "{dir}/x", "--video", "/proc/mecanum-mj.mp4"], BAD, "--video"),
+    (["render", "{dir}/x", "--gif", "/proc/mecanum-mj.gif"], BAD, "--gif"),
+    (["render", "{dir}/x", "--video", "{dir}/a_file/v.mp4"], BAD, "--video"),
+    (["render", "{dir}/x", "--video", "{dir}/" + "v" * 300 + ".mp4"], BAD, "--video"),
+    (["render", "{dir}/x", "--gif", "{dir}/movie.mp4"], BAD, "--gif"),
     # Sweeps.
     (["sweep"], BAD, "required"),
     (["sweep", "{dir}/ok.toml"], BAD, "--out"),
@@ -216,6 +237,9 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
     (["sweep", "{dir}/nopath.toml", "--out", "{dir}/s"], BAD, "missing.csv"),
     (["sweep", "{dir}/negdur.toml", "--out", "{dir}/s"], BAD, "duration"),
     (["sweep", "{dir}/durbound.toml", "--out", "{dir}/s"], BAD, "duration"),
+    (["sweep", "{dir}/trackdur.toml", "--out", "{dir}/s"], BAD,
+     "scenario.duration=1000000000.0 is invalid: asks for 4e+12 steps"),
+    (["sweep", "{dir}/trackrate.toml", "--out", "{dir}/s"], BAD, "control.control_rate"),
     (["sweep", "{dir}/ok.toml", "--out", "{dir}/a_file"], BAD, "--out"),
     (["sweep", "{dir}/ok.toml", "--out", "/proc/mecanum-mj-sweep"], BAD, "--out"),
     (["sweep", "{dir}/ok.toml", "--out", "/sys/mecanum-mj-sweep"], BAD, "--out"),
@@ -230,6 +254,45 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
      "--scheduler"),
     (["sweep", "{dir}/ok.toml", "--out", "{dir}/s", "--scheduler", "tcp://h:1", "--dask"],
      BAD, "not allowed with"),
+    # Tracking: the bounds of analytic.bounds on the run's length, its control rate (both
+    # ends), its path, and the path CSV's rules.
+    (["track"], BAD, "path"),
+    (["track", "nowhere"], BAD, "path='nowhere'"),
+    (["track", "circle", "--duration", "1e9"], BAD, "--duration=1000000000.0 is invalid: "
+     "asks for 4e+12 steps"),
+    (["track", "circle", "--duration", "0"], BAD, "--duration"),
+    (["track", "circle", "--duration", "nan"], BAD, "--duration"),
+    (["track", "circle", "--plants", "lin_shih", "--duration", "0.5", "--control-rate",
+      "1e-3"], BAD, "--control-rate=0.001 is invalid: must lie in [2, 1000] Hz"),
+    (["track", "circle", "--control-rate", "1e9"], BAD, "--control-rate=1000000000.0"),
+    (["track", "circle", "--plants", "finite_rollers", "--control-rate", "1e9"], BAD,
+     "at most 2e+06 samples"),
+    (["track", "circle", "--control-rate", "5000"], BAD, "physics rate"),
+    (["track", "circle", "--control-rate", "0"], BAD, "--control-rate"),
+    (["track", "circle", "--control-rate", "-inf"], BAD, "--control-rate"),
+    (["track", "circle", "--torque-limit", "0"], BAD, "--torque-limit"),
+    (["track", "{dir}/longpath.csv"], BAD, "longpath.csv' is invalid: asks for 4e+09 steps"),
+    (["track", "{dir}/longpath.csv", "--duration", "1"], BAD, "asks for 2e+08 samples"),
+    (["track", "{dir}/tinystep.csv"], BAD, "tinystep.csv:3 column 1 (t)='1e-300' is invalid: "
+     "times must increase by at least 1e-06 s"),
+    (["track", "{dir}/pathnan.csv"], BAD, "pathnan.csv:3 column 2 (x)"),
+    (["track", "{dir}/pathhead.csv"], BAD, "is missing column(s) theta"),
+    (["track", "{dir}/latin1.csv"], BAD, "is not UTF-8 text"),
+    (["track", "{dir}/fifo.csv"], BAD, "is a FIFO"),
+    (["track", "{dir}/bom.csv"], BAD, "missing column(s) x, y, theta"),
+    (["track", "circle", "--plants", "bogus"], BAD, "invalid choice"),
+    (["track", "circle", "--plants", "lin_shih", "lin_shih"], BAD, "each once"),
+    (["track", "circle", "--gain", "nonsense=1"], BAD, "--gain"),
+    (["track", "circle", "--gain", "omega_position=x"], BAD, "--gain omega_position"),
+    (["track", "circle", "--controller", "feedforward", "--gain", "sigma=1"], BAD, "--gain"),
+    (["track", "circle", "--noise", "1", "2", "3", "4", "5"], BAD, "--noise"),
+    (["track", "circle", "--noise", "-1"], BAD, "position_std"),
+    (["track", "circle", "--seed", "-1"], BAD, "seed"),
+    (["track", "circle", "--rollers", "2"], BAD, "n_rollers"),
+    (["track", "circle", "--video", "--plants", "lin_shih"], BAD, "--video"),
+    (["track", "circle", "--log-rate", "1e12", "--out", "{dir}/never"], BAD, "--log-rate"),
+    (["track", "circle", "--out", "{dir}/a_file"], BAD, "--out"),
+    (["track", "circle", "--out", "{dir}/" + "o" * 300], BAD, "--out"),
 ]
 
 
@@ -260,6 +323,55 @@ def test_hostile_command_line(files, capsys, argv, status, fragment):
     lines = [line for line in err.splitlines() if line.startswith("mecanum-mj")]
     assert len(lines) == 1 and fragment in lines[0], err
     assert _listing(files) == before  # nothing written, nothing left behind
+
+
+BOUND_CASES = [c for c in CLI_CASES if c[0][:1] == ["track"]
+               and any(w in c[2] for w in ("asks for", "must lie in", "samples",
+                                           "--control-rate=", "physics rate"))]
+"""The tracking cases refused by a bound of :mod:`analytic.bounds`."""
+
+
+@pytest.mark.parametrize(("argv", "status", "fragment"), BOUND_CASES,
+                         ids=[" ".join(c[0])[:60] for c in BOUND_CASES])
+def test_track_bounds_refuse_before_any_controller_or_plant_exists(files, capsys, monkeypatch,
+                                                                   argv, status, fragment):
+    import analytic.control.base as base
+    import mecanum_mj.track.runner as runner
+
+    def worked(*args, **kwargs):
+        raise AssertionError("work started before the refusal")
+
+    # Where the work (and the memory) begins: the controller's table, then the plants.
+    monkeypatch.setattr(base.Controller, "reset", worked)
+    monkeypatch.setattr(runner, "make_plant", worked)
+    assert len(BOUND_CASES) >= 6  # the duration, both rate ends, the path, the samples
+    code = _status(_argv(argv, files))
+    err = capsys.readouterr().err
+    assert code == status and fragment in err and "work started" not in err, err
+
+
+def test_every_command_has_its_hostile_cases():
+    from mecanum_mj.cli import _COMMANDS
+
+    counts = {name: sum(1 for argv, _, _ in CLI_CASES if argv[:1] == [name])
+              for name in _COMMANDS}
+    # A handful each at least: a usage error, a bound, a bad file or folder.
+    assert min(counts.values()) >= 5, counts
+
+
+def test_a_controller_refuses_a_sample_beyond_what_its_log_holds(monkeypatch):
+    import analytic.control.base as base
+    from analytic.control import make_controller
+    from analytic.paths import CirclePath
+
+    monkeypatch.setattr(base, "MAX_SAMPLES", 3)  # the bound made small enough to reach
+    controller = make_controller("adaptive", CirclePath())
+    period, start = controller.loop.period, np.concatenate([CirclePath().start, np.zeros(3)])
+    for k in range(3):
+        controller.torque(k * period, start)
+    with pytest.raises(ParameterError, match="logs at most 3 samples"):
+        controller.torque(3 * period, start)
+    assert controller.log().estimates.shape == (3, len(controller.estimate_names))
 
 
 def test_a_csv_saved_with_a_byte_order_mark_is_read(files):
@@ -337,6 +449,95 @@ def _write_run(**kw):
         track = Track(name="contact", t=t, q=z3, qdot=z3, phi=z4, phidot=z4, tau=z4)
         return write_run(kw.pop("path", "/tmp/never.mcap"), [track], params=VehicleParams(),
                          **kw)
+
+    return call
+
+
+def _track(**kw):
+    def call():
+        from mecanum_mj.track import TrackSpec
+
+        loop = kw.pop("loop", None)
+        if loop is not None:
+            from analytic.control import LoopSettings
+
+            kw["loop"] = LoopSettings(**loop)
+        return TrackSpec(**kw)
+
+    return call
+
+
+def _run_tracking(**kw):
+    def call():
+        from mecanum_mj.track import TrackSpec, run_tracking
+
+        return run_tracking(TrackSpec(**kw))
+
+    return call
+
+
+def _controller(kind: str, **loop):
+    def call():
+        from analytic.control import LoopSettings, make_controller
+        from analytic.paths import CirclePath
+
+        return make_controller(kind, CirclePath(), loop=LoopSettings(**loop))
+
+    return call
+
+
+def _closed_loop(**kw):
+    def call():
+        from analytic.closed_loop import run_closed_loop
+        from analytic.control import make_controller
+        from analytic.paths import CirclePath
+
+        return run_closed_loop(make_controller("computed_torque", CirclePath()), **kw)
+
+    return call
+
+
+def _plant_steps(name: str, steps: int):
+    """A plant of mecanum_mj.track asked for ``steps`` steps in one advance, which is
+    refused before the first one."""
+    def call():
+        from analytic.params import VehicleParams
+        from mecanum_mj.model.params import ContactParams
+        from mecanum_mj.track import make_plant
+
+        plant = make_plant(name, VehicleParams(), contact=ContactParams.preset("fast"))
+        plant.start(np.zeros(3), np.zeros(3))
+        plant.advance(np.zeros(4), 1)
+        return plant.advance(np.zeros(4), steps)
+
+    return call
+
+
+def _reduced_plant_steps(steps: int):
+    def call():
+        from analytic.params import VehicleParams
+        from analytic.plant import ReducedPlant
+
+        return ReducedPlant(VehicleParams()).advance(np.zeros(4), steps)
+
+    return call
+
+
+def _track_point(**kw):
+    def call():
+        from mecanum_mj.sweep.space import resolve_point
+
+        return resolve_point({"scenario.kind": "track", "scenario.path": "circle", **kw},
+                             plants=("contact", "lin_shih"))
+
+    return call
+
+
+def _finite_rollers(**kw):
+    def call():
+        from analytic.finite_rollers import simulate_finite_rollers
+
+        return simulate_finite_rollers(**kw)
 
     return call
 
@@ -430,6 +631,30 @@ API_CASES: list[tuple[Any, str]] = [
     (_sweep(workers="2"), "workers"),
     (_sweep(scheduler="notanaddress"), "--scheduler"),
     (_sweep(out="/proc/never"), "out_dir"),
+    # Tracking, the plants and the controllers: every bound before any work.
+    (_run_tracking(path="circle", t_end=1e9), "t_end=1000000000.0 is invalid: asks for "
+     "4e+12 steps"),
+    (_track(loop={"control_rate": 1e9}), "control_rate=1000000000.0 is invalid: must lie in"),
+    (_track(path="circle", plants=("lin_shih",), t_end=0.5, loop={"control_rate": 1e-3}),
+     "control_rate=0.001 is invalid: must lie in [2, 1000] Hz"),
+    (_track(path="circle", plants=("finite_rollers",), loop={"control_rate": 1e9}),
+     "at most 2e+06 samples"),
+    (_track(path="circle", plants=("finite_rollers",), t_end=1e5), "asks for 2.5e+07 steps"),
+    (_track(path="circle", t_end=0), "t_end"),
+    (_track(path="nowhere.csv"), "path='nowhere.csv'"),
+    (_controller("adaptive", control_rate=1e9), "control_rate=1000000000.0 is invalid: asks "
+     "for 9.5e+09 samples"),
+    (_controller("feedforward", control_rate=1e9), "control_rate"),
+    (_closed_loop(t_end=1e9), "t_end=1000000000.0 is invalid: asks for 1e+12 steps"),
+    (_reduced_plant_steps(10**8), "steps=100000000 is invalid: asks for 1e+08 steps"),
+    (_plant_steps("lin_shih", 10**8), "steps=100000000 is invalid: asks for 1e+08 steps "
+     "since the start (1 taken"),
+    (_plant_steps("finite_rollers", 10**8), "asks for 1e+08 steps since the start"),
+    (_plant_steps("contact", 10**8), "asks for 1e+08 steps since the start"),
+    (_finite_rollers(t_end=1e6), "bound"),
+    (_track_point(**{"scenario.duration": 1e9}), "scenario.duration=1000000000.0 is invalid: "
+     "asks for 4e+12 steps"),
+    (_track_point(**{"control.control_rate": 1e9}), "control.control_rate"),
 ]
 
 

@@ -35,7 +35,7 @@ from analytic.control import (
     LoopSettings,
     SensorNoise,
 )
-from analytic.errors import MecanumError, ParameterError
+from analytic.errors import MecanumError, ParameterError, parameters_named
 from analytic.forms import FORMS
 from analytic.params import NUM_WHEELS, VehicleParams
 from mecanum_mj import scenarios
@@ -292,10 +292,16 @@ def build_track(parts: Mapping[str, Mapping[str, Value]], plants: tuple[str, ...
     preset = contact_fields.pop(PRESET_KEY.partition(".")[2], DEFAULT_PRESET)
     contact = contact_for(str(preset), loop, **contact_fields)
     duration = scen.get("duration")
-    return TrackSpec(path=str(scen.get("path", "tour")), controller=kind,
-                     design_form=str(scen.get("design_form", "corrected_rollers")),
-                     plants=plants, loop=loop, gains=gains, params=vehicle, contact=contact,
-                     t_end=None if duration is None else float(duration))
+    with parameters_named(_TRACK_KEYS):  # the spec's checks of work, by the sweep's keys
+        return TrackSpec(path=str(scen.get("path", "tour")), controller=kind,
+                         design_form=str(scen.get("design_form", "corrected_rollers")),
+                         plants=plants, loop=loop, gains=gains, params=vehicle,
+                         contact=contact, t_end=None if duration is None else float(duration))
+
+
+_TRACK_KEYS = {"t_end": "scenario.duration", "path": "scenario.path",
+               "control_rate": "control.control_rate"}
+"""The sweep key of each :class:`~mecanum_mj.track.TrackSpec` field its checks name."""
 
 
 def resolve_point(params: Mapping[str, Value], *, plants: tuple[str, ...] = ("contact",)
