@@ -26,6 +26,7 @@ from analytic.errors import ParameterError
 from analytic.params import WHEEL_NAMES
 from mecanum_mj import style
 from mecanum_mj.files import atomic_path
+from mecanum_mj.provenance import provenance_line
 from mecanum_mj.tracks import Track, pose_errors
 
 _WHEELS = ("#1b9e77", "#d95f02", "#7570b3", "#a6761d")
@@ -55,14 +56,20 @@ def _check(tracks: Sequence[Track], path: str | os.PathLike[str], size: tuple[in
     return path
 
 
-def _save(fig: Figure, path: str) -> str:
-    """Write ``fig`` to ``path`` as PNG through a temporary file and a rename."""
+def save_png(fig: Figure, path: str | os.PathLike[str], *, dpi: float = _DPI) -> str:
+    """Write ``fig`` to ``path`` as PNG through a temporary file and a rename, with what
+    produced it as the PNG's ``Software`` text (:func:`mecanum_mj.provenance.provenance_line`),
+    and close it."""
     try:
         with atomic_path(path) as tmp:
-            fig.savefig(tmp, format="png", dpi=_DPI)
+            fig.savefig(tmp, format="png", dpi=dpi, metadata={"Software": provenance_line()})
     finally:
         plt.close(fig)
-    return path
+    return os.fspath(path)
+
+
+def _save(fig: Figure, path: str) -> str:
+    return save_png(fig, path)
 
 
 def _figure(size: tuple[int, int], rows: int) -> tuple[Figure, np.ndarray]:

@@ -96,6 +96,18 @@ def provenance(contact: ContactParams | None = None) -> dict[str, Any]:
     return out
 
 
+def provenance_line() -> str:
+    """:func:`provenance` without the contact settings, as one line of text: what files
+    without structured metadata carry (a PNG's ``Software`` text, an MP4's or a GIF's
+    comment)."""
+    record = provenance()
+    versions = record["versions"]
+    commit = record["git_commit"]
+    own = f"{PACKAGE} {versions[PACKAGE]}" + (f" ({commit})" if commit else "")
+    libraries = ", ".join(f"{p} {versions[p]}" for p in NUMERICAL_PACKAGES)
+    return f"{own}; {libraries}; {record['platform']}"
+
+
 def numerical_versions(record: dict[str, Any]) -> dict[str, str]:
     """The versions in a :func:`provenance` record that can change numbers (the package
     itself and :data:`NUMERICAL_PACKAGES`): what a resumed sweep must share with its rows."""
@@ -104,4 +116,5 @@ def numerical_versions(record: dict[str, Any]) -> dict[str, str]:
 
 
 __all__ = ["NUMERICAL_PACKAGES", "PACKAGE", "contact_provenance", "git_commit",
-           "numerical_versions", "package_versions", "platform_name", "provenance"]
+           "numerical_versions", "package_versions", "platform_name", "provenance",
+           "provenance_line"]

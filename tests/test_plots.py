@@ -8,9 +8,11 @@ import struct
 
 import numpy as np
 import pytest
+from PIL import Image
 
 from analytic.errors import ParameterError
 from mecanum_mj.plots import plot_errors, plot_figure6, plot_figure7
+from mecanum_mj.provenance import provenance_line
 from mecanum_mj.tracks import Track, pose_errors
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -54,6 +56,7 @@ def test_writes_png_of_requested_size_atomically(tmp_path: os.PathLike, plot, si
     image = pixels(path)
     assert image.shape[:2] == (size[1], size[0])
     assert os.listdir(tmp_path) == ["fig.png"]  # no temporary file left behind
+    assert Image.open(path).info["Software"] == provenance_line()  # what produced it
 
 
 @pytest.mark.parametrize("plot", [plot_figure6, plot_figure7, plot_errors])

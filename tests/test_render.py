@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import subprocess
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -16,6 +17,7 @@ from analytic.params import VehicleParams
 from mecanum_mj import render
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import names
+from mecanum_mj.provenance import provenance_line
 from mecanum_mj.render import gl
 from mecanum_mj.tracks import Track
 
@@ -231,6 +233,7 @@ def test_pngs_are_lossless(tmp_path: Path) -> None:
     assert [p.name for p in paths] == ["frame_00000.png", "frame_00001.png", "frame_00002.png"]
     for (_, image), path in zip(frames, paths, strict=True):
         np.testing.assert_array_equal(np.asarray(Image.open(path)), image)
+        assert Image.open(path).info["Software"] == provenance_line()
 
 
 def test_video_round_trip(tmp_path: Path) -> None:
@@ -253,6 +256,11 @@ def test_video_round_trip(tmp_path: Path) -> None:
     # H.264 at quality 7 keeps a smooth gradient within a few grey levels on average.
     assert np.abs(back[2].astype(int) - smooth.astype(int)).mean() < 4.0
     assert not list(tmp_path.glob(".*"))  # no temporary file left
+    import imageio_ffmpeg
+
+    probe = subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-i", str(path)],
+                           capture_output=True, text=True, timeout=60)
+    assert f"comment         : {provenance_line()}" in probe.stderr
 
 
 def test_gif_keeps_at_most_fps(tmp_path: Path) -> None:
@@ -262,6 +270,7 @@ def test_gif_keeps_at_most_fps(tmp_path: Path) -> None:
     gif = Image.open(path)
     assert getattr(gif, "n_frames", 1) == 3 and gif.size == (W // 2, H // 2)
     assert gif.info["duration"] == 200  # 1 / (5 frames/s), in ms
+    assert gif.info["comment"].decode() == provenance_line()
 
 
 def test_images_into_mcap(tmp_path: Path, model: mujoco.MjModel, home: np.ndarray) -> None:

@@ -16,10 +16,12 @@ from typing import Protocol
 
 import numpy as np
 from PIL import Image
+from PIL.PngImagePlugin import PngInfo
 
 from analytic.errors import ParameterError, check_range, is_integer
 from mecanum_mj.files import NAME_MAX, PartialFile, atomic_path, temporary_beside
 from mecanum_mj.log.images import ImageFormat
+from mecanum_mj.provenance import provenance_line
 from mecanum_mj.render.frames import Frame
 
 
@@ -81,7 +83,8 @@ class VideoSink:
             self._writer = imageio.get_writer(
                 str(self._part.temp), format="FFMPEG", mode="I", fps=fps, codec="libx264",
                 pixelformat="yuv420p", quality=quality, macro_block_size=1,
-                ffmpeg_log_level="error")
+                ffmpeg_log_level="error",
+                output_params=["-metadata", f"comment={provenance_line()}"])
         except BaseException:
             self._part.discard()
             raise
@@ -207,7 +210,7 @@ class GifSink:
         with atomic_path(self._path) as tmp:
             self._frames[0].save(tmp, format="GIF", save_all=True,
                                  append_images=self._frames[1:], duration=delays, loop=0,
-                                 disposal=1, optimize=True)
+                                 disposal=1, optimize=True, comment=provenance_line())
 
 
 class PngSink:
@@ -216,6 +219,8 @@ class PngSink:
     def __init__(self, directory: Path, prefix: str) -> None:
         self._directory, self._prefix = directory, prefix
         self.paths: list[Path] = []
+        self._info = PngInfo()
+        self._info.add_text("Software", provenance_line())
 
     @property
     def count(self) -> int:
@@ -224,7 +229,7 @@ class PngSink:
     def add(self, time: float, image: np.ndarray) -> None:
         path = self._directory / f"{self._prefix}_{len(self.paths):05d}.png"
         with atomic_path(path) as tmp:
-            Image.fromarray(image).save(tmp, format="PNG")
+            Image.fromarray(image).save(tmp, format="PNG", pnginfo=self._info)
         self.paths.append(path)
 
     def finish(self, error: BaseException | None = None) -> None:

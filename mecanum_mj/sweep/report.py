@@ -100,10 +100,9 @@ def plot_metrics(results: StoredResults, swept: Sequence[str], metrics: Sequence
     for grid axes (``grid_keys``; default all), the mean over the other parameters as a
     line. Sampled parameters get dots only: their values are all different, so a mean per
     value would only trace the noise. Returns the files written."""
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from mecanum_mj.plots import save_png  # sets the Agg backend; matplotlib only when plotting
 
     ok = [r for r in results.rows if r["status"] == RunStatus.OK.value]
     folder = Path(out_dir) / PLOT_DIR
@@ -131,8 +130,7 @@ def plot_metrics(results: StoredResults, swept: Sequence[str], metrics: Sequence
         fig.suptitle(name, fontsize=9)
         fig.tight_layout()
         path = folder / f"{_safe(name)}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        save_png(fig, path, dpi=110)
         written.append(path)
     return written
 
@@ -146,10 +144,9 @@ def plot_facets(results: StoredResults, *, metric: str, x: str, hue: str | None,
     Raises:
       ParameterError: when a named column is not in the results.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from mecanum_mj.plots import save_png  # sets the Agg backend; matplotlib only when plotting
 
     for role, key in (("metric", metric), ("x", x), ("hue", hue), ("panel", panel)):
         if key is not None and key not in results.columns:
@@ -196,6 +193,5 @@ def plot_facets(results: StoredResults, *, metric: str, x: str, hue: str | None,
     fig.tight_layout(rect=(0, 0, 1, 0.93))
     out = Path(path)
     out.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(out, dpi=120)
-    plt.close(fig)
+    save_png(fig, out, dpi=120)
     return out
