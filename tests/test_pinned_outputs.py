@@ -1,77 +1,67 @@
-"""Outputs of small runs pinned by hash: the package's layout may change, its results may not.
+"""Outputs of small runs pinned by golden values: the package's layout may change, its
+results may not.
 
-Each case runs the command line in a subprocess into a temporary folder and hashes the file a
-user would read (``summary.json`` of a comparison, ``results.csv`` of a sweep). The hashes were
-recorded from the same commands; a mismatch means a change of behaviour, which must then be
-deliberate (new physics, new defaults) and the hash re-recorded with its reason in the commit.
-The runs are short (0.3 to 0.5 s simulated) to keep the suite fast; every contact setting they
-depend on is given explicitly, so a change of default presets does not move them.
+Each case of ``tools/golden.py`` runs the command line in a subprocess into a temporary
+folder and reads the file a user would read (``summary.json`` of a comparison,
+``results.csv`` of a sweep): its structure (keys, list lengths, every value that is not a
+float) must be the fixture's exactly, and each named number must be within its tolerance,
+stated in ``tools/golden.py`` from what it measures (``RTOL``: rounding for the reduced
+models, a fraction of the timestep-convergence error for the contact model; a floor from the
+run's scale where a number is zero by symmetry). A failure names every number that moved,
+from what to what and by how much against its tolerance. A deliberate change of behaviour
+(new physics, new defaults) regenerates the fixture with ``tools/golden.py --write``,
+committed with its reason.
 """
 
 from __future__ import annotations
 
-import hashlib
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from tool_modules import load_tool
 
-_CONTACT = ["--contact-preset", "fast", "--timestep", "0.002", "--rollers", "12",
-            "--collision", "ellipsoid_fit"]
-
-_SWEEP = """
-[sweep]
-name = "pinned"
-forms = ["corrected", "corrected_rollers"]
-metrics = ["*.headline", "*.final_heading_error"]
-batch = 4
-
-[base]
-contact.preset = "fast"
-contact.roller_phase = "random"
-vehicle.n_rollers = 10
-scenario.duration = 0.3
-
-[grid]
-contact.seed = [0, 1]
-scenario.mode = ["north", "rotate_ccw"]
-"""
-
-CASES = {
-    "modes": (
-        ["modes", "--mode", "north", "east", "north_east", "rotate_ccw", "--duration", "0.5",
-         *_CONTACT],
-        "summary.json",
-        "3b59ed59b984a60a7a89c962b8c5ebe46b51bca84355e85c7c5a0e47a5ae2de5",
-    ),
-    "coast": (
-        ["coast", "--duration", "0.5", *_CONTACT],
-        "summary.json",
-        "d85a22e1c7712a68863b71a8c72333e3c166b1dd9097d04cf520338daa195676",
-    ),
-    "sweep": (["sweep", "SWEEP", "--workers", "1", "--no-progress"], "results.csv",
-        "046257c0c833e83db47fc86db2f1162949327b71d4b1f24f2fe9342f3457e186",
-    ),
-}
+golden = load_tool("golden")
+FIXTURE = golden.load_fixture()
 
 
-def _run(tmp_path: Path, args: list[str], name: str) -> str:
-    out = tmp_path / "out"
-    if args[0] == "sweep":
-        toml = tmp_path / "pinned.toml"
-        toml.write_text(_SWEEP)
-        args = [a if a != "SWEEP" else str(toml) for a in args]
-    cmd = [sys.executable, "-m", "mecanum_mj.cli", *args, "--out", str(out)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600, check=False)
-    assert proc.returncode == 0, proc.stderr
-    return hashlib.sha256((out / name).read_bytes()).hexdigest()
+def test_the_fixture_has_every_case_and_its_versions() -> None:
+    assert set(FIXTURE["cases"]) == set(golden.CASES)  # else: tools/golden.py --write
+    assert {"mujoco", "numpy", "scipy", "python", "platform"} <= set(FIXTURE["versions"])
+    for name, case in FIXTURE["cases"].items():
+        assert case["command"] == " ".join(golden.command(golden.CASES[name]))
+        assert len(case["values"]) >= 16, name  # the numbers a user reads, not a token few
 
 
-@pytest.mark.parametrize("case", sorted(CASES))
+@pytest.mark.parametrize("case", sorted(golden.CASES))
 def test_pinned_output(tmp_path: Path, case: str) -> None:
-    args, name, expected = CASES[case]
-    # Exact equality: the same inputs on the same code path give the same bytes (the
-    # project's determinism tests show runs are bit-reproducible), so any tolerance here
-    # would hide a change of behaviour.
-    assert _run(tmp_path, args, name) == expected
+    seen = golden.run_case(golden.CASES[case], tmp_path)
+    problems = golden.check(FIXTURE["cases"][case], seen)
+    assert not problems, (f"{case}: {len(problems)} differences from the fixture (made with "
+                          f"{FIXTURE['versions']}; now {golden.versions()}):\n"
+                          + "\n".join(problems))
+
+
+def _case_with(values: dict[str, float]) -> dict[str, object]:
+    return {"structure": ["/a: float"], "values": {
+        name: {"value": v, "model": "contact", "unit": "m", "scale": 0.3}
+        for name, v in values.items()}}
+
+
+def test_a_moved_number_is_named_with_its_change_against_its_tolerance() -> None:
+    expected = _case_with({"contact.final_y": 0.3, "contact.final_x": 0.0})
+    tol = golden.RTOL[golden.Model.CONTACT] * 0.3  # the scale floors the zero's tolerance
+    within = golden.Observed(("/a: float",), {
+        "contact.final_y": golden.Golden(0.3 + 0.9 * tol, golden.Model.CONTACT,
+                                         golden.Unit.LENGTH, 0.3),
+        "contact.final_x": golden.Golden(-0.9 * tol, golden.Model.CONTACT,
+                                         golden.Unit.LENGTH, 0.3)})
+    assert golden.check(expected, within) == []
+    moved = golden.Observed(("/a: float", "/b: float"), {
+        "contact.final_y": golden.Golden(0.3 + 2 * tol, golden.Model.CONTACT,
+                                         golden.Unit.LENGTH, 0.3),
+        "contact.final_x": golden.Golden(0.0, golden.Model.CONTACT, golden.Unit.LENGTH, 0.3)})
+    problems = golden.check(expected, moved)
+    assert len(problems) == 2
+    assert problems[0] == "structure: new '/b: float'"
+    assert problems[1].startswith("contact.final_y moved from 0.3 to 0.30000")
+    assert "2x its tolerance 3.00e-07" in problems[1]
