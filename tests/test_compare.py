@@ -136,6 +136,20 @@ def test_summary_is_json_ready(north):
     assert all(isinstance(v, float) and math.isfinite(v) for v in flat.values())
 
 
+def test_the_same_comparison_twice_is_bit_identical(north):
+    import json
+
+    again = compare(VehicleParams(), FAST, scenarios.mode_scenario("north", torque=0.5,
+                                                                   duration=1.0))
+    # One process, the same inputs, the same code: every float of every model, metric,
+    # budget step and energy book is the same bit for bit (repr round-trips a float64
+    # exactly, and NaN prints as NaN on both sides).
+    assert json.dumps(again.summary()) == json.dumps(north.summary())
+    for name, track in north.tracks.items():
+        np.testing.assert_array_equal(again.tracks[name].q, track.q)
+        np.testing.assert_array_equal(again.tracks[name].qdot, track.qdot)
+
+
 def test_forward_mode_contact_close_to_reduced(north):
     # Straight-ahead driving needs no roller spin, so the reduced model differs from the
     # contact model only by the contact's own losses (rolling resistance from contact

@@ -64,4 +64,4 @@ def test_a_moved_number_is_named_with_its_change_against_its_tolerance() -> None
     assert len(problems) == 2
     assert problems[0] == "structure: new '/b: float'"
     assert problems[1].startswith("contact.final_y moved from 0.3 to 0.30000")
-    assert "2x its tolerance 3.00e-07" in problems[1]
+    assert "2.00x its tolerance 3.00e-07" in problems[1]

@@ -439,7 +439,7 @@ def _describe(name: str, golden: Golden, now: float | None) -> str:
         return f"{name} moved from {golden.value} to {now} [{unit}]"
     diff = now - golden.value
     return (f"{name} moved from {golden.value!r} to {now!r} [{unit}]: by {diff:+.3e}, "
-            f"{abs(diff) / golden.tolerance:.3g}x its tolerance {golden.tolerance:.2e} "
+            f"{abs(diff) / golden.tolerance:#.3g}x its tolerance {golden.tolerance:.2e} "
             f"({golden.model.value} model: {RTOL[golden.model]:g} of max(|golden|, "
             f"scale {golden.scale:.3g}))")
 
