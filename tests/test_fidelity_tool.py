@@ -3,24 +3,17 @@ what it says: errors, halving change, difference from reference, dissipation, co
 
 from __future__ import annotations
 
-import importlib.util
 import math
 import pathlib
-import sys
 
 from contact_presets import FAST
+from tool_modules import load_tool
 
 from analytic import VehicleParams
 
 
-def _tool():  # tools/ is scripts, not a package
-    path = pathlib.Path(__file__).resolve().parents[1] / "tools" / "fidelity.py"
-    spec = importlib.util.spec_from_file_location("fidelity", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["fidelity"] = module  # its dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
+def _tool():
+    return load_tool("fidelity")
 
 
 def test_fidelity_rows_and_tables() -> None:

@@ -1,15 +1,14 @@
 """The contact model follows the vehicle's roller layout: roller axes from Table 1's gamma_i,
 and motion as Eq. (1) predicts for every Table 2 pattern."""
 
-import importlib.util
 import math
 import pathlib
-import sys
 
 import mujoco
 import numpy as np
 import pytest
 from contact_presets import FAST, FAST_FLAGS
+from tool_modules import load_tool
 
 from analytic import MODE_NAMES, RollerLayout, VehicleParams, mode_effect, wheel_angles
 from analytic.params import WHEEL_NAMES
@@ -26,16 +25,6 @@ VEHICLES = {
     "one_swapped": VehicleParams(roller_handedness=(-1, 1, 1, 1)),
     "two_swapped": VehicleParams(roller_handedness=(1, 1, -1, 1)),
 }
-
-
-def _load_tool(name: str):  # tools/ is scripts, not a package
-    path = pathlib.Path(__file__).resolve().parents[1] / "tools" / f"{name}.py"
-    spec = importlib.util.spec_from_file_location(name, path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module  # its dataclasses look their module up
-    spec.loader.exec_module(module)
-    return module
 
 
 def _check_floor_axes(model: mujoco.MjModel, params: VehicleParams, tol: float = 1e-12) -> None:
@@ -71,7 +60,7 @@ def test_committed_x_scene_has_the_x_layout() -> None:
 
 
 def test_layouts_tool_runs(tmp_path: pathlib.Path, capsys: pytest.CaptureFixture) -> None:
-    tool = _load_tool("layouts")
+    tool = load_tool("layouts")
     out = tmp_path / "yaw.png"
     assert tool.main(["--t-end", "0.3", "--fit", "0.3", "--no-sensitivity",
                       "--out", str(out), *FAST_FLAGS]) == 0

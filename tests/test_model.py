@@ -6,6 +6,7 @@ import mujoco
 import numpy as np
 import pytest
 from scipy.stats import qmc
+from tool_modules import load_tool
 
 from analytic import TorqueProfile, VehicleParams
 from analytic.kinematics import inverse_kinematics
@@ -15,20 +16,7 @@ from mecanum_mj.model.spec import build_model, build_spec, compiled_model, geome
 from mecanum_mj.render.scene import add_ghost
 from mecanum_mj.sim import run as sim
 
-
-def _load_build_models():  # tools/ is scripts, not a package
-    import importlib.util
-    import pathlib
-
-    path = pathlib.Path(__file__).resolve().parents[1] / "tools" / "build_models.py"
-    spec = importlib.util.spec_from_file_location("build_models", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-build_models = _load_build_models()
+build_models = load_tool("build_models")
 
 P = VehicleParams()
 C = ContactParams()
