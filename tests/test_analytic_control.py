@@ -19,6 +19,8 @@ from analytic.inverse_dynamics import inverse_dynamics
 from analytic.paths import CirclePath, FigureEightPath
 
 PATH = CirclePath(period=4.0)
+EPS = float(np.finfo(float).eps)
+"""The float64 machine epsilon, 2.2e-16 (twice the unit roundoff of one operation)."""
 KINDS = [k.value for k in ControllerKind]
 
 
@@ -48,16 +50,18 @@ def test_saturation_respected(kind: str) -> None:
     controller = make_controller(kind, FigureEightPath(), params=VehicleParams(f=(2.6,) * 4),
                                  loop=LoopSettings(torque_limit=limit))
     run = run_closed_loop(controller, plant_form="corrected", t_end=3.0)
-    # Scaling keeps the largest wheel exactly at the limit, up to one rounding of
-    # tau * (limit / peak): 1e-15 N m.
-    assert np.max(np.abs(run.tau)) <= limit + 1e-15
+    # Scaling keeps the largest wheel at the limit up to the two roundings of
+    # peak * (limit / peak), each at most eps/2 relative: within limit * (1 + EPS).
+    assert np.max(np.abs(run.tau)) <= limit * (1 + EPS)
     assert run.metrics.saturated
-    assert run.metrics.peak_torque_Nm == pytest.approx(limit, abs=1e-15)
+    assert run.metrics.peak_torque_Nm == pytest.approx(limit, rel=EPS)
     log = run.log
     cut = log.saturated
-    # A cut command keeps its direction: tau = command * (limit / max |command|).
+    # A cut command keeps its direction: tau = command * (limit / max |command|). Both
+    # sides are a quotient and a product, each rounded to eps/2: they agree to 2 eps
+    # relative however the scaling is grouped.
     scale = limit / np.max(np.abs(log.command[cut]), axis=1)
-    np.testing.assert_allclose(log.tau[cut], log.command[cut] * scale[:, None], rtol=1e-15)
+    np.testing.assert_allclose(log.tau[cut], log.command[cut] * scale[:, None], rtol=2 * EPS)
     np.testing.assert_array_equal(log.tau[~cut], log.command[~cut])
 
 

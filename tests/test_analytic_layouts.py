@@ -43,6 +43,8 @@ THETAS = np.random.default_rng(3).uniform(-10, 10, size=32)
 # Entries of J are O(1/r) = O(15) and are a few products and sums: rounding is a few ulp
 # of 15 (1 ulp ~ 1.8e-15), so 1e-13 absolute is rounding with margin.
 ATOL = 1e-13
+NO_SLIP_TOL = 8 * float(np.finfo(float).eps)
+"""Rows of r J_R from first principles against the code's: rounding of O(1) entries."""
 
 
 def test_eq1_from_table1_is_the_printed_eq1_exactly() -> None:
@@ -60,10 +62,15 @@ def test_eq1_from_table1_is_the_printed_eq1_exactly() -> None:
 def test_table1_angles_are_the_seeds() -> None:
     ang = wheel_angles(DIAMOND)
     al = math.atan(DIAMOND.b / DIAMOND.a)
-    # Table 1 as printed; the values are single trigonometric evaluations (1 ulp of 2 pi).
+    # Table 1 as printed. atan(b / a) here and the code's atan2(b, a) may differ by an ulp
+    # or two of alpha (the quotient's rounding, and libm's own on another machine: equal
+    # here), and pi - alpha ... 2 pi - alpha round to the ulp of values up to 2 pi: two
+    # ulp of 2 pi (1.8e-15) bound both.
+    tol = 2 * float(np.spacing(2 * math.pi))
     np.testing.assert_allclose(ang.alpha, [al, math.pi - al, math.pi + al, 2 * math.pi - al],
-                               rtol=0, atol=1e-15)
-    np.testing.assert_allclose(ang.beta, [-al, al, -al, al], rtol=0, atol=1e-15)
+                               rtol=0, atol=tol)
+    np.testing.assert_allclose(ang.beta, [-al, al, -al, al], rtol=0,
+                               atol=2 * float(np.spacing(al)))
     g = math.pi / 2 + math.pi / 4
     np.testing.assert_allclose(ang.gamma, [-g, g, -g, g], rtol=0, atol=1e-15)
     np.testing.assert_array_equal(wheel_angles(X).gamma, -ang.gamma)
@@ -102,8 +109,11 @@ def test_flipped_gamma_gives_lin_shih_original_form() -> None:
     assert flipped.layout is RollerLayout.X
     np.testing.assert_array_equal(body_jacobian(flipped), body_jacobian(X))
     rows = _no_slip_rows(X, -DIAMOND.handedness)
-    # The first-principles rows are a few products of O(0.5) numbers: ulp-level.
-    np.testing.assert_allclose(X.r * body_jacobian(X), rows, rtol=0, atol=1e-15)
+    # The first-principles rows are a few products of O(1) numbers with cos(pi/4) and
+    # sin(pi/4), each within an ulp of sqrt2/2 depending on the libm, so their ratio is
+    # within 2 ulp of 1 and each row entry within a few more (measured 1 ulp, 2.2e-16):
+    # NO_SLIP_TOL = 8 eps bounds it on any machine.
+    np.testing.assert_allclose(X.r * body_jacobian(X), rows, rtol=0, atol=NO_SLIP_TOL)
     # ... which is Lin & Shih's -(sqrt2/r) K' R(theta) with K' rows [s, s, k'], [s, -s, k'],
     # [-s, -s, k'], [-s, s, k'], k' = l sin(pi/4 - alpha) = (a - b)/sqrt2.
     s, kx = math.sqrt(2) / 2, X.l * math.sin(math.pi / 4 - X.alpha)
@@ -115,7 +125,8 @@ def test_flipped_gamma_gives_lin_shih_original_form() -> None:
                                rtol=0, atol=ATOL)
     # The seed's own rows follow from the same first principles.
     np.testing.assert_allclose(DIAMOND.r * body_jacobian(DIAMOND),
-                               _no_slip_rows(DIAMOND, DIAMOND.handedness), rtol=0, atol=1e-15)
+                               _no_slip_rows(DIAMOND, DIAMOND.handedness), rtol=0,
+                               atol=NO_SLIP_TOL)  # as above
 
 
 @pytest.mark.parametrize("params", [DIAMOND, X, ONE_SWAPPED], ids=["diamond", "x", "mixed"])
@@ -150,8 +161,10 @@ def test_work_energy_balance_in_other_layouts(params: VehicleParams, form: str) 
 
 def test_internal_mode_of_a_mixed_layout_is_the_null_space() -> None:
     n = internal_mode(ONE_SWAPPED)
-    # SVD null vector: unit, and J^T n vanishes to rounding of O(15) entries.
-    assert np.linalg.norm(n) == pytest.approx(1.0, rel=1e-15)
+    # SVD null vector: unit to LAPACK's orthogonality, a small multiple of 4 eps for 4
+    # wheels whichever LAPACK build (measured exactly 1 here); 16 eps bounds it. J^T n
+    # vanishes to rounding of O(15) entries.
+    assert np.linalg.norm(n) == pytest.approx(1.0, rel=16 * np.finfo(float).eps)
     np.testing.assert_allclose(body_jacobian(ONE_SWAPPED).T @ n, 0.0, atol=ATOL)
 
 
