@@ -26,8 +26,8 @@ FIXTURE = golden.load_fixture()
 
 def test_the_fixture_has_every_case_and_its_versions() -> None:
     assert set(FIXTURE["cases"]) == set(golden.CASES)  # else: tools/golden.py --write
-    assert {"mujoco", "numpy", "scipy", "python", "platform"} <= set(FIXTURE["versions"])
     for name, case in FIXTURE["cases"].items():
+        assert {"mujoco", "numpy", "scipy", "python", "platform"} <= set(case["versions"])
         assert case["command"] == " ".join(golden.command(golden.CASES[name]))
         assert len(case["values"]) >= 16, name  # the numbers a user reads, not a token few
 
@@ -36,8 +36,9 @@ def test_the_fixture_has_every_case_and_its_versions() -> None:
 def test_pinned_output(tmp_path: Path, case: str) -> None:
     seen = golden.run_case(golden.CASES[case], tmp_path)
     problems = golden.check(FIXTURE["cases"][case], seen)
+    made = FIXTURE["cases"][case]["versions"]
     assert not problems, (f"{case}: {len(problems)} differences from the fixture (made with "
-                          f"{FIXTURE['versions']}; now {golden.versions()}):\n"
+                          f"{made}; now {golden.versions()}):\n"
                           + "\n".join(problems))
 
 

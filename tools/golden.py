@@ -387,12 +387,13 @@ def command(case: Case) -> list[str]:
     return ["mecanum-mj", *case.args]
 
 
-def run_case(case: Case, workdir: Path) -> Observed:
+def run_case(case: Case, workdir: Path, *, timeout_s: float = 600.0) -> Observed:
     """Run a case's command in a subprocess (the installed package, this interpreter) into
     ``workdir`` and read its output.
 
     Raises:
-      SimulationError: The command failed (with its exit status and last error line).
+      SimulationError: The command failed (with its exit status and last error line), or
+        ran past ``timeout_s`` [s] (the cases take seconds).
     """
     out = workdir / case.name
     args = list(case.args)
@@ -401,7 +402,12 @@ def run_case(case: Case, workdir: Path) -> Observed:
         sweep.write_text(SWEEP_FILE)
         args[args.index("SWEEP")] = str(sweep)
     cmd = [sys.executable, "-m", "mecanum_mj.cli", *args, "--out", str(out)]
-    proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    try:
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False,
+                              timeout=timeout_s)
+    except subprocess.TimeoutExpired:
+        raise SimulationError(f"case {case.name}: {' '.join(command(case))} ran past "
+                              f"{timeout_s:g} s") from None
     if proc.returncode != 0:
         last = (proc.stderr.strip().splitlines() or ["(no message)"])[-1]
         raise SimulationError(f"case {case.name}: {' '.join(command(case))} exited "
@@ -418,16 +424,16 @@ def versions() -> dict[str, str]:
 
 
 def golden(cases: Iterable[Case], workdir: Path) -> dict[str, Any]:
-    """Run ``cases`` in ``workdir``; the fixture: versions, and per case its command, output
-    file, structure and golden numbers."""
+    """Run ``cases`` in ``workdir``; the fixture: per case its command, the versions it ran
+    with, its output file, structure and golden numbers."""
     out: dict[str, Any] = {"about": "golden values of tests/test_pinned_outputs.py: "
                                     "regenerate with .venv/bin/python tools/golden.py --write",
-                           "versions": versions(), "cases": {}}
+                           "cases": {}}
     for case in cases:
         seen = run_case(case, workdir)
         out["cases"][case.name] = {
-            "command": " ".join(command(case)), "output": case.output.value,
-            "structure": list(seen.structure),
+            "command": " ".join(command(case)), "versions": versions(),
+            "output": case.output.value, "structure": list(seen.structure),
             "values": {name: g.as_dict() for name, g in seen.values.items()},
         }
     return out
@@ -497,7 +503,7 @@ def _main(args: argparse.Namespace) -> int:
                 fresh["cases"] = {**kept, **fresh["cases"]}
             args.fixture.parent.mkdir(parents=True, exist_ok=True)
             write_json(args.fixture, fresh)
-            print(f"wrote {args.fixture} ({', '.join(args.case)}; {fresh['versions']})")
+            print(f"wrote {args.fixture} ({', '.join(args.case)}; {versions()})")
             return 0
         fixture = load_fixture(args.fixture)
         moved = 0
@@ -508,9 +514,10 @@ def _main(args: argparse.Namespace) -> int:
                                      f"{sorted(fixture['cases'])} (or --write)")
             problems = check(fixture["cases"][case.name], run_case(case, Path(tmp)))
             moved += bool(problems)
-            print(f"{case.name}: " + ("reproduced" if not problems else
-                                      "\n  " + "\n  ".join(problems)))
-    print(f"fixture made with {fixture['versions']}; now {versions()}")
+            made = fixture["cases"][case.name]["versions"]
+            print(f"{case.name} (fixture made with {made}): " + (
+                "reproduced" if not problems else "\n  " + "\n  ".join(problems)))
+    print(f"now: {versions()}")
     return 1 if moved else 0
 
 
