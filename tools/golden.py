@@ -310,8 +310,8 @@ def _leaves(data: Any, path: str = "") -> Iterable[str]:
             yield f"{path}: float[{len(data)}]"
         elif not data:
             yield f"{path} = []"
-        for i, value in enumerate(data):
-            if not isinstance(value, float):
+        else:
+            for i, value in enumerate(data):
                 yield from _leaves(value, f"{path}/{i}")
     elif isinstance(data, float):
         yield f"{path}: float"
