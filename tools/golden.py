@@ -44,7 +44,7 @@ from analytic.params import VehicleParams
 from mecanum_mj.files import write_json
 from mecanum_mj.lifecycle import run_command
 from mecanum_mj.outputs import SUMMARY
-from mecanum_mj.sweep.store import ID_COLUMNS, RESULTS_FILE, read_results
+from mecanum_mj.sweep.store import ID_COLUMNS, RESULTS_FILE, VERSIONS_COLUMN, read_results
 
 FIXTURE = Path(__file__).resolve().parents[1] / "tests" / "golden" / "pinned.json"
 """Where the golden values live."""
@@ -297,10 +297,19 @@ def _float_or_none(value: Any) -> float | None:
     return float(value) if value is not None and math.isfinite(value) else None
 
 
+PROVENANCE = "provenance"
+"""The key under which a summary records what produced it
+(:func:`mecanum_mj.provenance.provenance`): its keys are structure, its values (versions,
+commit, platform) differ by machine by design."""
+
+
 def _leaves(data: Any, path: str = "") -> Iterable[str]:
     """One line per leaf of parsed JSON: ``path: float`` for a float (a list of floats is one
-    line, ``float[n]``), ``path = value`` for anything else."""
-    if isinstance(data, dict):
+    line, ``float[n]``), ``path = value`` for anything else, ``path: recorded`` for a leaf of
+    :data:`PROVENANCE` (present, whatever its value)."""
+    if PROVENANCE in path.split("/") and not isinstance(data, dict):
+        yield f"{path}: recorded"
+    elif isinstance(data, dict):
         if not data:
             yield f"{path} = {{}}"
         for key, value in data.items():
@@ -371,9 +380,12 @@ def observe_results(path: Path) -> Observed:
     structure = [f"columns = {json.dumps(list(table.columns))}"]
     values: dict[str, Golden] = {}
     for row in table.rows:
-        exact = {c: row[c] for c in table.columns if not _is_float(row[c])}
+        # The version set a row was computed under names the machine's libraries, not a result.
+        exact = {c: row[c] if c != VERSIONS_COLUMN else "recorded" for c in table.columns
+                 if not _is_float(row[c])}
         structure.append(f"row {row['index']} = {json.dumps(exact)}")
-        label = " ".join(f"{c}={v}" for c, v in exact.items() if c not in ID_COLUMNS)
+        label = " ".join(f"{c}={v}" for c, v in exact.items()
+                         if c not in (*ID_COLUMNS, VERSIONS_COLUMN))
         for column in table.columns:
             if _is_float(row[column]):
                 unit = _metric_unit(column)
