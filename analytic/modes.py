@@ -28,10 +28,13 @@ import numpy as np
 
 from analytic.dynamics import body_model
 from analytic.errors import ParameterError
+from analytic.finite_rollers import DEFAULT_DT, simulate_finite_rollers
+from analytic.finite_rollers import MODEL_NAME as FINITE_ROLLERS
 from analytic.forms import ModelForm, get_form
 from analytic.integrate import simulate
 from analytic.kinematics import body_jacobian
 from analytic.params import NUM_WHEELS, VehicleParams
+from analytic.trajectory import Trajectory
 
 _S = math.sqrt(0.5)
 
@@ -219,7 +222,7 @@ class ModeRecord:
     Attributes:
       mode: Mode name.
       label: Printed label of the mode.
-      form: Form name (:attr:`ModelForm.name`).
+      form: Form name (:attr:`ModelForm.name`), or ``finite_rollers`` for the rigid model.
       torque: Torque magnitude T [N m].
       t_end: Duration [s].
       q: Final pose (x, y, theta) [m, m, rad].
@@ -280,14 +283,54 @@ def run_modes(
     if not form_list or not mode_list:
         raise ParameterError("forms" if not form_list else "modes", [],
                              "needs at least one entry")
-    if not (isinstance(torque, (int, float)) and math.isfinite(torque)):
-        raise ParameterError("torque", torque, "must be a finite number [N m]")
+    _check_torque(torque)
     pairs = [(m, f) for m in mode_list for f in form_list]
     taus = np.stack([m.torque(torque) for m, _ in pairs])
     traj = simulate(params, [f for _, f in pairs], taus, t_end=duration, dt=dt,
                     decimation=max(1, round(duration / dt)))
+    return _end_records([(m, f.name) for m, f in pairs], traj, torque)
+
+
+def run_finite_roller_modes(
+    *,
+    params: VehicleParams = VehicleParams(),  # noqa: B008
+    torque: float = 0.5,
+    duration: float = 2.0,
+    modes: Sequence[str | Mode] = MODE_NAMES,
+) -> list[ModeRecord]:
+    """Run every mode from rest on the rigid finite-roller model
+    (:func:`analytic.finite_rollers.simulate_finite_rollers`, its default step, all modes
+    as one batch), the reference the reduced forms of :func:`run_modes` are measured
+    against.
+
+    Args:
+      params: The vehicle.
+      torque: Torque magnitude T per driven wheel [N m].
+      duration: Run time, a whole number of the model's steps [s].
+      modes: Which modes (default all ten, in Table 2's order).
+
+    Returns:
+      One :class:`ModeRecord` per mode, its ``form`` the model's name.
+    """
+    mode_list = [get_mode(m) for m in modes]
+    if not mode_list:
+        raise ParameterError("modes", [], "needs at least one entry")
+    _check_torque(torque)
+    run = simulate_finite_rollers(params, np.stack([m.torque(torque) for m in mode_list]),
+                                  t_end=duration, decimation=max(1, round(duration / DEFAULT_DT)))
+    return _end_records([(m, FINITE_ROLLERS) for m in mode_list], run.trajectory, torque)
+
+
+def _check_torque(torque: float) -> None:
+    if not (isinstance(torque, (int, float)) and math.isfinite(torque)):
+        raise ParameterError("torque", torque, "must be a finite number [N m]")
+
+
+def _end_records(runs: Sequence[tuple[Mode, str]], traj: Trajectory,
+                 torque: float) -> list[ModeRecord]:
+    """The last sample of each batch entry of ``traj`` as a :class:`ModeRecord`."""
     records = []
-    for b, (mode, form) in enumerate(pairs):
+    for b, (mode, model) in enumerate(runs):
         q, qdot, nu = traj.q[b, -1], traj.qdot[b, -1], traj.nu[b, -1]
         err = None
         if mode.yaw == 0:
@@ -296,7 +339,7 @@ def run_modes(
             cosang = float(np.dot(vel, d) / max(np.linalg.norm(vel), 1e-300))
             err = math.degrees(math.acos(min(1.0, max(-1.0, cosang))))
         records.append(ModeRecord(
-            mode=mode.name, label=mode.label, form=form.name, torque=float(torque),
+            mode=mode.name, label=mode.label, form=model, torque=float(torque),
             t_end=float(traj.t[-1]), q=tuple(map(float, q)),  # type: ignore[arg-type]
             qdot=tuple(map(float, qdot)), nu=tuple(map(float, nu)),  # type: ignore[arg-type]
             phidot=tuple(map(float, traj.phidot[b, -1])),  # type: ignore[arg-type]

@@ -158,7 +158,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--mode", nargs="+", choices=MODE_NAMES, default=None, metavar="MODE",
                    help=f"run only these modes ({', '.join(MODE_NAMES)})")
     p.add_argument("--reduced-only", action="store_true",
-                   help="run only the reduced-model forms (no contact model)")
+                   help="run only the reduced-model forms and finite_rollers (no contact model)")
     _add_vehicle_options(p)
     _add_output_options(p, None)
 
@@ -579,18 +579,28 @@ def _check_work(args: argparse.Namespace, scenario: Any, contact: Any) -> None:
 
 def _run_modes_reduced(args: argparse.Namespace) -> int:
     from analytic.forms import FORMS
-    from analytic.modes import run_modes
-    from mecanum_mj.compare import DEFAULT_FORMS, RECORD_DT
+    from analytic.modes import run_finite_roller_modes, run_modes
+    from mecanum_mj.compare import DEFAULT_FORMS, FINITE_ROLLERS, RECORD_DT
 
-    if args.forms and any(f not in FORMS for f in args.forms):
+    allowed = (*FORMS, FINITE_ROLLERS)
+    if args.forms and any(f not in allowed for f in args.forms):
         raise ParameterError("--forms", " ".join(args.forms),
-                             f"with --reduced-only must be among {', '.join(FORMS)}")
-    forms = tuple(args.forms) if args.forms else tuple(f for f in DEFAULT_FORMS if f in FORMS)
+                             f"with --reduced-only must be among {', '.join(allowed)}")
+    models = tuple(args.forms) if args.forms else tuple(f for f in DEFAULT_FORMS
+                                                         if f in allowed)
     if args.duration < RECORD_DT:
         raise ParameterError("--duration", args.duration,
                              f"must be at least one recording interval ({RECORD_DT:g} s)")
+    modes = args.mode or MODE_NAMES
+    forms = [m for m in models if m != FINITE_ROLLERS]
     records = run_modes(forms, params=_vehicle(args), torque=args.torque,
-                        duration=args.duration, modes=args.mode or MODE_NAMES)
+                        duration=args.duration, modes=modes) if forms else []
+    if FINITE_ROLLERS in models:
+        exact = run_finite_roller_modes(params=_vehicle(args), torque=args.torque,
+                                        duration=args.duration, modes=modes)
+        order = {name: i for i, name in enumerate(models)}
+        records = sorted([*records, *exact], key=lambda r: (modes.index(r.mode),
+                                                            order[r.form]))
     if args.json:
         print(json.dumps([r.as_dict() for r in records], indent=1))
         return 0

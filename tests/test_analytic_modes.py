@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from analytic import MODE_NAMES, MODES, VehicleParams, run_modes
+from analytic.finite_rollers import simulate_finite_rollers
 from analytic.kinematics import body_jacobian
+from analytic.modes import run_finite_roller_modes
 
 PARAMS = VehicleParams()
 
@@ -58,3 +60,23 @@ def test_printed_rotation_rows_turn_the_wrong_way() -> None:
     # Eq. 1: yaw rate from the printed CW pattern is counter-clockwise.
     w = np.linalg.pinv(body_jacobian(PARAMS))[2] @ printed
     assert w > 0
+
+
+def test_finite_roller_modes_are_the_batched_rigid_run() -> None:
+    """Each record is the last sample of one batch entry of simulate_finite_rollers (the
+    same computation in one process: bit for bit), and moves as Table 2 says."""
+    modes = ["north", "east", "rotate_ccw"]
+    records = run_finite_roller_modes(torque=0.5, duration=0.4, modes=modes)
+    run = simulate_finite_rollers(VehicleParams(),
+                                  np.stack([MODES[m].torque(0.5) for m in modes]),
+                                  t_end=0.4, decimation=100)
+    assert [r.mode for r in records] == modes
+    assert {r.form for r in records} == {"finite_rollers"}
+    for b, rec in enumerate(records):
+        assert rec.q == tuple(run.trajectory.q[b, -1])
+        assert rec.qdot == tuple(run.trajectory.qdot[b, -1])
+    north, east, ccw = records
+    assert north.qdot[1] > 0 and east.qdot[0] > 0 and ccw.qdot[2] > 0
+    # 1e-6 deg: the heading error of a pure translation is rounding of a velocity whose
+    # cross component is zero by the vehicle's symmetry
+    assert north.heading_error_deg == pytest.approx(0.0, abs=1e-6)

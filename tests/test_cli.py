@@ -38,7 +38,9 @@ def test_modes_reduced_only_json_records(capsys):
     code, out, _ = _run(capsys, "modes", "--reduced-only", "--json", "--duration", "0.5")
     assert code == 0
     records = json.loads(out)
-    assert len(records) == 10 * 3  # ten modes, three default forms
+    assert len(records) == 10 * 4  # ten modes, three default forms and finite_rollers
+    assert [r["form"] for r in records[:4]] == ["lin_shih", "corrected", "corrected_rollers",
+                                                "finite_rollers"]
     for r in records:
         assert {"mode", "form", "t_end", "q", "qdot"} <= set(r)
         assert r["t_end"] == 0.5 and len(r["q"]) == 3 and len(r["qdot"]) == 3
