@@ -205,6 +205,11 @@ def test_cli_forms_finite_rollers(capsys):
     assert code == 0
     assert set(summary["metrics_vs_finite_rollers"]) == {CONTACT}
     assert FINITE_ROLLERS in summary["energy"]
-    code = main(["modes", "--reduced-only", "--forms", "finite_rollers"])
-    assert code == 2
+    code = main(["modes", "--reduced-only", "--forms", "finite_rollers", "--mode", "north",
+                 "--duration", "0.3", "--json"])
+    records = json.loads(capsys.readouterr().out)
+    assert code == 0
+    assert [(r["mode"], r["form"]) for r in records] == [("north", FINITE_ROLLERS)]
+    code = main(["modes", "--reduced-only", "--forms", "finite_rollers", "--seed", "3"])
+    assert code == 2  # contact-model options go with the contact model, not --reduced-only
     assert "--reduced-only" in capsys.readouterr().err
