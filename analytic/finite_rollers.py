@@ -105,15 +105,16 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from analytic.bounds import check_steps
 from analytic.dynamics import coadjoint, rigid_mass_matrix
-from analytic.errors import ParameterError, SimulationError
+from analytic.errors import ParameterError, SimulationError, is_integer
 from analytic.finite_roller_contact import check_roller_phases, contact_terms
 from analytic.forcing import Forcing, TorqueInput
 from analytic.forms import FORMS
 from analytic.friction import FrictionSystem, friction_update
 from analytic.integrate import batch_vectors, broadcast_batch, step_count
 from analytic.params import AXLE_SIGN, NUM_WHEELS, VehicleParams
-from analytic.rollers import check_roller_profile, roller_half_angle
+from analytic.rollers import check_roller_profile, roller_half_angle, roller_offset
 from analytic.trajectory import Trajectory
 from analytic.wheel_mass import wheel_mass
 
@@ -139,6 +140,17 @@ TAYLOR_RANGE = 1e-5
 (one right-hand side) instead of another RK4 sub-step: the sub-step then changes by
 dh = miss / phidot (< 1e-5 s), and the Taylor step's error, dh^2/2 times the second
 derivative, stays below 1e-10 rad in psi and far below the RK4 error in the state."""
+
+TRIAL_REACH = 0.5
+"""How far past a roller's end a trial step may look, as a fraction of the way from the end
+(psi = pi/n) to psi_0 = acos(e / R), where the analytic continuation of the exact profile
+closes (rho -> 0, so the roller spin per unit speed and the right-hand side blow up). At
+psi_0 / (pi/n) = 1.07 for n = 6 and 1.43 for n = 8 (default rho_mid) a full step of a fast
+wheel reaches it: such a trial is shortened (:meth:`_Integrator.step`). Halfway keeps rho at
+about half its end value there, so the trial's right-hand side stays smooth."""
+
+_TRIAL_HALVINGS = 40
+"""Cap on halvings of a trial step that looks past :attr:`FiniteRollerModel.reach`."""
 
 _NEWTON_ITERATIONS = 12
 """Cap on Newton iterations per event (3 to 4 reach the tolerance)."""
@@ -179,6 +191,8 @@ class FiniteRollerModel:
       A: One roller's own-axis inertia [kg m^2].
       half: pi / n [rad].
       pitch: 2 pi / n [rad].
+      reach: Largest |psi| at which a trial step may evaluate the contact geometry [rad]
+        (:data:`TRIAL_REACH`).
       friction: Axle friction torques r f_i, (4,) [N m].
     """
 
@@ -192,7 +206,15 @@ class FiniteRollerModel:
     A: float
     half: float
     pitch: float
+    reach: float
     friction: np.ndarray
+
+
+def _trial_reach(params: VehicleParams) -> float:
+    """:attr:`FiniteRollerModel.reach` of a vehicle whose profile is a real roller [rad]."""
+    half = roller_half_angle(params)
+    closing = math.acos(roller_offset(params) / params.r)
+    return half + TRIAL_REACH * (closing - half)
 
 
 def finite_roller_model(params: VehicleParams) -> FiniteRollerModel:
@@ -218,6 +240,7 @@ def finite_roller_model(params: VehicleParams) -> FiniteRollerModel:
         params=params, handedness=params.handedness, axle=np.array(AXLE_SIGN),
         positions=np.array(params.wheel_positions), M_c=M_c, M_chassis=M_chassis, I_s=I_s,
         A=A, half=roller_half_angle(params), pitch=2.0 * math.pi / n,
+        reach=_trial_reach(params),
         friction=params.r * np.asarray(params.f, dtype=float))
 
 
@@ -266,6 +289,8 @@ class FiniteRollerRun:
       roller_spin: Absolute roller spins at the end, (B, 4, n) (or (4, n)) [rad/s].
       contact_roller: Index of each wheel's floor roller at the end, (B, 4) (or (4,)).
       handovers: Number of hand-overs per wheel over the run, (B, 4) (or (4,)).
+      boundary_impulses: Number of boundary impulses over the run (wheels that reached a
+        roller boundary whose hand-over would have driven them back), (B,) (or ()).
       model: The model constants.
     """
 
@@ -274,6 +299,7 @@ class FiniteRollerRun:
     roller_spin: np.ndarray
     contact_roller: np.ndarray
     handovers: np.ndarray
+    boundary_impulses: np.ndarray
     model: FiniteRollerModel
 
     name = MODEL_NAME
@@ -406,19 +432,29 @@ def _axpy(st: _State, h: np.ndarray, d: _State) -> _State:
 
 
 def _rk4(model: FiniteRollerModel, rollers: _Rollers, idx: np.ndarray, st: _State,
-         h: np.ndarray, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray) -> _State:
-    """One classic RK4 step of size h (K,) for vehicles ``idx``."""
+         h: np.ndarray, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray
+         ) -> tuple[_State, np.ndarray]:
+    """One classic RK4 step of size h (K,) for vehicles ``idx``: the state at its end and
+    the largest |psi| (K,) of its stage points and end [rad]."""
     k1 = _rhs(model, rollers, idx, st, tau0)
-    k2 = _rhs(model, rollers, idx, _axpy(st, 0.5 * h, k1), tau_mid)
-    k3 = _rhs(model, rollers, idx, _axpy(st, 0.5 * h, k2), tau_mid)
-    k4 = _rhs(model, rollers, idx, _axpy(st, h, k3), tau1)
+    s2 = _axpy(st, 0.5 * h, k1)
+    k2 = _rhs(model, rollers, idx, s2, tau_mid)
+    s3 = _axpy(st, 0.5 * h, k2)
+    k3 = _rhs(model, rollers, idx, s3, tau_mid)
+    s4 = _axpy(st, h, k3)
+    k4 = _rhs(model, rollers, idx, s4, tau1)
     h6 = h / 6.0
     hc = h6[:, None]
-    return _State(
+    end = _State(
         st.nu + hc * (k1.nu + 2.0 * (k2.nu + k3.nu) + k4.nu),
         st.pose + hc * (k1.pose + 2.0 * (k2.pose + k3.pose) + k4.pose),
         st.phi + hc * (k1.phi + 2.0 * (k2.phi + k3.phi) + k4.phi),
         st.work + h6 * (k1.work + 2.0 * (k2.work + k3.work) + k4.work))
+    offset = rollers.offset[idx]
+    with np.errstate(invalid="ignore"):
+        span = np.max(np.abs(np.stack([s.phi + offset for s in (s2, s3, s4, end)])),
+                      axis=(0, 2))
+    return end, span
 
 
 def _carrier_energy(model: FiniteRollerModel, nu: np.ndarray, phidot: np.ndarray,
@@ -470,13 +506,14 @@ class _Integrator:
         B = state.nu.shape[0]
         self.friction = np.zeros(B)
         self.impact = np.zeros(B)
+        self.boundary_events = np.zeros(B, dtype=int)
         self.has_friction = bool(np.any(model.friction > 0))
 
     def _psi(self, idx: np.ndarray, st: _State) -> np.ndarray:
         return st.phi + self.rollers.offset[idx]
 
     def _step_to(self, idx: np.ndarray, st: _State, t0: np.ndarray, h: np.ndarray
-                 ) -> _State:
+                 ) -> tuple[_State, np.ndarray]:
         tq = self.torques
         return _rk4(self.model, self.rollers, idx, st, h, tq.at(t0, idx),
                     tq.at(t0 + 0.5 * h, idx), tq.at(t0 + h, idx))
@@ -495,41 +532,65 @@ class _Integrator:
             st = state.take(idx)
             h = remaining[idx]
             if first:
-                trial = _rk4(model, rollers, idx, st, h, *tau_grid)
+                trial, span = _rk4(model, rollers, idx, st, h, *tau_grid)
                 first = False
             else:
-                trial = self._step_to(idx, st, now[idx], h)
+                trial, span = self._step_to(idx, st, now[idx], h)
             psi0 = self._psi(idx, st)
+            h, trial = self._within_reach(idx, st, now[idx], h, trial, span)
             psi1 = self._psi(idx, trial)
             # A crossing moves outward: a wheel left a hair outside its new roller's range
             # by the event tolerance, and moving inward, is not one.
             crossed = ((psi1 > half) & (psi1 > psi0)) | ((psi1 < -half) & (psi1 < psi0))
             event = np.any(crossed, axis=1)
-            done = idx[~event]
+            quiet = np.flatnonzero(~event)
+            done = idx[quiet]
             if done.size:
-                self._commit(done, trial.take(np.flatnonzero(~event)), st.take(
-                    np.flatnonzero(~event)), remaining[done])
-                remaining[done] = 0.0
-                now[done] = t_start + dt
-            if not np.any(event):
-                return
+                self._commit(done, trial.take(quiet), st.take(quiet), h[quiet])
+                remaining[done] -= h[quiet]
+                now[done] += h[quiet]
             ev = idx[event]
-            sel = np.flatnonzero(event)
-            h_ev, new = self._locate(ev, st.take(sel), trial.take(sel), now[ev],
-                                     remaining[ev], psi0[sel], psi1[sel], crossed[sel])
-            self._commit(ev, new, st.take(sel), h_ev)
-            self._handover(ev)
-            now[ev] += h_ev
-            remaining[ev] -= h_ev
-            finished = remaining[ev] <= 1e-12 * dt
-            remaining[ev[finished]] = 0.0
-            idx = ev[~finished]
+            if ev.size:
+                sel = np.flatnonzero(event)
+                h_ev, new = self._locate(ev, st.take(sel), trial.take(sel), now[ev],
+                                         h[sel], psi0[sel], psi1[sel], crossed[sel])
+                self._commit(ev, new, st.take(sel), h_ev)
+                self._handover(ev)
+                now[ev] += h_ev
+                remaining[ev] -= h_ev
+            finished = remaining[idx] <= 1e-12 * dt
+            remaining[idx[finished]] = 0.0
+            idx = idx[~finished]
             if idx.size == 0:
                 return
         raise SimulationError(
             f"more than {_MAX_EVENTS_PER_STEP} roller hand-overs in the step from "
             f"t = {t_start:.6g} s (vehicles {idx.tolist()}): the contact chatters at a "
             f"roller boundary; try a smaller dt")
+
+    def _within_reach(self, idx: np.ndarray, st: _State, t0: np.ndarray, h: np.ndarray,
+                      trial: _State, span: np.ndarray) -> tuple[np.ndarray, _State]:
+        """The trial steps of vehicles ``idx``, halved until none looks past
+        :attr:`FiniteRollerModel.reach` at a stage point (or becomes non-finite):
+        (h (K,), trial). A trial within reach is returned as it is."""
+        reach = self.model.reach
+        far = np.flatnonzero(~(span <= reach))
+        if far.size == 0:
+            return h, trial
+        h = h.copy()
+        for _ in range(_TRIAL_HALVINGS):
+            h[far] *= 0.5
+            sub, sub_span = self._step_to(idx[far], st.take(far), t0[far], h[far])
+            ok = sub_span <= reach
+            good = np.flatnonzero(ok)
+            trial.put(far[good], sub.take(good))
+            far = far[~ok]
+            if far.size == 0:
+                return h, trial
+        raise SimulationError(
+            f"finite-roller model: no trial step keeps the wheel angles within "
+            f"{reach:.6g} rad of a roller middle (vehicles {idx[far].tolist()}); the state "
+            f"diverged")
 
     def _locate(self, ev: np.ndarray, st: _State, end: _State, t0: np.ndarray,
                 h_max: np.ndarray, psi0: np.ndarray, psi1: np.ndarray, crossed: np.ndarray
@@ -561,7 +622,7 @@ class _Integrator:
                 a = np.flatnonzero(active)
                 if a.size == 0:
                     break
-                trial = self._step_to(ev[a], st.take(a), t0[a], h[a])
+                trial, _ = self._step_to(ev[a], st.take(a), t0[a], h[a])
                 out.put(a, trial)
                 psi_a = self._psi(ev[a], trial)
                 g = psi_a[np.arange(a.size), wheel[a]] - bound[a]
@@ -617,19 +678,24 @@ class _Integrator:
         self.state.put(idx, new)
 
     def _handover(self, ev: np.ndarray) -> None:
-        """The inelastic hand-over impulse of vehicles ``ev`` (module doc)."""
+        """The inelastic hand-over impulse of vehicles ``ev`` (module doc); where it would
+        drive a wheel back across the boundary it came over, the boundary impulse
+        (:meth:`_boundary`) instead."""
         model, rollers = self.model, self.rollers
         st = self.state.take(ev)
         half = model.half
         psi = self._psi(ev, st)
-        going = np.abs(psi) >= half - SIMULTANEOUS  # (K, 4)
         kin_old, _ = _kinematics(model, psi, st.nu)
+        # A wheel on its boundary hands over when it moves outward; one that has just come
+        # back from a boundary impulse moves inward and keeps its roller.
+        going = (np.abs(psi) >= half - SIMULTANEOUS) & (psi * kin_old.phidot >= 0)  # (K, 4)
         n = rollers.n
         rows, wheels = np.nonzero(going)
         veh = ev[rows]
         direction = np.where(psi[rows, wheels] > 0, 1, -1)
-        rollers.spin[veh, wheels, rollers.contact[veh, wheels]] = kin_old.omega_c[rows, wheels]
-        rollers.contact[veh, wheels] = np.mod(rollers.contact[veh, wheels] - direction, n)
+        departing = rollers.contact[veh, wheels].copy()
+        rollers.spin[veh, wheels, departing] = kin_old.omega_c[rows, wheels]
+        rollers.contact[veh, wheels] = np.mod(departing - direction, n)
         rollers.offset[veh, wheels] -= direction * model.pitch
         rollers.handovers[veh, wheels] += 1
         arriving = rollers.spin[veh, wheels, rollers.contact[veh, wheels]]
@@ -644,12 +710,57 @@ class _Integrator:
                + model.A * np.einsum("kij,ki->kj", kin_new.Krow, omega_minus))
         nu_plus = np.linalg.solve(kin_new.M_e, rhs[..., None])[..., 0]
         kin_plus, _ = _kinematics(model, psi_new, nu_plus)
+        back = np.zeros(going.shape, dtype=bool)
+        back[rows, wheels] = kin_plus.phidot[rows, wheels] * direction < 0
+        for k in np.flatnonzero(np.any(back, axis=1)):
+            nu_plus[k] = self._boundary(ev[k], back[k], psi[k], kin_old, kin_new, k, rhs[k])
+        psi_end = self._psi(ev, st)
+        kin_plus, _ = _kinematics(model, psi_end, nu_plus)
         rollers.refresh(ev, model.A)
         after = _carrier_energy(model, nu_plus, kin_plus.phidot, kin_plus.omega_c) \
             + rollers.free_energy[ev]
         self.impact[ev] += before - after
         self.state.nu[ev] = nu_plus
 
+    def _boundary(self, vehicle: int, back: np.ndarray, psi_old: np.ndarray,
+                  kin_old: _Kinematics, kin_new: _Kinematics, row: int, rhs: np.ndarray
+                  ) -> np.ndarray:
+        """The boundary impulse of one vehicle whose wheels ``back`` (4,) would be driven
+        back over the boundary by the hand-over impulse: nu+ (3,).
+
+        Both rollers of such a wheel touch the floor; the perfectly inelastic impulse makes
+        the velocity satisfy the no-slip conditions of both (docs/finite_rollers.md): with
+        the contact shifted by -+x_c along the axle they agree only at w = 0, so the
+        impulse is the metric projection onto w = 0 with both rollers' spins constrained,
+        the limit of the alternating single-roller hand-overs. The wheel then rolls on the
+        roller its wheel speed J nu+ leads into: the new one, or the old one again (whose
+        contact is restored; the new roller leaves with the spin it was given).
+        ``rhs`` is the hand-over's generalized momentum (3,) with the new rows.
+        """
+        model, rollers = self.model, self.rollers
+        A = model.A
+        Kn, Ko = kin_new.Krow[row], kin_old.Krow[row]  # (4, 3)
+        M = kin_new.M_e[row].copy()
+        total = rhs.copy()
+        for i in np.flatnonzero(back):
+            M += A * np.outer(Ko[i], Ko[i])
+            total += A * Ko[i] * kin_old.omega_c[row, i]
+        nu_plus = np.zeros(3)
+        nu_plus[:2] = np.linalg.solve(M[:2, :2], total[:2])
+        for i in np.flatnonzero(back):
+            direction = 1 if psi_old[i] > 0 else -1
+            phidot = float(kin_new.J[row, i] @ nu_plus)
+            arrived = rollers.contact[vehicle, i]
+            departed = (arrived + direction) % rollers.n
+            if phidot * direction >= 0:  # on over the boundary onto the new roller
+                rollers.spin[vehicle, i, departed] = float(Ko[i] @ nu_plus)
+            else:  # back onto the old roller
+                rollers.spin[vehicle, i, arrived] = float(Kn[i] @ nu_plus)
+                rollers.contact[vehicle, i] = departed
+                rollers.offset[vehicle, i] += direction * model.pitch
+                rollers.handovers[vehicle, i] -= 1
+            self.boundary_events[vehicle] += 1
+        return nu_plus
 
 def _hermite_root(p0: np.ndarray, p1: np.ndarray, d0: np.ndarray, d1: np.ndarray,
                   target: np.ndarray, guess: np.ndarray) -> np.ndarray:
@@ -774,11 +885,11 @@ def simulate_finite_rollers(
       ParameterError: invalid input, naming it, its value and the valid range.
       SimulationError: the state diverged, or hand-overs chattered.
     """
+    n_steps = _step_count(t_end, dt, decimation)  # the step bound before any work
     model = finite_roller_model(params)
     if not isinstance(roller_spin, RollerSpinStart):
         raise ParameterError("roller_spin", roller_spin,
                              f"must be one of {', '.join(str(m) for m in RollerSpinStart)}")
-    n_steps = _step_count(t_end, dt, decimation)
     q0a = batch_vectors("q0", q0, 3)
     qd0a = batch_vectors("qdot0", qdot0, 3)
     phi0a = batch_vectors("phi0", phi0, NUM_WHEELS)
@@ -882,6 +993,9 @@ class FiniteRollerPlant:
 
     def advance(self, tau: npt.ArrayLike, steps: int) -> None:
         """Hold wheel torques ``tau`` (4,) [N m] for ``steps`` steps of ``dt``."""
+        if not is_integer(steps) or steps < 0:
+            raise ParameterError("steps", steps, "must be an integer >= 0")
+        check_steps("steps", steps, steps * self.dt, self.dt)
         held = np.asarray(tau, dtype=float)
         if held.shape != (NUM_WHEELS,) or not np.all(np.isfinite(held)):
             raise ParameterError("tau", held, f"must be {NUM_WHEELS} finite torques [N m]")
@@ -924,11 +1038,13 @@ def _run(rec: _Recorder, integ: _Integrator, model: FiniteRollerModel, B: int, d
     b_idx = np.arange(B)[:, None]
     spin[b_idx, np.arange(NUM_WHEELS)[None, :], rollers.contact] = final.omega_c
     contact, handovers = rollers.contact.copy(), rollers.handovers.copy()
+    boundary = integ.boundary_events.copy()
     if squeeze:
         arrays = {k: a[0] for k, a in arrays.items()}
         books = {k: a[0] for k, a in books.items()}
-        spin, contact, handovers = spin[0], contact[0], handovers[0]
+        spin, contact, handovers, boundary = spin[0], contact[0], handovers[0], boundary[0]
     traj = Trajectory(t=rec.t, **arrays, forms=(LIMIT_FORM,) * B,
                       params=(model.params,) * B, dt=dt)
     return FiniteRollerRun(trajectory=traj, energy=EnergyBooks(**books), roller_spin=spin,
-                           contact_roller=contact, handovers=handovers, model=model)
+                           contact_roller=contact, handovers=handovers,
+                           boundary_impulses=boundary, model=model)

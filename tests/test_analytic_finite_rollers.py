@@ -500,3 +500,141 @@ def test_stepped_plant_equals_the_batch_integrator() -> None:
         FiniteRollerPlant(P, dt=0.1)
     with pytest.raises(ParameterError, match="tau"):
         plant.advance(np.array([np.nan, 0.0, 0.0, 0.0]), 1)
+
+
+# ------------------------------------------------------------------ roller boundaries
+
+
+def _boundary_case() -> tuple[fr._Integrator, np.ndarray]:
+    """An integrator of one vehicle whose wheel 1 sits on its +pi/n boundary, turning
+    outward slowly while the vehicle yaws: the hand-over's lever jump x_c -> -x_c then
+    reverses the wheel (the compressive boundary of docs/finite_rollers.md)."""
+    model = fr.finite_roller_model(P)
+    phases = np.array([[0.0, 0.05, 0.1, 0.15]])
+    phi = np.array([[H, 0.2, -0.1, 0.1]]) - phases
+    rollers = fr._Rollers(model, phases, np.zeros((1, 4)))
+    rollers.offset[:] = phases
+    rng = np.random.default_rng(5)
+    rollers.spin[:] = rng.normal(scale=50.0, size=(1, 4, P.n_rollers))
+    rollers.refresh(np.arange(1), model.A)
+    # u, w given; v such that wheel 1 turns outward at 0.2 rad/s on its old roller.
+    u, w = -0.7, -1.08
+    J = contact_constraint_rows(P, np.array([[H, 0.0, 0.0, 0.0]]))[0, 0]
+    v = (0.2 - J[0] * u - J[2] * w) / J[1]
+    nu = np.array([[u, v, w]])
+    state = fr._State(nu.copy(), np.zeros((1, 3)), phi.copy(), np.zeros(1))
+    return fr._Integrator(model, fr._Torques(Forcing(None), 1), rollers, state), nu[0]
+
+
+def test_boundary_impulse_is_the_projection_onto_both_contacts() -> None:
+    integ, nu = _boundary_case()
+    model, rollers = integ.model, integ.rollers
+    before, _ = fr._kinematics(model, integ.state.phi + rollers.offset, nu[None])
+    J_new = contact_constraint_rows(P, np.array([[-H, 0.0, 0.0, 0.0]]))[0, 0]
+    assert before.phidot[0, 0] > 0 > J_new @ nu  # compressive: pushed back from both sides
+    old_roller = rollers.contact[0, 0]
+    new_roller = (old_roller - 1) % P.n_rollers
+    spins_minus = rollers.spin[0].copy()
+    spins_minus[np.arange(4), rollers.contact[0]] = before.omega_c[0]
+    integ._handover(np.arange(1))
+    assert integ.boundary_events[0] == 1
+    nu_plus = integ.state.nu[0]
+    # With the contact at +x_c and -x_c along a non-slipping axle both conditions agree
+    # only without yaw: w+ = 0 exactly (it is set, not solved).
+    assert nu_plus[2] == 0.0
+    psi = integ.state.phi[0] + rollers.offset[0]
+    after, _ = fr._kinematics(model, psi[None], nu_plus[None])
+    spins_plus = rollers.spin[0].copy()
+    spins_plus[np.arange(4), rollers.contact[0]] = after.omega_c[0]
+    # Both rollers of wheel 1 roll without slip: the spins are those of the rows at +-pi/n.
+    K = {side: fr._kinematics(model, np.array([[side * H, *psi[1:]]]), nu_plus[None])[0]
+         for side in (1.0, -1.0)}
+    assert spins_plus[0, old_roller] == pytest.approx(K[1.0].omega_c[0, 0], rel=1e-12)
+    assert spins_plus[0, new_roller] == pytest.approx(K[-1.0].omega_c[0, 0], rel=1e-12)
+    # The wheel leaves the boundary inward, on one roller or the other.
+    assert after.phidot[0, 0] * psi[0] < 0
+    # Projection: the jump of s = (nu, phidot, every roller spin) is metric-orthogonal to
+    # both admissible directions (u and v with w = 0), and loses its own energy (Carnot).
+    jump_nu = nu_plus - nu
+    jump_phi = after.phidot[0] - before.phidot[0]
+    jump_spin = spins_plus - spins_minus
+    for direction in np.eye(3)[:2]:
+        J_d = contact_constraint_rows(P, psi[None])[0] @ direction
+        omega_d = np.zeros((4, P.n_rollers))
+        kin_d, _ = fr._kinematics(model, psi[None], direction[None])
+        omega_d[np.arange(4), rollers.contact[0]] = kin_d.omega_c[0]
+        other = new_roller if rollers.contact[0, 0] == old_roller else old_roller
+        side = -1.0 if other == new_roller else 1.0
+        omega_d[0, other] = fr._kinematics(model, np.array([[side * H, *psi[1:]]]),
+                                           direction[None])[0].omega_c[0, 0]
+        inner = (direction @ model.M_c @ jump_nu + model.I_s * J_d @ jump_phi
+                 + model.A * np.sum(omega_d * jump_spin))
+        # Rounding of sums of terms ~1e-3 (momenta of ~1 kg m/s times ~1e-3 directions).
+        assert abs(inner) < 1e-12
+    carnot = 0.5 * (jump_nu @ model.M_c @ jump_nu + model.I_s * jump_phi @ jump_phi
+                    + model.A * np.sum(jump_spin ** 2))
+    # Differences of energies of ~2 J: rounding ~1e-15 relative to that.
+    assert integ.impact[0] == pytest.approx(carnot, rel=1e-9, abs=1e-13)
+
+
+def _stress_vehicle(n: int, heavy: bool, mirrored: int) -> VehicleParams:
+    """A valid vehicle of n rollers per wheel: rho_mid 1.25 times the exact profile's
+    least (or the default, if larger); roller mass 1 g or 99 % of the wheel's limit;
+    ``mirrored`` wheels (from wheel 1) with the other handedness."""
+    low = P.r * (1.0 - math.cos(math.pi / n))
+    q = P.replace(n_rollers=n, rho_mid=max(P.rho_mid, 1.25 * low), m_roller=1e-3)
+    if heavy:
+        ring = wheel_mass(q)
+        limit = q.m_roller * min(q.I_w / ring.ring_spin, q.I_wz / ring.ring_perp)
+        q = q.replace(m_roller=0.99 * min(limit, q.m_w / n))
+    hand = [int(h) for h in q.handedness]
+    for i in range(mirrored):
+        hand[i] = -hand[i]
+    return q.replace(roller_handedness=tuple(hand))
+
+
+@pytest.mark.parametrize("n", range(3, 13))
+@pytest.mark.parametrize("heavy", [False, True])
+def test_no_run_chatters(n: int, heavy: bool) -> None:
+    """Every Table 2 mode at four torques, in-phase and random rollers, from rest and from
+    a random motion: short runs through many boundaries end without error, the books
+    closed (tools/stress_finite_rollers.py runs the full 2 s set)."""
+    q = _stress_vehicle(n, heavy, mirrored=n % 3)
+    rng = np.random.default_rng(n)
+    torques = np.array([MODES[m].torque(t) for t in (0.05, 0.2, 0.5, 2.0) for m in MODE_NAMES])
+    B = torques.shape[0]
+    phases = np.where(np.arange(B)[:, None] % 2 == 0, 0.0,
+                      rng.uniform(0.0, 2.0 * math.pi / n, (B, 4)))
+    qdot0 = np.where(np.arange(B)[:, None] % 4 == 3, rng.normal(0.0, 0.5, (B, 3)), 0.0)
+    run = simulate_finite_rollers(q, torques, t_end=0.2, dt=1e-3, phases=phases,
+                                  qdot0=qdot0, roller_spin=RollerSpinStart.HUB,
+                                  decimation=200)
+    e = run.energy
+    assert np.all(np.isfinite(run.trajectory.nu))
+    assert np.all(np.diff(e.impact, axis=1) >= -1e-15)
+    scale = e.work[:, -1] + e.kinetic[:, 0]
+    # RK4 at 1 ms over 0.2 s, up to 2 N m: wheels to ~60 rad/s turn 0.06 rad a step,
+    # a fifth of a roller at n = 12; measured worst 2e-5 of the energy, hence 1e-4.
+    assert np.all(np.abs(e.residual[:, -1]) <= 1e-4 * scale)
+
+
+def test_boundary_phase_books_close() -> None:
+    """A random motion whose wheel 1 reaches a compressive boundary (the yaw is stopped
+    there): the boundary impulse is booked, and the books close as in the other runs."""
+    tau = np.array([0.0, 0.27668311, 0.0, 0.4172977])
+    qd = np.array([-0.68425733, 0.07828445, -0.32973572])
+    ph = np.array([0.3281324, 0.42039007, 0.46507595, 0.47429365])
+    run = simulate_finite_rollers(P, tau, t_end=0.5, dt=2e-3, phases=ph, qdot0=qd,
+                                  roller_spin=RollerSpinStart.HUB, squeeze=True)
+    e = run.energy
+    assert run.boundary_impulses >= 1
+    # About 1.7 J of yaw energy goes in the boundary impulse (measured).
+    assert e.impact[-1] > 1.0
+    # As test_work_equals_kinetic_energy_plus_losses.
+    assert abs(e.residual[-1]) < 1e-6 * (e.work[-1] + e.kinetic[0])
+
+
+def test_step_bound_before_any_work() -> None:
+    with pytest.raises(ParameterError) as info:
+        simulate_finite_rollers(P.replace(m_roller=0.045), None, t_end=1e5, dt=1e-3)
+    assert info.value.name == "t_end"  # not m_roller: the bound is checked first

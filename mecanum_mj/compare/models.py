@@ -178,7 +178,8 @@ def _single(run: FiniteRollerRun) -> FiniteRollerRun:
                                            for f in dataclasses.fields(books)})
     return dataclasses.replace(run, energy=energy, roller_spin=run.roller_spin[0],
                                contact_roller=run.contact_roller[0],
-                               handovers=run.handovers[0])
+                               handovers=run.handovers[0],
+                               boundary_impulses=run.boundary_impulses[0])
 
 
 def model_tracks(
