@@ -68,6 +68,14 @@ omega_i- the arriving roller's kept spin (or the unchanged contact spin of a whe
 not hand over). The departing roller keeps its spin K_i(psi-) nu-. The energy removed,
 T- - T+ >= 0, is booked as the impact loss.
 
+Boundary impulse. Where a wheel that hardly turns reaches its boundary on a yawing vehicle,
+the lever jump w x_c -> -w x_c can make the hand-over impulse drive it straight back, and
+the hand-overs would alternate without end. They are alternating metric projections, whose
+limit is the projection onto both rollers' no-slip conditions; with the contacts at +-x_c
+these agree only at w = 0. That one impulse is applied instead (both rollers' spins
+constrained, w+ = 0); the wheel then rolls on the roller its speed J nu+ leads into, and
+the loss is booked as impact. Derivation and measurements: docs/finite_rollers.md.
+
 The limit n -> infinity (total roller mass n m and spin inertia n A fixed). The axle shift
 x_c(pi/n), the tilt a_z and the lever jump 2 x_c fall like 1/n, rho_end / rho_mid - 1 and
 1 - kappa like 1/n^2; the lever-jump impact losses, n events per revolution of size
@@ -89,7 +97,9 @@ An event is a known wheel angle (psi_i = +-pi/n), so a step that would cross it 
 exactly there: the sub-step h solves psi_i(t + h; RK4 with step h) = +-pi/n by Newton's
 method in h (d psi_i / dh = phidot_i at the end), from a cubic Hermite guess, to 1e-9 rad
 (the last Newton correction, under 1e-5 rad, is a Taylor step of one right-hand side);
-then the impulse; then the rest of the step. The scheme is therefore fourth order in dt
+then the impulse; then the rest of the step. A trial step whose stage points look past
+:attr:`FiniteRollerModel.reach` (half-way from the roller end to where the profile's
+continuation closes) is halved first. The scheme is therefore fourth order in dt
 (tested). Axle friction, when present, follows each (sub-)step as the implicit Coulomb
 update of :mod:`analytic.friction` with this configuration's M_e and J (first order in dt
 while it acts).

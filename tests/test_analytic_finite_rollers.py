@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib.util
 import math
+import pathlib
 
 import numpy as np
 import pytest
@@ -577,20 +579,13 @@ def test_boundary_impulse_is_the_projection_onto_both_contacts() -> None:
     assert integ.impact[0] == pytest.approx(carnot, rel=1e-9, abs=1e-13)
 
 
-def _stress_vehicle(n: int, heavy: bool, mirrored: int) -> VehicleParams:
-    """A valid vehicle of n rollers per wheel: rho_mid 1.25 times the exact profile's
-    least (or the default, if larger); roller mass 1 g or 99 % of the wheel's limit;
-    ``mirrored`` wheels (from wheel 1) with the other handedness."""
-    low = P.r * (1.0 - math.cos(math.pi / n))
-    q = P.replace(n_rollers=n, rho_mid=max(P.rho_mid, 1.25 * low), m_roller=1e-3)
-    if heavy:
-        ring = wheel_mass(q)
-        limit = q.m_roller * min(q.I_w / ring.ring_spin, q.I_wz / ring.ring_perp)
-        q = q.replace(m_roller=0.99 * min(limit, q.m_w / n))
-    hand = [int(h) for h in q.handedness]
-    for i in range(mirrored):
-        hand[i] = -hand[i]
-    return q.replace(roller_handedness=tuple(hand))
+def _stress_tool():  # tools/ is scripts, not a package
+    path = pathlib.Path(__file__).resolve().parents[1] / "tools" / "stress_finite_rollers.py"
+    spec = importlib.util.spec_from_file_location("stress_finite_rollers", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 @pytest.mark.parametrize("n", range(3, 13))
@@ -599,9 +594,10 @@ def test_no_run_chatters(n: int, heavy: bool) -> None:
     """Every Table 2 mode at four torques, in-phase and random rollers, from rest and from
     a random motion: short runs through many boundaries end without error, the books
     closed (tools/stress_finite_rollers.py runs the full 2 s set)."""
-    q = _stress_vehicle(n, heavy, mirrored=n % 3)
+    tool = _stress_tool()
+    q = tool.stress_vehicle(n, heavy, mirrored=n % 3)
     rng = np.random.default_rng(n)
-    torques = np.array([MODES[m].torque(t) for t in (0.05, 0.2, 0.5, 2.0) for m in MODE_NAMES])
+    torques = np.array([MODES[m].torque(t) for t in tool.TORQUES for m in MODE_NAMES])
     B = torques.shape[0]
     phases = np.where(np.arange(B)[:, None] % 2 == 0, 0.0,
                       rng.uniform(0.0, 2.0 * math.pi / n, (B, 4)))
