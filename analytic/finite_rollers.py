@@ -156,11 +156,11 @@ TRIAL_REACH = 0.5
 (psi = pi/n) to psi_0 = acos(e / R), where the analytic continuation of the exact profile
 closes (rho -> 0, so the roller spin per unit speed and the right-hand side blow up). At
 psi_0 / (pi/n) = 1.07 for n = 6 and 1.43 for n = 8 (default rho_mid) a full step of a fast
-wheel reaches it: such a trial is shortened (:meth:`_Integrator.step`). Halfway keeps rho at
-about half its end value there, so the trial's right-hand side stays smooth."""
+wheel reaches it: such a trial is shortened (:meth:`_Integrator._within_reach`). Halfway
+keeps rho at about half its end value there, so the trial's right-hand side stays smooth."""
 
 _TRIAL_HALVINGS = 40
-"""Cap on halvings of a trial step that looks past :attr:`FiniteRollerModel.reach`."""
+"""Cap on bisections of a trial step that looks past :attr:`FiniteRollerModel.reach`."""
 
 _NEWTON_ITERATIONS = 12
 """Cap on Newton iterations per event (3 to 4 reach the tolerance)."""
@@ -547,7 +547,7 @@ class _Integrator:
             else:
                 trial, span = self._step_to(idx, st, now[idx], h)
             psi0 = self._psi(idx, st)
-            h, trial = self._within_reach(idx, st, now[idx], h, trial, span)
+            h, trial = self._within_reach(idx, st, now[idx], h, trial, span, psi0)
             psi1 = self._psi(idx, trial)
             # A crossing moves outward: a wheel left a hair outside its new roller's range
             # by the event tolerance, and moving inward, is not one.
@@ -579,28 +579,54 @@ class _Integrator:
             f"roller boundary; try a smaller dt")
 
     def _within_reach(self, idx: np.ndarray, st: _State, t0: np.ndarray, h: np.ndarray,
-                      trial: _State, span: np.ndarray) -> tuple[np.ndarray, _State]:
-        """The trial steps of vehicles ``idx``, halved until none looks past
-        :attr:`FiniteRollerModel.reach` at a stage point (or becomes non-finite):
-        (h (K,), trial). A trial within reach is returned as it is."""
-        reach = self.model.reach
+                      trial: _State, span: np.ndarray, psi0: np.ndarray
+                      ) -> tuple[np.ndarray, _State]:
+        """The trial steps of vehicles ``idx``, where one looked past
+        :attr:`FiniteRollerModel.reach` at a stage point (or became non-finite) replaced by
+        a shorter one within reach: (h (K,), trial). A trial within reach is returned as it
+        is.
+
+        The shorter trial is found by bisection in h: the first within reach that crosses
+        a boundary (the event is then located from the same start state, so the run goes
+        on as with the full trial); if none does, the longest within reach found, taken as
+        a partial step.
+        """
+        reach, half = self.model.reach, self.model.half
         far = np.flatnonzero(~(span <= reach))
         if far.size == 0:
             return h, trial
         h = h.copy()
+        lo, hi = np.zeros(far.size), h[far].copy()
+        safe_lo: list[_State | None] = [None] * far.size
+        open_ = np.arange(far.size)
         for _ in range(_TRIAL_HALVINGS):
-            h[far] *= 0.5
-            sub, sub_span = self._step_to(idx[far], st.take(far), t0[far], h[far])
-            ok = sub_span <= reach
-            good = np.flatnonzero(ok)
-            trial.put(far[good], sub.take(good))
-            far = far[~ok]
-            if far.size == 0:
+            tau = 0.5 * (lo[open_] + hi[open_])
+            rows = far[open_]
+            sub, sub_span = self._step_to(idx[rows], st.take(rows), t0[rows], tau)
+            p0, p1 = psi0[rows], self._psi(idx[rows], sub)
+            crossed = np.any(((p1 > half) & (p1 > p0)) | ((p1 < -half) & (p1 < p0)), axis=1)
+            safe = sub_span <= reach
+            hit = safe & crossed
+            trial.put(rows[hit], sub.take(np.flatnonzero(hit)))
+            h[rows[hit]] = tau[hit]
+            below = safe & ~crossed
+            lo[open_[below]] = tau[below]
+            for j in np.flatnonzero(below):
+                safe_lo[open_[j]] = sub.take(np.array([j]))
+            hi[open_[~safe]] = tau[~safe]
+            open_ = open_[~hit]
+            if open_.size == 0:
                 return h, trial
-        raise SimulationError(
-            f"finite-roller model: no trial step keeps the wheel angles within "
-            f"{reach:.6g} rad of a roller middle (vehicles {idx[far].tolist()}); the state "
-            f"diverged")
+        for j in open_:
+            kept = safe_lo[j]
+            if kept is None:
+                raise SimulationError(
+                    f"finite-roller model: no trial step keeps the wheel angles within "
+                    f"{reach:.6g} rad of a roller middle (vehicles {idx[far[open_]].tolist()});"
+                    f" the state diverged")
+            trial.put(far[j:j + 1], kept)
+            h[far[j]] = lo[j]
+        return h, trial
 
     def _locate(self, ev: np.ndarray, st: _State, end: _State, t0: np.ndarray,
                 h_max: np.ndarray, psi0: np.ndarray, psi1: np.ndarray, crossed: np.ndarray

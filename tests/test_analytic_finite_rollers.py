@@ -609,8 +609,10 @@ def test_no_run_chatters(n: int, heavy: bool) -> None:
     assert np.all(np.isfinite(run.trajectory.nu))
     assert np.all(np.diff(e.impact, axis=1) >= -1e-15)
     scale = e.work[:, -1] + e.kinetic[:, 0]
-    # RK4 at 1 ms over 0.2 s, up to 2 N m: wheels to ~60 rad/s turn 0.06 rad a step,
-    # a fifth of a roller at n = 12; measured worst 2e-5 of the energy, hence 1e-4.
+    # RK4 at 1 ms over 0.2 s, up to 2 N m: the residual is the step's truncation error,
+    # largest for few, heavy rollers whose nearly pointed ends make the roller spin per unit
+    # speed vary steeply (spin(pi/n) / spin(0) = 8.7 at n = 6); measured worst 4.3e-5 of
+    # the energy (n = 6, 58 g), under 1e-7 for n >= 9; hence 1e-4.
     assert np.all(np.abs(e.residual[:, -1]) <= 1e-4 * scale)
 
 

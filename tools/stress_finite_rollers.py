@@ -6,7 +6,7 @@ one or two mirrored wheels: every Table 2 mode at 0.05, 0.2, 0.5 and 2 N m, with
 and random roller phases, 2 s from rest; and the 25 s tour. Prints one line per batch:
 failures, boundary impulses, the worst energy residual relative to the work.
 
-    .venv/bin/python tools/stress_finite_rollers.py [--duration S] [--dt S]
+    .venv/bin/python tools/stress_finite_rollers.py [--duration S] [--dt S] [--rollers N ...]
 """
 
 from __future__ import annotations
@@ -41,12 +41,13 @@ def stress_vehicle(n: int, heavy: bool, mirrored: int) -> VehicleParams:
     return q.replace(roller_handedness=tuple(hand))
 
 
-def run_set(duration: float, dt: float) -> int:
-    """Run the set; returns the number of failed batches."""
+def run_set(duration: float, dt: float, rollers: list[int]) -> int:
+    """Run the set for the roller counts ``rollers``; returns the number of failed
+    batches."""
     failed = 0
     torques = np.array([MODES[m].torque(t) for t in TORQUES for m in MODE_NAMES])
     sc = tour()
-    for n in range(3, 13):
+    for n in rollers:
         for heavy in (False, True):
             for mirrored in (0, 1, 2):
                 q = stress_vehicle(n, heavy, mirrored)
@@ -93,8 +94,10 @@ def main() -> None:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--duration", type=float, default=2.0, help="mode run length [s]")
     ap.add_argument("--dt", type=float, default=4e-3, help="step [s]")
+    ap.add_argument("--rollers", type=int, nargs="+", default=list(range(3, 13)),
+                    help="roller counts (default 3 to 12)")
     args = ap.parse_args()
-    raise SystemExit(1 if run_set(args.duration, args.dt) else 0)
+    raise SystemExit(1 if run_set(args.duration, args.dt, args.rollers) else 0)
 
 
 if __name__ == "__main__":
