@@ -749,7 +749,7 @@ class _Integrator:
         back = np.zeros(going.shape, dtype=bool)
         back[rows, wheels] = kin_plus.phidot[rows, wheels] * direction < 0
         for k in np.flatnonzero(np.any(back, axis=1)):
-            nu_plus[k] = self._boundary(ev[k], back[k], psi[k], kin_old, kin_new, k, rhs[k])
+            nu_plus[k] = self._boundary(ev[k], back[k], psi[k], kin_old, kin_new, int(k), rhs[k])
         psi_end = self._psi(ev, st)
         kin_plus, _ = _kinematics(model, psi_end, nu_plus)
         rollers.refresh(ev, model.A)
