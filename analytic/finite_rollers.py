@@ -99,7 +99,8 @@ method in h (d psi_i / dh = phidot_i at the end), from a cubic Hermite guess, to
 (the last Newton correction, under 1e-5 rad, is a Taylor step of one right-hand side);
 then the impulse; then the rest of the step. A trial step whose stage points look past
 :attr:`FiniteRollerModel.reach` (half-way from the roller end to where the profile's
-continuation closes) is halved first. The scheme is therefore fourth order in dt
+continuation closes), or whose work-energy error exceeds :data:`STEP_ENERGY_TOLERANCE`, is
+bisected first (:meth:`_Integrator._within_reach`). The scheme is therefore fourth order in dt
 (tested). Axle friction, when present, follows each (sub-)step as the implicit Coulomb
 update of :mod:`analytic.friction` with this configuration's M_e and J (first order in dt
 while it acts).
@@ -158,6 +159,16 @@ closes (rho -> 0, so the roller spin per unit speed and the right-hand side blow
 psi_0 / (pi/n) = 1.07 for n = 6 and 1.43 for n = 8 (default rho_mid) a full step of a fast
 wheel reaches it: such a trial is shortened (:meth:`_Integrator._within_reach`). Halfway
 keeps rho at about half its end value there, so the trial's right-hand side stays smooth."""
+
+STEP_ENERGY_TOLERANCE = 1e-4
+"""Largest work-energy error of one RK4 step, relative to the vehicle's kinetic energy plus
+the step's work, before the step is shortened like one past the reach. Runs the step
+resolves err far less per step (2 s Table 2 runs at n = 12 close their books to ~1e-6 of
+the work over 500 steps), so they do not meet it; few, heavy rollers at 2 N m do, whose
+wheels turn half a roller a step (at n = 3 the fixed step otherwise diverges)."""
+
+_ENERGY_FLOOR = 1e-9
+"""Energy [J] added to the scale of :data:`STEP_ENERGY_TOLERANCE`, for a vehicle at rest."""
 
 _TRIAL_HALVINGS = 40
 """Cap on bisections of a trial step that looks past :attr:`FiniteRollerModel.reach`."""
@@ -578,6 +589,22 @@ class _Integrator:
             f"t = {t_start:.6g} s (vehicles {idx.tolist()}): the contact chatters at a "
             f"roller boundary; try a smaller dt")
 
+    def _accurate(self, idx: np.ndarray, st: _State, end: _State) -> np.ndarray:
+        """Whether the RK4 step from ``st`` to ``end`` of vehicles ``idx`` keeps the work-
+        energy balance within :data:`STEP_ENERGY_TOLERANCE`, shape (K,) (False where not
+        finite). Between events the free rollers' energy is constant, so the balance is
+        the motor work minus the change of the carrier's energy."""
+        model = self.model
+        k0, _ = _kinematics(model, self._psi(idx, st), st.nu)
+        k1, _ = _kinematics(model, self._psi(idx, end), end.nu)
+        e0 = _carrier_energy(model, st.nu, k0.phidot, k0.omega_c)
+        e1 = _carrier_energy(model, end.nu, k1.phidot, k1.omega_c)
+        work = end.work - st.work
+        scale = e0 + self.rollers.free_energy[idx] + np.abs(work) + _ENERGY_FLOOR
+        with np.errstate(invalid="ignore"):
+            ok: np.ndarray = np.abs(work - (e1 - e0)) <= STEP_ENERGY_TOLERANCE * scale
+        return ok
+
     def _within_reach(self, idx: np.ndarray, st: _State, t0: np.ndarray, h: np.ndarray,
                       trial: _State, span: np.ndarray, psi0: np.ndarray
                       ) -> tuple[np.ndarray, _State]:
@@ -592,7 +619,7 @@ class _Integrator:
         a partial step.
         """
         reach, half = self.model.reach, self.model.half
-        far = np.flatnonzero(~(span <= reach))
+        far = np.flatnonzero(~((span <= reach) & self._accurate(idx, st, trial)))
         if far.size == 0:
             return h, trial
         h = h.copy()
@@ -605,7 +632,7 @@ class _Integrator:
             sub, sub_span = self._step_to(idx[rows], st.take(rows), t0[rows], tau)
             p0, p1 = psi0[rows], self._psi(idx[rows], sub)
             crossed = np.any(((p1 > half) & (p1 > p0)) | ((p1 < -half) & (p1 < p0)), axis=1)
-            safe = sub_span <= reach
+            safe = (sub_span <= reach) & self._accurate(idx[rows], st.take(rows), sub)
             hit = safe & crossed
             trial.put(rows[hit], sub.take(np.flatnonzero(hit)))
             h[rows[hit]] = tau[hit]
