@@ -609,14 +609,14 @@ class _Integrator:
                       trial: _State, span: np.ndarray, psi0: np.ndarray
                       ) -> tuple[np.ndarray, _State]:
         """The trial steps of vehicles ``idx``, where one looked past
-        :attr:`FiniteRollerModel.reach` at a stage point (or became non-finite) replaced by
-        a shorter one within reach: (h (K,), trial). A trial within reach is returned as it
-        is.
+        :attr:`FiniteRollerModel.reach` at a stage point, missed the work-energy balance
+        (:meth:`_accurate`) or became non-finite, replaced by a shorter one that does
+        neither: (h (K,), trial). Other trials are returned as they are.
 
         The shorter trial is found by bisection in h: the first within reach that crosses
         a boundary (the event is then located from the same start state, so the run goes
-        on as with the full trial); if none does, the longest within reach found, taken as
-        a partial step.
+        on as with the full trial); if none does, the longest acceptable one found, taken
+        as a partial step.
         """
         reach, half = self.model.reach, self.model.half
         far = np.flatnonzero(~((span <= reach) & self._accurate(idx, st, trial)))
