@@ -576,7 +576,11 @@ class _Integrator:
                 h_ev, new = self._locate(ev, st.take(sel), trial.take(sel), now[ev],
                                          h[sel], psi0[sel], psi1[sel], crossed[sel])
                 self._commit(ev, new, st.take(sel), h_ev)
-                self._handover(ev)
+                # A wheel that starts the step on a roller end it has just arrived at and
+                # crosses it outward within the step turned back over it at once (the
+                # locator finds it on the end, where it started): it hands back.
+                turned = crossed[sel] & (np.abs(psi0[sel]) >= half - SIMULTANEOUS)
+                self._handover(ev, turned)
                 now[ev] += h_ev
                 remaining[ev] -= h_ev
             finished = remaining[idx] <= 1e-12 * dt
@@ -740,10 +744,11 @@ class _Integrator:
                                   f"(vehicles {idx.tolist()}): nu = {new.nu.tolist()}")
         self.state.put(idx, new)
 
-    def _handover(self, ev: np.ndarray) -> None:
+    def _handover(self, ev: np.ndarray, turned: np.ndarray | None = None) -> None:
         """The inelastic hand-over impulse of vehicles ``ev`` (module doc); where it would
         drive a wheel back across the boundary it came over, the boundary impulse
-        (:meth:`_boundary`) instead."""
+        (:meth:`_boundary`) instead. ``turned`` (K, 4) marks wheels on a roller end whose
+        motion turns back over it at once (they hand over although moving inward)."""
         model, rollers = self.model, self.rollers
         st = self.state.take(ev)
         half = model.half
@@ -752,6 +757,8 @@ class _Integrator:
         # A wheel on its boundary hands over when it moves outward; one that has just come
         # back from a boundary impulse moves inward and keeps its roller.
         going = (np.abs(psi) >= half - SIMULTANEOUS) & (psi * kin_old.phidot >= 0)  # (K, 4)
+        if turned is not None:
+            going |= turned & (np.abs(psi) >= half - SIMULTANEOUS)
         n = rollers.n
         rows, wheels = np.nonzero(going)
         veh = ev[rows]
