@@ -173,8 +173,9 @@ _ENERGY_FLOOR = 1e-9
 _TRIAL_HALVINGS = 40
 """Cap on bisections of a trial step that looks past :attr:`FiniteRollerModel.reach`."""
 
-_NEWTON_ITERATIONS = 12
-"""Cap on Newton iterations per event (3 to 4 reach the tolerance)."""
+_NEWTON_ITERATIONS = 60
+"""Cap on Newton iterations per event (3 to 4 reach the tolerance; bisections, where a
+Newton step leaves the bracket, take up to about 40 more)."""
 _MAX_EVENTS_PER_STEP = 64
 """Hand-overs allowed in one step before the run counts as chattering."""
 _MAX_SPEED = 1e6
@@ -685,6 +686,7 @@ class _Integrator:
             h = np.clip(frac[rows, wheel], 0.0, 1.0) * h_max
             out = _State(st.nu.copy(), st.pose.copy(), st.phi.copy(), st.work.copy())
             active = np.ones(K, dtype=bool)
+            lo, hi = np.zeros(K), h_max.copy()  # the target wheel inside at lo, past at hi
             for _ in range(_NEWTON_ITERATIONS):
                 a = np.flatnonzero(active)
                 if a.size == 0:
@@ -696,11 +698,18 @@ class _Integrator:
                 kin, _ = _kinematics(self.model, psi_a, trial.nu)
                 rate = kin.phidot[np.arange(a.size), wheel[a]]
                 conv = np.abs(g) <= EVENT_TOLERANCE
+                past_end = np.sign(bound[a]) * g > 0
+                lo[a] = np.where(~conv & ~past_end, np.maximum(lo[a], h[a]), lo[a])
+                hi[a] = np.where(~conv & past_end, np.minimum(hi[a], h[a]), hi[a])
                 with np.errstate(divide="ignore", invalid="ignore"):
                     h_new = np.clip(h[a] - g / rate, 0.0, h_max[a])
-                h_new = np.where(conv | ~np.isfinite(h_new), h[a], h_new)
+                # A Newton step out of the bracket (a wheel moving away from the end it will
+                # turn back to, or a non-finite one) bisects instead.
+                wild = ~conv & (~np.isfinite(h_new) | (h_new <= lo[a]) | (h_new >= hi[a]))
+                h_new = np.where(wild, 0.5 * (lo[a] + hi[a]), h_new)
+                h_new = np.where(conv, h[a], h_new)
                 stalled = h_new == h[a]
-                near = ~conv & ~stalled & (np.abs(g) <= TAYLOR_RANGE)
+                near = ~conv & ~stalled & ~wild & (np.abs(g) <= TAYLOR_RANGE)
                 if np.any(near):
                     # Close enough for one Taylor step from the RK4 result (module doc).
                     sel = np.flatnonzero(near)
