@@ -68,6 +68,14 @@ omega_i- the arriving roller's kept spin (or the unchanged contact spin of a whe
 not hand over). The departing roller keeps its spin K_i(psi-) nu-. The energy removed,
 T- - T+ >= 0, is booked as the impact loss.
 
+Boundary impulse. Where a wheel that hardly turns reaches its boundary on a yawing vehicle,
+the lever jump w x_c -> -w x_c can make the hand-over impulse drive it straight back, and
+the hand-overs would alternate without end. They are alternating metric projections, whose
+limit is the projection onto both rollers' no-slip conditions; with the contacts at +-x_c
+these agree only at w = 0. That one impulse is applied instead (both rollers' spins
+constrained, w+ = 0); the wheel then rolls on the roller its speed J nu+ leads into, and
+the loss is booked as impact. Derivation and measurements: docs/finite_rollers.md.
+
 The limit n -> infinity (total roller mass n m and spin inertia n A fixed). The axle shift
 x_c(pi/n), the tilt a_z and the lever jump 2 x_c fall like 1/n, rho_end / rho_mid - 1 and
 1 - kappa like 1/n^2; the lever-jump impact losses, n events per revolution of size
@@ -89,7 +97,10 @@ An event is a known wheel angle (psi_i = +-pi/n), so a step that would cross it 
 exactly there: the sub-step h solves psi_i(t + h; RK4 with step h) = +-pi/n by Newton's
 method in h (d psi_i / dh = phidot_i at the end), from a cubic Hermite guess, to 1e-9 rad
 (the last Newton correction, under 1e-5 rad, is a Taylor step of one right-hand side);
-then the impulse; then the rest of the step. The scheme is therefore fourth order in dt
+then the impulse; then the rest of the step. A trial step whose stage points look past
+:attr:`FiniteRollerModel.reach` (half-way from the roller end to where the profile's
+continuation closes), or whose work-energy error exceeds :data:`STEP_ENERGY_TOLERANCE`, is
+bisected first (:meth:`_Integrator._within_reach`). The scheme is therefore fourth order in dt
 (tested). Axle friction, when present, follows each (sub-)step as the implicit Coulomb
 update of :mod:`analytic.friction` with this configuration's M_e and J (first order in dt
 while it acts).
@@ -105,15 +116,16 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from analytic.bounds import check_steps
 from analytic.dynamics import coadjoint, rigid_mass_matrix
-from analytic.errors import ParameterError, SimulationError
+from analytic.errors import ParameterError, SimulationError, is_integer
 from analytic.finite_roller_contact import check_roller_phases, contact_terms
 from analytic.forcing import Forcing, TorqueInput
 from analytic.forms import FORMS
 from analytic.friction import FrictionSystem, friction_update
 from analytic.integrate import batch_vectors, broadcast_batch, step_count
 from analytic.params import AXLE_SIGN, NUM_WHEELS, VehicleParams
-from analytic.rollers import check_roller_profile, roller_half_angle
+from analytic.rollers import check_roller_profile, roller_half_angle, roller_offset
 from analytic.trajectory import Trajectory
 from analytic.wheel_mass import wheel_mass
 
@@ -140,8 +152,30 @@ TAYLOR_RANGE = 1e-5
 dh = miss / phidot (< 1e-5 s), and the Taylor step's error, dh^2/2 times the second
 derivative, stays below 1e-10 rad in psi and far below the RK4 error in the state."""
 
-_NEWTON_ITERATIONS = 12
-"""Cap on Newton iterations per event (3 to 4 reach the tolerance)."""
+TRIAL_REACH = 0.5
+"""How far past a roller's end a trial step may look, as a fraction of the way from the end
+(psi = pi/n) to psi_0 = acos(e / R), where the analytic continuation of the exact profile
+closes (rho -> 0, so the roller spin per unit speed and the right-hand side blow up). At
+psi_0 / (pi/n) = 1.07 for n = 6 and 1.43 for n = 8 (default rho_mid) a full step of a fast
+wheel reaches it: such a trial is shortened (:meth:`_Integrator._within_reach`). Halfway
+keeps rho at about half its end value there, so the trial's right-hand side stays smooth."""
+
+STEP_ENERGY_TOLERANCE = 1e-4
+"""Largest work-energy error of one RK4 step, relative to the vehicle's kinetic energy plus
+the step's work, before the step is shortened like one past the reach. Runs the step
+resolves err far less per step (2 s Table 2 runs at n = 12 close their books to ~1e-6 of
+the work over 500 steps), so they do not meet it; few, heavy rollers at 2 N m do, whose
+wheels turn half a roller a step (at n = 3 the fixed step otherwise diverges)."""
+
+_ENERGY_FLOOR = 1e-9
+"""Energy [J] added to the scale of :data:`STEP_ENERGY_TOLERANCE`, for a vehicle at rest."""
+
+_TRIAL_HALVINGS = 40
+"""Cap on bisections of a trial step that looks past :attr:`FiniteRollerModel.reach`."""
+
+_NEWTON_ITERATIONS = 60
+"""Cap on Newton iterations per event (3 to 4 reach the tolerance; bisections, where a
+Newton step leaves the bracket, take up to about 40 more)."""
 _MAX_EVENTS_PER_STEP = 64
 """Hand-overs allowed in one step before the run counts as chattering."""
 _MAX_SPEED = 1e6
@@ -179,6 +213,8 @@ class FiniteRollerModel:
       A: One roller's own-axis inertia [kg m^2].
       half: pi / n [rad].
       pitch: 2 pi / n [rad].
+      reach: Largest |psi| at which a trial step may evaluate the contact geometry [rad]
+        (:data:`TRIAL_REACH`).
       friction: Axle friction torques r f_i, (4,) [N m].
     """
 
@@ -192,7 +228,15 @@ class FiniteRollerModel:
     A: float
     half: float
     pitch: float
+    reach: float
     friction: np.ndarray
+
+
+def _trial_reach(params: VehicleParams) -> float:
+    """:attr:`FiniteRollerModel.reach` of a vehicle whose profile is a real roller [rad]."""
+    half = roller_half_angle(params)
+    closing = math.acos(roller_offset(params) / params.r)
+    return half + TRIAL_REACH * (closing - half)
 
 
 def finite_roller_model(params: VehicleParams) -> FiniteRollerModel:
@@ -218,6 +262,7 @@ def finite_roller_model(params: VehicleParams) -> FiniteRollerModel:
         params=params, handedness=params.handedness, axle=np.array(AXLE_SIGN),
         positions=np.array(params.wheel_positions), M_c=M_c, M_chassis=M_chassis, I_s=I_s,
         A=A, half=roller_half_angle(params), pitch=2.0 * math.pi / n,
+        reach=_trial_reach(params),
         friction=params.r * np.asarray(params.f, dtype=float))
 
 
@@ -266,6 +311,8 @@ class FiniteRollerRun:
       roller_spin: Absolute roller spins at the end, (B, 4, n) (or (4, n)) [rad/s].
       contact_roller: Index of each wheel's floor roller at the end, (B, 4) (or (4,)).
       handovers: Number of hand-overs per wheel over the run, (B, 4) (or (4,)).
+      boundary_impulses: Number of boundary impulses over the run (wheels that reached a
+        roller boundary whose hand-over would have driven them back), (B,) (or ()).
       model: The model constants.
     """
 
@@ -274,6 +321,7 @@ class FiniteRollerRun:
     roller_spin: np.ndarray
     contact_roller: np.ndarray
     handovers: np.ndarray
+    boundary_impulses: np.ndarray
     model: FiniteRollerModel
 
     name = MODEL_NAME
@@ -406,19 +454,29 @@ def _axpy(st: _State, h: np.ndarray, d: _State) -> _State:
 
 
 def _rk4(model: FiniteRollerModel, rollers: _Rollers, idx: np.ndarray, st: _State,
-         h: np.ndarray, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray) -> _State:
-    """One classic RK4 step of size h (K,) for vehicles ``idx``."""
+         h: np.ndarray, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray
+         ) -> tuple[_State, np.ndarray]:
+    """One classic RK4 step of size h (K,) for vehicles ``idx``: the state at its end and
+    the largest |psi| (K,) of its stage points and end [rad]."""
     k1 = _rhs(model, rollers, idx, st, tau0)
-    k2 = _rhs(model, rollers, idx, _axpy(st, 0.5 * h, k1), tau_mid)
-    k3 = _rhs(model, rollers, idx, _axpy(st, 0.5 * h, k2), tau_mid)
-    k4 = _rhs(model, rollers, idx, _axpy(st, h, k3), tau1)
+    s2 = _axpy(st, 0.5 * h, k1)
+    k2 = _rhs(model, rollers, idx, s2, tau_mid)
+    s3 = _axpy(st, 0.5 * h, k2)
+    k3 = _rhs(model, rollers, idx, s3, tau_mid)
+    s4 = _axpy(st, h, k3)
+    k4 = _rhs(model, rollers, idx, s4, tau1)
     h6 = h / 6.0
     hc = h6[:, None]
-    return _State(
+    end = _State(
         st.nu + hc * (k1.nu + 2.0 * (k2.nu + k3.nu) + k4.nu),
         st.pose + hc * (k1.pose + 2.0 * (k2.pose + k3.pose) + k4.pose),
         st.phi + hc * (k1.phi + 2.0 * (k2.phi + k3.phi) + k4.phi),
         st.work + h6 * (k1.work + 2.0 * (k2.work + k3.work) + k4.work))
+    offset = rollers.offset[idx]
+    with np.errstate(invalid="ignore"):
+        span = np.max(np.abs(np.stack([s.phi + offset for s in (s2, s3, s4, end)])),
+                      axis=(0, 2))
+    return end, span
 
 
 def _carrier_energy(model: FiniteRollerModel, nu: np.ndarray, phidot: np.ndarray,
@@ -470,13 +528,14 @@ class _Integrator:
         B = state.nu.shape[0]
         self.friction = np.zeros(B)
         self.impact = np.zeros(B)
+        self.boundary_events = np.zeros(B, dtype=int)
         self.has_friction = bool(np.any(model.friction > 0))
 
     def _psi(self, idx: np.ndarray, st: _State) -> np.ndarray:
         return st.phi + self.rollers.offset[idx]
 
     def _step_to(self, idx: np.ndarray, st: _State, t0: np.ndarray, h: np.ndarray
-                 ) -> _State:
+                 ) -> tuple[_State, np.ndarray]:
         tq = self.torques
         return _rk4(self.model, self.rollers, idx, st, h, tq.at(t0, idx),
                     tq.at(t0 + 0.5 * h, idx), tq.at(t0 + h, idx))
@@ -495,41 +554,111 @@ class _Integrator:
             st = state.take(idx)
             h = remaining[idx]
             if first:
-                trial = _rk4(model, rollers, idx, st, h, *tau_grid)
+                trial, span = _rk4(model, rollers, idx, st, h, *tau_grid)
                 first = False
             else:
-                trial = self._step_to(idx, st, now[idx], h)
+                trial, span = self._step_to(idx, st, now[idx], h)
             psi0 = self._psi(idx, st)
+            h, trial = self._within_reach(idx, st, now[idx], h, trial, span, psi0)
             psi1 = self._psi(idx, trial)
             # A crossing moves outward: a wheel left a hair outside its new roller's range
             # by the event tolerance, and moving inward, is not one.
             crossed = ((psi1 > half) & (psi1 > psi0)) | ((psi1 < -half) & (psi1 < psi0))
             event = np.any(crossed, axis=1)
-            done = idx[~event]
+            quiet = np.flatnonzero(~event)
+            done = idx[quiet]
             if done.size:
-                self._commit(done, trial.take(np.flatnonzero(~event)), st.take(
-                    np.flatnonzero(~event)), remaining[done])
-                remaining[done] = 0.0
-                now[done] = t_start + dt
-            if not np.any(event):
-                return
+                self._commit(done, trial.take(quiet), st.take(quiet), h[quiet])
+                remaining[done] -= h[quiet]
+                now[done] += h[quiet]
             ev = idx[event]
-            sel = np.flatnonzero(event)
-            h_ev, new = self._locate(ev, st.take(sel), trial.take(sel), now[ev],
-                                     remaining[ev], psi0[sel], psi1[sel], crossed[sel])
-            self._commit(ev, new, st.take(sel), h_ev)
-            self._handover(ev)
-            now[ev] += h_ev
-            remaining[ev] -= h_ev
-            finished = remaining[ev] <= 1e-12 * dt
-            remaining[ev[finished]] = 0.0
-            idx = ev[~finished]
+            if ev.size:
+                sel = np.flatnonzero(event)
+                h_ev, new = self._locate(ev, st.take(sel), trial.take(sel), now[ev],
+                                         h[sel], psi0[sel], psi1[sel], crossed[sel])
+                self._commit(ev, new, st.take(sel), h_ev)
+                # A wheel that starts the step on a roller end it has just arrived at and
+                # crosses it outward within the step turned back over it at once (the
+                # locator finds it on the end, where it started): it hands back.
+                turned = crossed[sel] & (np.abs(psi0[sel]) >= half - SIMULTANEOUS)
+                self._handover(ev, turned)
+                now[ev] += h_ev
+                remaining[ev] -= h_ev
+            finished = remaining[idx] <= 1e-12 * dt
+            remaining[idx[finished]] = 0.0
+            idx = idx[~finished]
             if idx.size == 0:
                 return
         raise SimulationError(
             f"more than {_MAX_EVENTS_PER_STEP} roller hand-overs in the step from "
             f"t = {t_start:.6g} s (vehicles {idx.tolist()}): the contact chatters at a "
             f"roller boundary; try a smaller dt")
+
+    def _accurate(self, idx: np.ndarray, st: _State, end: _State) -> np.ndarray:
+        """Whether the RK4 step from ``st`` to ``end`` of vehicles ``idx`` keeps the work-
+        energy balance within :data:`STEP_ENERGY_TOLERANCE`, shape (K,) (False where not
+        finite). Between events the free rollers' energy is constant, so the balance is
+        the motor work minus the change of the carrier's energy."""
+        model = self.model
+        k0, _ = _kinematics(model, self._psi(idx, st), st.nu)
+        k1, _ = _kinematics(model, self._psi(idx, end), end.nu)
+        e0 = _carrier_energy(model, st.nu, k0.phidot, k0.omega_c)
+        e1 = _carrier_energy(model, end.nu, k1.phidot, k1.omega_c)
+        work = end.work - st.work
+        scale = e0 + self.rollers.free_energy[idx] + np.abs(work) + _ENERGY_FLOOR
+        with np.errstate(invalid="ignore"):
+            ok: np.ndarray = np.abs(work - (e1 - e0)) <= STEP_ENERGY_TOLERANCE * scale
+        return ok
+
+    def _within_reach(self, idx: np.ndarray, st: _State, t0: np.ndarray, h: np.ndarray,
+                      trial: _State, span: np.ndarray, psi0: np.ndarray
+                      ) -> tuple[np.ndarray, _State]:
+        """The trial steps of vehicles ``idx``, where one looked past
+        :attr:`FiniteRollerModel.reach` at a stage point, missed the work-energy balance
+        (:meth:`_accurate`) or became non-finite, replaced by a shorter one that does
+        neither: (h (K,), trial). Other trials are returned as they are.
+
+        The shorter trial is found by bisection in h: the first within reach that crosses
+        a boundary (the event is then located from the same start state, so the run goes
+        on as with the full trial); if none does, the longest acceptable one found, taken
+        as a partial step.
+        """
+        reach, half = self.model.reach, self.model.half
+        far = np.flatnonzero(~((span <= reach) & self._accurate(idx, st, trial)))
+        if far.size == 0:
+            return h, trial
+        h = h.copy()
+        lo, hi = np.zeros(far.size), h[far].copy()
+        safe_lo: list[_State | None] = [None] * far.size
+        open_ = np.arange(far.size)
+        for _ in range(_TRIAL_HALVINGS):
+            tau = 0.5 * (lo[open_] + hi[open_])
+            rows = far[open_]
+            sub, sub_span = self._step_to(idx[rows], st.take(rows), t0[rows], tau)
+            p0, p1 = psi0[rows], self._psi(idx[rows], sub)
+            crossed = np.any(((p1 > half) & (p1 > p0)) | ((p1 < -half) & (p1 < p0)), axis=1)
+            safe = (sub_span <= reach) & self._accurate(idx[rows], st.take(rows), sub)
+            hit = safe & crossed
+            trial.put(rows[hit], sub.take(np.flatnonzero(hit)))
+            h[rows[hit]] = tau[hit]
+            below = safe & ~crossed
+            lo[open_[below]] = tau[below]
+            for j in np.flatnonzero(below):
+                safe_lo[open_[j]] = sub.take(np.array([j]))
+            hi[open_[~safe]] = tau[~safe]
+            open_ = open_[~hit]
+            if open_.size == 0:
+                return h, trial
+        for j in open_:
+            kept = safe_lo[j]
+            if kept is None:
+                raise SimulationError(
+                    f"finite-roller model: no trial step keeps the wheel angles within "
+                    f"{reach:.6g} rad of a roller middle (vehicles {idx[far[open_]].tolist()});"
+                    f" the state diverged")
+            trial.put(far[j:j + 1], kept)
+            h[far[j]] = lo[j]
+        return h, trial
 
     def _locate(self, ev: np.ndarray, st: _State, end: _State, t0: np.ndarray,
                 h_max: np.ndarray, psi0: np.ndarray, psi1: np.ndarray, crossed: np.ndarray
@@ -557,22 +686,30 @@ class _Integrator:
             h = np.clip(frac[rows, wheel], 0.0, 1.0) * h_max
             out = _State(st.nu.copy(), st.pose.copy(), st.phi.copy(), st.work.copy())
             active = np.ones(K, dtype=bool)
+            lo, hi = np.zeros(K), h_max.copy()  # the target wheel inside at lo, past at hi
             for _ in range(_NEWTON_ITERATIONS):
                 a = np.flatnonzero(active)
                 if a.size == 0:
                     break
-                trial = self._step_to(ev[a], st.take(a), t0[a], h[a])
+                trial, _ = self._step_to(ev[a], st.take(a), t0[a], h[a])
                 out.put(a, trial)
                 psi_a = self._psi(ev[a], trial)
                 g = psi_a[np.arange(a.size), wheel[a]] - bound[a]
                 kin, _ = _kinematics(self.model, psi_a, trial.nu)
                 rate = kin.phidot[np.arange(a.size), wheel[a]]
                 conv = np.abs(g) <= EVENT_TOLERANCE
+                past_end = np.sign(bound[a]) * g > 0
+                lo[a] = np.where(~conv & ~past_end, np.maximum(lo[a], h[a]), lo[a])
+                hi[a] = np.where(~conv & past_end, np.minimum(hi[a], h[a]), hi[a])
                 with np.errstate(divide="ignore", invalid="ignore"):
                     h_new = np.clip(h[a] - g / rate, 0.0, h_max[a])
-                h_new = np.where(conv | ~np.isfinite(h_new), h[a], h_new)
+                # A Newton step out of the bracket (a wheel moving away from the end it will
+                # turn back to, or a non-finite one) bisects instead.
+                wild = ~conv & (~np.isfinite(h_new) | (h_new <= lo[a]) | (h_new >= hi[a]))
+                h_new = np.where(wild, 0.5 * (lo[a] + hi[a]), h_new)
+                h_new = np.where(conv, h[a], h_new)
                 stalled = h_new == h[a]
-                near = ~conv & ~stalled & (np.abs(g) <= TAYLOR_RANGE)
+                near = ~conv & ~stalled & ~wild & (np.abs(g) <= TAYLOR_RANGE)
                 if np.any(near):
                     # Close enough for one Taylor step from the RK4 result (module doc).
                     sel = np.flatnonzero(near)
@@ -616,20 +753,28 @@ class _Integrator:
                                   f"(vehicles {idx.tolist()}): nu = {new.nu.tolist()}")
         self.state.put(idx, new)
 
-    def _handover(self, ev: np.ndarray) -> None:
-        """The inelastic hand-over impulse of vehicles ``ev`` (module doc)."""
+    def _handover(self, ev: np.ndarray, turned: np.ndarray | None = None) -> None:
+        """The inelastic hand-over impulse of vehicles ``ev`` (module doc); where it would
+        drive a wheel back across the boundary it came over, the boundary impulse
+        (:meth:`_boundary`) instead. ``turned`` (K, 4) marks wheels on a roller end whose
+        motion turns back over it at once (they hand over although moving inward)."""
         model, rollers = self.model, self.rollers
         st = self.state.take(ev)
         half = model.half
         psi = self._psi(ev, st)
-        going = np.abs(psi) >= half - SIMULTANEOUS  # (K, 4)
         kin_old, _ = _kinematics(model, psi, st.nu)
+        # A wheel on its boundary hands over when it moves outward; one that has just come
+        # back from a boundary impulse moves inward and keeps its roller.
+        going = (np.abs(psi) >= half - SIMULTANEOUS) & (psi * kin_old.phidot >= 0)  # (K, 4)
+        if turned is not None:
+            going |= turned & (np.abs(psi) >= half - SIMULTANEOUS)
         n = rollers.n
         rows, wheels = np.nonzero(going)
         veh = ev[rows]
         direction = np.where(psi[rows, wheels] > 0, 1, -1)
-        rollers.spin[veh, wheels, rollers.contact[veh, wheels]] = kin_old.omega_c[rows, wheels]
-        rollers.contact[veh, wheels] = np.mod(rollers.contact[veh, wheels] - direction, n)
+        departing = rollers.contact[veh, wheels].copy()
+        rollers.spin[veh, wheels, departing] = kin_old.omega_c[rows, wheels]
+        rollers.contact[veh, wheels] = np.mod(departing - direction, n)
         rollers.offset[veh, wheels] -= direction * model.pitch
         rollers.handovers[veh, wheels] += 1
         arriving = rollers.spin[veh, wheels, rollers.contact[veh, wheels]]
@@ -644,12 +789,57 @@ class _Integrator:
                + model.A * np.einsum("kij,ki->kj", kin_new.Krow, omega_minus))
         nu_plus = np.linalg.solve(kin_new.M_e, rhs[..., None])[..., 0]
         kin_plus, _ = _kinematics(model, psi_new, nu_plus)
+        back = np.zeros(going.shape, dtype=bool)
+        back[rows, wheels] = kin_plus.phidot[rows, wheels] * direction < 0
+        for k in np.flatnonzero(np.any(back, axis=1)):
+            nu_plus[k] = self._boundary(ev[k], back[k], psi[k], kin_old, kin_new, int(k), rhs[k])
+        psi_end = self._psi(ev, st)
+        kin_plus, _ = _kinematics(model, psi_end, nu_plus)
         rollers.refresh(ev, model.A)
         after = _carrier_energy(model, nu_plus, kin_plus.phidot, kin_plus.omega_c) \
             + rollers.free_energy[ev]
         self.impact[ev] += before - after
         self.state.nu[ev] = nu_plus
 
+    def _boundary(self, vehicle: int, back: np.ndarray, psi_old: np.ndarray,
+                  kin_old: _Kinematics, kin_new: _Kinematics, row: int, rhs: np.ndarray
+                  ) -> np.ndarray:
+        """The boundary impulse of one vehicle whose wheels ``back`` (4,) would be driven
+        back over the boundary by the hand-over impulse: nu+ (3,).
+
+        Both rollers of such a wheel touch the floor; the perfectly inelastic impulse makes
+        the velocity satisfy the no-slip conditions of both (docs/finite_rollers.md): with
+        the contact shifted by -+x_c along the axle they agree only at w = 0, so the
+        impulse is the metric projection onto w = 0 with both rollers' spins constrained,
+        the limit of the alternating single-roller hand-overs. The wheel then rolls on the
+        roller its wheel speed J nu+ leads into: the new one, or the old one again (whose
+        contact is restored; the new roller leaves with the spin it was given).
+        ``rhs`` is the hand-over's generalized momentum (3,) with the new rows.
+        """
+        model, rollers = self.model, self.rollers
+        A = model.A
+        Kn, Ko = kin_new.Krow[row], kin_old.Krow[row]  # (4, 3)
+        M = kin_new.M_e[row].copy()
+        total = rhs.copy()
+        for i in np.flatnonzero(back):
+            M += A * np.outer(Ko[i], Ko[i])
+            total += A * Ko[i] * kin_old.omega_c[row, i]
+        nu_plus = np.zeros(3)
+        nu_plus[:2] = np.linalg.solve(M[:2, :2], total[:2])
+        for i in np.flatnonzero(back):
+            direction = 1 if psi_old[i] > 0 else -1
+            phidot = float(kin_new.J[row, i] @ nu_plus)
+            arrived = rollers.contact[vehicle, i]
+            departed = (arrived + direction) % rollers.n
+            if phidot * direction >= 0:  # on over the boundary onto the new roller
+                rollers.spin[vehicle, i, departed] = float(Ko[i] @ nu_plus)
+            else:  # back onto the old roller
+                rollers.spin[vehicle, i, arrived] = float(Kn[i] @ nu_plus)
+                rollers.contact[vehicle, i] = departed
+                rollers.offset[vehicle, i] += direction * model.pitch
+                rollers.handovers[vehicle, i] -= 1
+            self.boundary_events[vehicle] += 1
+        return nu_plus
 
 def _hermite_root(p0: np.ndarray, p1: np.ndarray, d0: np.ndarray, d1: np.ndarray,
                   target: np.ndarray, guess: np.ndarray) -> np.ndarray:
@@ -774,11 +964,11 @@ def simulate_finite_rollers(
       ParameterError: invalid input, naming it, its value and the valid range.
       SimulationError: the state diverged, or hand-overs chattered.
     """
+    n_steps = _step_count(t_end, dt, decimation)  # the step bound before any work
     model = finite_roller_model(params)
     if not isinstance(roller_spin, RollerSpinStart):
         raise ParameterError("roller_spin", roller_spin,
                              f"must be one of {', '.join(str(m) for m in RollerSpinStart)}")
-    n_steps = _step_count(t_end, dt, decimation)
     q0a = batch_vectors("q0", q0, 3)
     qd0a = batch_vectors("qdot0", qdot0, 3)
     phi0a = batch_vectors("phi0", phi0, NUM_WHEELS)
@@ -882,6 +1072,9 @@ class FiniteRollerPlant:
 
     def advance(self, tau: npt.ArrayLike, steps: int) -> None:
         """Hold wheel torques ``tau`` (4,) [N m] for ``steps`` steps of ``dt``."""
+        if not is_integer(steps) or steps < 0:
+            raise ParameterError("steps", steps, "must be an integer >= 0")
+        check_steps("steps", steps, steps * self.dt, self.dt)
         held = np.asarray(tau, dtype=float)
         if held.shape != (NUM_WHEELS,) or not np.all(np.isfinite(held)):
             raise ParameterError("tau", held, f"must be {NUM_WHEELS} finite torques [N m]")
@@ -924,11 +1117,13 @@ def _run(rec: _Recorder, integ: _Integrator, model: FiniteRollerModel, B: int, d
     b_idx = np.arange(B)[:, None]
     spin[b_idx, np.arange(NUM_WHEELS)[None, :], rollers.contact] = final.omega_c
     contact, handovers = rollers.contact.copy(), rollers.handovers.copy()
+    boundary = integ.boundary_events.copy()
     if squeeze:
         arrays = {k: a[0] for k, a in arrays.items()}
         books = {k: a[0] for k, a in books.items()}
-        spin, contact, handovers = spin[0], contact[0], handovers[0]
+        spin, contact, handovers, boundary = spin[0], contact[0], handovers[0], boundary[0]
     traj = Trajectory(t=rec.t, **arrays, forms=(LIMIT_FORM,) * B,
                       params=(model.params,) * B, dt=dt)
     return FiniteRollerRun(trajectory=traj, energy=EnergyBooks(**books), roller_spin=spin,
-                           contact_roller=contact, handovers=handovers, model=model)
+                           contact_roller=contact, handovers=handovers,
+                           boundary_impulses=boundary, model=model)
