@@ -21,12 +21,18 @@ BYTES_PER_SAMPLE = 8 * 256
 errors as float64) [bytes], for the message of a refused log rate."""
 
 
+LARGEST_TIMESTEP = 0.01
+"""The largest step any integrator of the package takes [s] (the contact model's and the
+finite-roller model's upper bound): a refusal suggests a longer step only below it."""
+
+
 def check_steps(name: str, value: object, duration: float, timestep: float) -> None:
     """Refuse a run of more than :data:`MAX_STEPS` steps of ``timestep`` over ``duration``."""
+    valid = f"a duration of at most {MAX_STEPS * timestep:.6g} s at this timestep"
+    if duration / MAX_STEPS <= LARGEST_TIMESTEP:
+        valid += f", or a timestep of at least {duration / MAX_STEPS:.3g} s"
     check_work(name, value, duration / timestep, MAX_STEPS,
-               f"steps (duration {duration:g} s / timestep {timestep:g} s)",
-               valid=f"a duration of at most {MAX_STEPS * timestep:.6g} s at this timestep, "
-                     f"or a timestep of at least {duration / MAX_STEPS:.3g} s")
+               f"steps (duration {duration:g} s / timestep {timestep:g} s)", valid=valid)
 
 
 def check_samples(name: str, value: object, duration: float, rate: float) -> None:

@@ -90,3 +90,18 @@ def test_parameter_error_survives_pickling():
     back = pickle.loads(pickle.dumps(err))
     assert type(back) is ParameterError and str(back) == str(err)
     assert (back.name, back.value, back.valid) == (err.name, err.value, err.valid)
+
+
+def test_step_refusal_suggests_only_a_step_an_integrator_takes():
+    from analytic.bounds import LARGEST_TIMESTEP, MAX_STEPS, check_steps
+    from analytic.errors import ParameterError
+
+    check_steps("--duration", 10.0, 10.0, 1e-3)  # 1e4 steps: within the bound
+    with pytest.raises(ParameterError) as short:  # 2e7 steps of 0.5 ms: 2 ms would do
+        check_steps("--duration", 1e4, 1e4, 5e-4)
+    assert "a duration of at most 5000 s" in str(short.value)
+    assert "or a timestep of at least 0.001 s" in str(short.value)
+    long = 10 * LARGEST_TIMESTEP * MAX_STEPS  # would need steps no integrator takes
+    with pytest.raises(ParameterError) as far:
+        check_steps("--duration", long, long, 2.5e-4)
+    assert "or a timestep" not in str(far.value)
