@@ -493,7 +493,10 @@ def _bar(label: str, total: float, shown: bool) -> Iterator[Callable[[float], No
               bar_format=_BAR, disable=not shown) as bar:
 
         def advance(t: float) -> None:
-            bar.update(round(min(t, bar.total) - bar.n, 3))
+            target = round(min(t, bar.total), 3)
+            if target > bar.n:
+                bar.update(target - bar.n)
+                bar.n = target  # exactly: the sum of the increments may round past the total
 
         yield advance
 

@@ -48,7 +48,7 @@ from mecanum_mj.log import (
 from mecanum_mj.model import geometry
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.plots import plot_errors, plot_figure6, plot_figure7
-from mecanum_mj.provenance import provenance
+from mecanum_mj.provenance import contact_provenance, provenance
 from mecanum_mj.scenarios import tour_pauses
 from mecanum_mj.sim import CONTACT
 from mecanum_mj.sim.energy import SERIES_FIELDS
@@ -339,5 +339,8 @@ def energy_signals(comparison: Comparison) -> list[SignalSeries]:
 
 
 def contact_metadata(contact: ContactParams) -> dict[str, str]:
-    """The contact settings as ``contact_<field>`` -> str, for MCAP metadata."""
-    return {f"contact_{k}": str(v) for k, v in contact.flat().items()}
+    """The contact settings as ``contact_<field>`` -> str, and the preset they equal as
+    ``contact_preset`` (``none`` when they equal none), for MCAP metadata."""
+    preset = contact_provenance(contact)["preset"]
+    return {"contact_preset": preset or "none",
+            **{f"contact_{k}": str(v) for k, v in contact.flat().items()}}

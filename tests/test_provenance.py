@@ -76,3 +76,11 @@ def test_run_arrays_carry_provenance(comparison: Comparison, tmp_path: Path) -> 
     meta = json.loads(bytes(np.load(path)["meta"]).decode())
     assert meta["provenance"]["versions"]["numpy"] == np.__version__
     assert meta["provenance"]["contact"]["preset"] == "fast"
+
+
+def test_mcap_contact_metadata_names_the_preset() -> None:
+    from mecanum_mj.outputs import contact_metadata
+
+    assert contact_metadata(FAST)["contact_preset"] == "fast"
+    assert contact_metadata(FAST.replace(damping=20.0))["contact_preset"] == "none"
+    assert contact_metadata(FAST)["contact_timestep"] == "0.002"
