@@ -35,7 +35,6 @@ import subprocess
 import sys
 import tempfile
 from collections.abc import Iterable, Mapping, Sequence
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +43,7 @@ from analytic.params import VehicleParams
 from mecanum_mj.files import write_json
 from mecanum_mj.lifecycle import run_command
 from mecanum_mj.outputs import SUMMARY
+from mecanum_mj.provenance import NUMERICAL_PACKAGES, package_versions, platform_name
 from mecanum_mj.sweep.store import ID_COLUMNS, RESULTS_FILE, VERSIONS_COLUMN, read_results
 
 FIXTURE = Path(__file__).resolve().parents[1] / "tests" / "golden" / "pinned.json"
@@ -430,9 +430,10 @@ def run_case(case: Case, workdir: Path, *, timeout_s: float = 600.0) -> Observed
 
 
 def versions() -> dict[str, str]:
-    """The versions the numbers depend on: mujoco, numpy, scipy, python, platform."""
-    found = {name: metadata.version(name) for name in ("mujoco", "numpy", "scipy")}
-    return {**found, "python": platform.python_version(), "platform": platform.platform()}
+    """The versions the numbers depend on (:data:`mecanum_mj.provenance.NUMERICAL_PACKAGES`),
+    python and the platform."""
+    return {**package_versions(NUMERICAL_PACKAGES), "python": platform.python_version(),
+            "platform": platform_name()}
 
 
 def golden(cases: Iterable[Case], workdir: Path) -> dict[str, Any]:
