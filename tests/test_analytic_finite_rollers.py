@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import importlib.util
 import math
-import pathlib
 
 import numpy as np
 import pytest
+from tool_modules import load_tool
 
 from analytic import MODE_NAMES, MODES, ParameterError, TorqueProfile, VehicleParams, simulate
 from analytic import finite_rollers as fr
@@ -579,22 +578,13 @@ def test_boundary_impulse_is_the_projection_onto_both_contacts() -> None:
     assert integ.impact[0] == pytest.approx(carnot, rel=1e-9, abs=1e-13)
 
 
-def _stress_tool():  # tools/ is scripts, not a package
-    path = pathlib.Path(__file__).resolve().parents[1] / "tools" / "stress_finite_rollers.py"
-    spec = importlib.util.spec_from_file_location("stress_finite_rollers", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.mark.parametrize("n", range(3, 13))
 @pytest.mark.parametrize("heavy", [False, True])
 def test_no_run_chatters(n: int, heavy: bool) -> None:
     """Every Table 2 mode at four torques, in-phase and random rollers, from rest and from
     a random motion: short runs through many boundaries end without error, the books
     closed (tools/stress_finite_rollers.py runs the full 2 s set)."""
-    tool = _stress_tool()
+    tool = load_tool("stress_finite_rollers")
     q = tool.stress_vehicle(n, heavy, mirrored=n % 3)
     rng = np.random.default_rng(n)
     torques = np.array([MODES[m].torque(t) for t in tool.TORQUES for m in MODE_NAMES])

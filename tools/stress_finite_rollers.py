@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 import time
 
 import numpy as np
@@ -21,6 +22,7 @@ from analytic import MODE_NAMES, MODES, VehicleParams
 from analytic.errors import MecanumError
 from analytic.finite_rollers import RollerSpinStart, simulate_finite_rollers
 from analytic.wheel_mass import wheel_mass
+from mecanum_mj.lifecycle import run_command
 from mecanum_mj.scenarios import tour
 
 TORQUES = (0.05, 0.2, 0.5, 2.0)
@@ -89,7 +91,7 @@ def run_set(duration: float, dt: float, rollers: list[int]) -> int:
     return failed
 
 
-def main() -> None:
+def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--duration", type=float, default=2.0, help="mode run length [s]")
@@ -97,8 +99,10 @@ def main() -> None:
     ap.add_argument("--rollers", type=int, nargs="+", default=list(range(3, 13)),
                     help="roller counts (default 3 to 12)")
     args = ap.parse_args()
-    raise SystemExit(1 if run_set(args.duration, args.dt, args.rollers) else 0)
+    # Bad input exits 2 naming it, Ctrl-C 130, like every command; a failed batch exits 1.
+    return run_command("stress_finite_rollers",
+                       lambda: 1 if run_set(args.duration, args.dt, args.rollers) else 0)
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
