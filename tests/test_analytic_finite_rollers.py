@@ -626,3 +626,24 @@ def test_step_bound_before_any_work() -> None:
     with pytest.raises(ParameterError) as info:
         simulate_finite_rollers(P.replace(m_roller=0.045), None, t_end=1e5, dt=1e-3)
     assert info.value.name == "t_end"  # not m_roller: the bound is checked first
+
+
+@pytest.mark.parametrize(("n", "heavy", "case"), [(3, False, 24), (12, True, 31)],
+                         ids=["n3-turns-back-over-its-end", "n12-newton-leaves-the-bracket"])
+def test_the_locator_cases_of_the_stress_set_run_to_the_end(n: int, heavy: bool,
+                                                            case: int) -> None:
+    """The two 2 s stress runs that stalled in the event locator (docs/finite_rollers.md,
+    "Measured after the fix"): n = 3, north-east at 0.5 N m, a wheel that turns back over
+    the end it just reached; n = 12 at 31 g, south at 2 N m, where the locator's Newton
+    step points away from the crossing. Both end, through a boundary impulse."""
+    tool = load_tool("stress_finite_rollers")
+    q = tool.stress_vehicle(n, heavy, mirrored=1)
+    phases = np.random.default_rng(n).uniform(0.0, 2.0 * math.pi / n, (40, 4))[case]
+    mode, torque = MODE_NAMES[case % 10], tool.TORQUES[case // 10]
+    run = simulate_finite_rollers(q, MODES[mode].torque(torque), t_end=2.0, dt=4e-3,
+                                  phases=phases, roller_spin=RollerSpinStart.HUB, squeeze=True)
+    e = run.energy
+    assert run.boundary_impulses >= 1
+    # The fixed 4 ms step's truncation error at few or heavy rollers and high torque
+    # (measured 4.9e-4 and 1.1e-3 of the energy): the books still close to that order.
+    assert abs(e.residual[-1]) < 3e-3 * (e.work[-1] + e.kinetic[0])
