@@ -2,19 +2,17 @@
 corrected, integrated in numpy over a batch of vehicles; the rigid finite-roller model
 (:mod:`analytic.finite_rollers`) that both it and the contact model are measured against;
 and path tracking designed on the reduced model (desired paths, inverse dynamics, the
-controllers of :mod:`analytic.control`, closed loops on reduced plants).
+controllers of :mod:`analytic.tracking.control`, closed loops on reduced plants).
 
 This namespace holds what a user needs; the building blocks (body-frame matrices, the
 friction update, the roller terms) stay importable from their modules."""
 
-from analytic.closed_loop import (
-    ClosedLoopResult,
-    TrackingMetrics,
-    run_closed_loop,
-    tracking_metrics,
-)
-from analytic.energy import EnergyBalance, energy_balance, kinetic_energy
-from analytic.errors import MecanumError, ParameterError, SimulationError
+from analytic.core.errors import MecanumError, ParameterError, SimulationError
+from analytic.core.layout import LAYOUT_NAMES, RollerLayout, get_layout
+from analytic.core.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
+from analytic.core.profiles import TorqueProfile, VectorizedTorque
+from analytic.core.rollers import RollerMassProperties, roller_mass_properties, roller_profile
+from analytic.core.wheel_mass import WheelMass, wheel_mass
 from analytic.finite_rollers import (
     EnergyBooks,
     FiniteRollerPlant,
@@ -22,19 +20,6 @@ from analytic.finite_rollers import (
     RollerSpinStart,
     simulate_finite_rollers,
 )
-from analytic.forms import FORMS, ModelForm, get_form
-from analytic.integrate import TorqueInput, simulate
-from analytic.inverse_dynamics import inverse_dynamics
-from analytic.kinematics import (
-    JacobianRank,
-    WheelAngles,
-    forward_kinematics,
-    inverse_kinematics,
-    jacobian,
-    jacobian_rank,
-    wheel_angles,
-)
-from analytic.layout import LAYOUT_NAMES, RollerLayout, get_layout
 from analytic.modes import (
     MODE_NAMES,
     MODES,
@@ -46,8 +31,28 @@ from analytic.modes import (
     mode_effects,
     run_modes,
 )
-from analytic.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
-from analytic.paths import (
+from analytic.reduced.energy import EnergyBalance, energy_balance, kinetic_energy
+from analytic.reduced.forms import FORMS, ModelForm, get_form
+from analytic.reduced.integrate import TorqueInput, simulate
+from analytic.reduced.kinematics import (
+    JacobianRank,
+    WheelAngles,
+    forward_kinematics,
+    inverse_kinematics,
+    jacobian,
+    jacobian_rank,
+    wheel_angles,
+)
+from analytic.reduced.plant import ReducedPlant
+from analytic.reduced.trajectory import Trajectory
+from analytic.tracking.inverse_dynamics import inverse_dynamics
+from analytic.tracking.loop import (
+    ClosedLoopResult,
+    TrackingMetrics,
+    run_closed_loop,
+    tracking_metrics,
+)
+from analytic.tracking.paths import (
     CirclePath,
     DesiredPath,
     FigureEightPath,
@@ -57,11 +62,6 @@ from analytic.paths import (
     read_path_csv,
     tour_path,
 )
-from analytic.plant import ReducedPlant
-from analytic.profiles import TorqueProfile, VectorizedTorque
-from analytic.rollers import RollerMassProperties, roller_mass_properties, roller_profile
-from analytic.trajectory import Trajectory
-from analytic.wheel_mass import WheelMass, wheel_mass
 
 __all__ = [
     "FORMS",

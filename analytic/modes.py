@@ -26,15 +26,15 @@ from typing import Any
 
 import numpy as np
 
-from analytic.dynamics import body_model
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
+from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.finite_rollers import DEFAULT_DT, simulate_finite_rollers
 from analytic.finite_rollers import MODEL_NAME as FINITE_ROLLERS
-from analytic.forms import ModelForm, get_form
-from analytic.integrate import simulate
-from analytic.kinematics import body_jacobian
-from analytic.params import NUM_WHEELS, VehicleParams
-from analytic.trajectory import Trajectory
+from analytic.reduced.dynamics import body_model
+from analytic.reduced.forms import ModelForm, get_form
+from analytic.reduced.integrate import simulate
+from analytic.reduced.kinematics import body_jacobian
+from analytic.reduced.trajectory import Trajectory
 
 _S = math.sqrt(0.5)
 

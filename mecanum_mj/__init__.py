@@ -7,12 +7,12 @@ The layers, each a package or module of one concept, data flowing one way:
   :class:`ContactParams` (contact softness, solver, build options) and the scenarios
   (:mod:`mecanum_mj.scenarios`);
 - the MuJoCo model built from them (:mod:`mecanum_mj.model`);
-- runs of it (:mod:`mecanum_mj.sim`), recorded as tracks (:mod:`mecanum_mj.tracks`);
+- runs of it (:mod:`mecanum_mj.sim`), recorded as tracks (:mod:`mecanum_mj.records`);
 - the comparison with the reduced model and the rigid finite-roller model
-  (:mod:`mecanum_mj.compare`);
+  (:mod:`mecanum_mj.comparison`);
 - the outputs: run folders (:mod:`mecanum_mj.outputs`), plots, MCAP logs, rendering;
 - closed-loop tracking of desired paths by controllers designed on a reduced form, on the
-  contact model and the reduced forms (:mod:`mecanum_mj.track`);
+  contact model and the reduced forms (:mod:`mecanum_mj.tracking`);
 - batch sweeps over all of it (:mod:`mecanum_mj.sweep`) and the command line.
 
 Importing the package has no side effects: the headless OpenGL backend is chosen when
@@ -20,8 +20,8 @@ rendering is first used (:mod:`mecanum_mj.render.gl`).
 """
 
 from analytic import FORMS, ModelForm, TorqueProfile, VehicleParams
-from analytic.errors import MecanumError, ParameterError, SimulationError
-from mecanum_mj.compare import (
+from analytic.core.errors import MecanumError, ParameterError, SimulationError
+from mecanum_mj.comparison import (
     DEFAULT_FORMS,
     FINITE_ROLLERS,
     MODEL_NAMES,
@@ -45,6 +45,7 @@ from mecanum_mj.model.params import (
     SolverParams,
 )
 from mecanum_mj.outputs import load_arrays, write_outputs
+from mecanum_mj.records import Track, pose_errors, resample
 from mecanum_mj.scenarios import (
     Scenario,
     coast,
@@ -56,8 +57,7 @@ from mecanum_mj.scenarios import (
 )
 from mecanum_mj.sim import CONTACT, ContactRun, rollout_contact, simulate_contact
 from mecanum_mj.sweep import SweepConfig, SweepResult, load_config, run_sweep
-from mecanum_mj.track import TrackResult, TrackSpec, run_tracking
-from mecanum_mj.tracks import Track, pose_errors, resample
+from mecanum_mj.tracking import TrackResult, TrackSpec, run_tracking
 
 __all__ = [
     "CONTACT",

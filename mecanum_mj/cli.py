@@ -23,12 +23,12 @@ from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from analytic.bounds import check_samples, check_steps
-from analytic.errors import ParameterError, parameters_named
-from analytic.forms import FORMS
-from analytic.layout import LAYOUT_NAMES
+from analytic.core.bounds import check_samples, check_steps
+from analytic.core.errors import ParameterError, parameters_named
+from analytic.core.layout import LAYOUT_NAMES
+from analytic.core.params import VehicleParams
 from analytic.modes import MODE_NAMES
-from analytic.params import VehicleParams
+from analytic.reduced.forms import FORMS
 from mecanum_mj import style
 from mecanum_mj.lifecycle import ExitStatus, run_command
 
@@ -80,7 +80,7 @@ def _add_vehicle_options(p: argparse.ArgumentParser) -> None:
 
 
 def _model_names() -> tuple[str, ...]:
-    from mecanum_mj.compare.models import MODEL_NAMES
+    from mecanum_mj.comparison.models import MODEL_NAMES
 
     return MODEL_NAMES
 
@@ -204,9 +204,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _add_track_parser(sub: Any) -> None:
-    from analytic.control import ControllerKind
+    from analytic.tracking.control import ControllerKind
     from mecanum_mj.model.params import ContactPreset
-    from mecanum_mj.track import DEFAULT_PLANTS, PATH_NAMES, PLANT_NAMES
+    from mecanum_mj.tracking import DEFAULT_PLANTS, PATH_NAMES, PLANT_NAMES
 
     p = sub.add_parser("track", help="closed-loop tracking of a desired path on every plant")
     p.add_argument("path", help=f"desired path: {', '.join(PATH_NAMES)}, or a CSV file of "
@@ -256,7 +256,7 @@ def _gains(kind: str, pairs: Sequence[str]) -> Any:
     """The gains dataclass of ``kind`` with the ``NAME=VALUE`` changes (None: defaults)."""
     import dataclasses
 
-    from analytic.control import AdaptiveGains, ComputedTorqueGains, ControllerKind
+    from analytic.tracking.control import AdaptiveGains, ComputedTorqueGains, ControllerKind
 
     k = ControllerKind.parse(kind)
     if k is ControllerKind.FEEDFORWARD:
@@ -279,10 +279,10 @@ def _gains(kind: str, pairs: Sequence[str]) -> Any:
 
 
 def _track_specs(args: argparse.Namespace) -> list[Any]:
-    from analytic.control import LoopSettings, SensorNoise
-    from analytic.params import NUM_WHEELS
+    from analytic.core.params import NUM_WHEELS
+    from analytic.tracking.control import LoopSettings, SensorNoise
     from mecanum_mj.scenarios import TOUR_FRICTION
-    from mecanum_mj.track import DEFAULT_PLANTS, TrackSpec, contact_for
+    from mecanum_mj.tracking import DEFAULT_PLANTS, TrackSpec, contact_for
 
     noise_std = list(args.noise or [])
     if len(noise_std) > 4:
@@ -311,8 +311,8 @@ def _track_specs(args: argparse.Namespace) -> list[Any]:
 
 _TRACK_OPTIONS = {"t_end": "--duration", "control_rate": "--control-rate",
                   "torque_limit": "--torque-limit"}
-"""The options of ``track`` by the field of :class:`~mecanum_mj.track.TrackSpec` or
-:class:`~analytic.control.LoopSettings` they set, for messages."""
+"""The options of ``track`` by the field of :class:`~mecanum_mj.tracking.TrackSpec` or
+:class:`~analytic.tracking.control.LoopSettings` they set, for messages."""
 
 
 _TRACK_HEADER = ["design", "plant", "RMS pos mm", "max pos mm", "RMS head deg",
@@ -345,8 +345,8 @@ def _plant_progress(spec: Any, advance: Callable[[float], None]
 def _cmd_track(args: argparse.Namespace) -> int:
     from mecanum_mj.files import write_json
     from mecanum_mj.outputs import output_folder
-    from mecanum_mj.track import run_tracking
-    from mecanum_mj.track.outputs import write_track_outputs
+    from mecanum_mj.tracking import run_tracking
+    from mecanum_mj.tracking.outputs import write_track_outputs
 
     specs = _track_specs(args)
     if args.video and "contact" not in specs[0].plants:
@@ -443,8 +443,8 @@ def _comparison_rows(comparison: Any) -> list[list[str]]:
     ``contact`` with the contact model's headline against ``finite_rollers`` and its
     dissipation. Relative errors of a motion the
     run does not make (the heading of a translation, the path of a rotation in place; see
-    :func:`mecanum_mj.compare.motions`) divide by nothing meaningful and are left out ("-")."""
-    from mecanum_mj.compare import energy_summary
+    :func:`mecanum_mj.comparison.motions`) divide by nothing meaningful and are left out ("-")."""
+    from mecanum_mj.comparison import energy_summary
 
     rows = []
     planar, yaw = comparison.motions
@@ -504,7 +504,7 @@ def _bar(label: str, total: float, shown: bool) -> Iterator[Callable[[float], No
 def _run_comparisons(args: argparse.Namespace, scenarios: Sequence[Any]) -> int:
     from tqdm import tqdm
 
-    from mecanum_mj.compare import DEFAULT_FORMS, compare
+    from mecanum_mj.comparison import DEFAULT_FORMS, compare
     from mecanum_mj.files import write_json
     from mecanum_mj.outputs import output_folder, write_outputs
     from mecanum_mj.render.scene import DEFAULT_GHOST
@@ -561,8 +561,8 @@ def _run_comparisons(args: argparse.Namespace, scenarios: Sequence[Any]) -> int:
 
 def _check_work(args: argparse.Namespace, scenario: Any, contact: Any) -> None:
     """Refuse, before any run starts, a scenario shorter than one recording interval or one
-    whose steps or logged samples exceed :mod:`analytic.bounds` (naming the option)."""
-    from mecanum_mj.compare import RECORD_DT
+    whose steps or logged samples exceed :mod:`analytic.core.bounds` (naming the option)."""
+    from mecanum_mj.comparison import RECORD_DT
 
     duration = float(scenario.duration)
     if duration < RECORD_DT:
@@ -581,9 +581,9 @@ def _check_work(args: argparse.Namespace, scenario: Any, contact: Any) -> None:
 
 
 def _run_modes_reduced(args: argparse.Namespace) -> int:
-    from analytic.forms import FORMS
     from analytic.modes import run_finite_roller_modes, run_modes
-    from mecanum_mj.compare import DEFAULT_FORMS, FINITE_ROLLERS, RECORD_DT
+    from analytic.reduced.forms import FORMS
+    from mecanum_mj.comparison import DEFAULT_FORMS, FINITE_ROLLERS, RECORD_DT
 
     allowed = (*FORMS, FINITE_ROLLERS)
     if args.forms and any(f not in allowed for f in args.forms):

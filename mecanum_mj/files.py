@@ -19,7 +19,7 @@ And of the folders they go to, and the files read from the user:
 - :func:`claimed_folder`: an output folder for the length of a run, locked against a second
   run (:class:`FolderLock`), cleared of what a killed run left (:func:`remove_stale`), and
   removed again if the run fails and leaves it empty (:func:`made_folder`).
-- :func:`read_input` (from :mod:`analytic.inputs`): an input file, refused unless it is a
+- :func:`read_input` (from :mod:`analytic.core.inputs`): an input file, refused unless it is a
   regular file, decoded as UTF-8 (with or without a byte-order mark) with a message naming
   the file and the byte.
 - :func:`safe_name`: a name from a file made fit to be part of a path.
@@ -45,8 +45,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from analytic.errors import ParameterError
-from analytic.inputs import read_input, read_input_bytes
+from analytic.core.errors import ParameterError
+from analytic.core.inputs import read_input, read_input_bytes
 from mecanum_mj.lifecycle import deferred_signals
 
 NAME_MAX = 255

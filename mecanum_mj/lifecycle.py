@@ -3,11 +3,11 @@ path that signals and errors take out of it.
 
 The policy, the same for every command (:func:`run_command`):
 
-- :attr:`ExitStatus.BAD_INPUT` (2): bad input (a :class:`~analytic.errors.MecanumError`
+- :attr:`ExitStatus.BAD_INPUT` (2): bad input (a :class:`~analytic.core.errors.MecanumError`
   other than a simulation failure), naming what and where: the option, the file and line,
   the valid range.
 - :attr:`ExitStatus.FAILED` (1): a run that failed (a
-  :class:`~analytic.errors.SimulationError`, which says when and where; an ``OSError``
+  :class:`~analytic.core.errors.SimulationError`, which says when and where; an ``OSError``
   such as a full disk, named as such with the file).
 - :attr:`ExitStatus.INTERRUPTED` (130) for SIGINT (Ctrl-C) and
   :attr:`ExitStatus.TERMINATED` (143) for SIGTERM (what ``timeout``, systemd, docker and
@@ -36,7 +36,7 @@ import threading
 import types
 from collections.abc import Callable, Iterator
 
-from analytic.errors import MecanumError, SimulationError
+from analytic.core.errors import MecanumError, SimulationError
 
 HANDLED_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 """The signals that interrupt a command (and are cleaned up after)."""

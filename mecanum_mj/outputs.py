@@ -23,9 +23,9 @@ from typing import Any
 import numpy as np
 import trimesh
 
-from analytic.errors import ParameterError
-from analytic.params import WHEEL_NAMES, VehicleParams
-from mecanum_mj.compare import Comparison
+from analytic.core.errors import ParameterError
+from analytic.core.params import WHEEL_NAMES, VehicleParams
+from mecanum_mj.comparison import Comparison
 from mecanum_mj.files import (
     atomic_path,
     claimed_folder,
@@ -49,11 +49,11 @@ from mecanum_mj.model import geometry
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.plots import plot_errors, plot_figure6, plot_figure7
 from mecanum_mj.provenance import contact_provenance, provenance
+from mecanum_mj.records import Track
 from mecanum_mj.scenarios import tour_pauses
 from mecanum_mj.sim import CONTACT
-from mecanum_mj.sim.energy import SERIES_FIELDS
+from mecanum_mj.sim.audit import SERIES_FIELDS
 from mecanum_mj.style import DEFAULT_GHOST
-from mecanum_mj.tracks import Track
 
 ENERGY_SCHEMA = SignalSchema.numbers("ContactEnergy", SERIES_FIELDS)
 """Message of the MCAP channel ``/contact/energy`` (``mecanum_mj.ContactEnergy``)."""

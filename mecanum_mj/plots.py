@@ -1,7 +1,7 @@
 """The seed's Figure 6 (torques in, pose out against time) and Figure 7 (x-y path), with
 every reduced-model form overlaid on the contact model, plus a pose-error plot.
 
-Each function takes :class:`~mecanum_mj.tracks.Track` objects, the first being the
+Each function takes :class:`~mecanum_mj.records.Track` objects, the first being the
 reference (the contact model, drawn solid; the others dashed), and writes a PNG of exactly
 ``size`` pixels atomically (a temporary file in the same folder, then a rename). Each
 model has its colour of :mod:`mecanum_mj.style` in every plot (the video's ghost and the
@@ -22,12 +22,12 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from analytic.errors import ParameterError
-from analytic.params import WHEEL_NAMES
+from analytic.core.errors import ParameterError
+from analytic.core.params import WHEEL_NAMES
 from mecanum_mj import style
 from mecanum_mj.files import atomic_path
 from mecanum_mj.provenance import provenance_line
-from mecanum_mj.tracks import Track, pose_errors
+from mecanum_mj.records import Track, pose_errors
 
 _WHEELS = ("#1b9e77", "#d95f02", "#7570b3", "#a6761d")
 """Colours of wheels 1..4 (torques are inputs, not models: not the model palette)."""
@@ -203,7 +203,7 @@ def plot_errors(tracks: Sequence[Track], path: str | os.PathLike[str], *,
                 size: tuple[int, int] = (1000, 600), title: str = "") -> str:
     """Position error |G - G_ref| [m] and heading error theta - theta_ref [rad] against
     time for every track after the first (the reference), on the reference's times
-    (:func:`mecanum_mj.tracks.pose_errors`).
+    (:func:`mecanum_mj.records.pose_errors`).
 
     Returns:
       The path written.

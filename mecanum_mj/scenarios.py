@@ -2,7 +2,7 @@
 case and user profiles from CSV.
 
 Every scenario is a :class:`Scenario`: wheel torques as a piecewise-linear
-:class:`~analytic.profiles.TorqueProfile` (the seed's Signal Builder), a duration, the
+:class:`~analytic.core.profiles.TorqueProfile` (the seed's Signal Builder), a duration, the
 initial state, and, where the scenario needs it, the wheel friction it is meant to be run with.
 """
 
@@ -17,12 +17,12 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from analytic.errors import ParameterError, check_range
+from analytic.core.errors import ParameterError, check_range
+from analytic.core.params import NUM_WHEELS, VehicleParams
+from analytic.core.profiles import TorqueProfile
+from analytic.core.tables import read_time_table
 from analytic.modes import MODE_NAMES, Mode, get_mode
-from analytic.params import NUM_WHEELS, VehicleParams
-from analytic.paths import TOUR_LEG, TOUR_LEGS, TOUR_STOP
-from analytic.profiles import TorqueProfile
-from analytic.tables import read_time_table
+from analytic.tracking.paths import TOUR_LEG, TOUR_LEGS, TOUR_STOP
 from mecanum_mj.model.params import MAX_TORQUE
 
 KINDS = ("mode", "tour", "coast", "csv")
@@ -208,7 +208,7 @@ def coast(*, speed: float = 1.0, spin: float = 2.0, duration: float = 3.0) -> Sc
 
 def read_torque_csv(path: str | Path) -> TorqueProfile:
     """A torque profile from a CSV file with header ``t,tau1,tau2,tau3,tau4``, read under
-    the rules of :func:`analytic.tables.read_time_table` (a byte-order mark accepted, blank
+    the rules of :func:`analytic.core.tables.read_time_table` (a byte-order mark accepted, blank
     and ``#`` lines skipped, times increasing).
 
     Times in seconds; torques in N m, at most :data:`MAX_TORQUE` in magnitude, in the

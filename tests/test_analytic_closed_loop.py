@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 
 from analytic import FORMS, ParameterError, VehicleParams
-from analytic.closed_loop import run_closed_loop, tracking_metrics
-from analytic.control import (
+from analytic.tracking.control import (
     ADAPTED,
     AdaptiveGains,
     ComputedTorqueGains,
@@ -15,7 +14,8 @@ from analytic.control import (
     make_controller,
     true_parameters,
 )
-from analytic.paths import CirclePath, FigureEightPath
+from analytic.tracking.loop import run_closed_loop, tracking_metrics
+from analytic.tracking.paths import CirclePath, FigureEightPath
 
 OFFSET = np.array([0.005, -0.003, 0.01])
 """Initial pose error [m, m, rad]: small, the linear regime."""

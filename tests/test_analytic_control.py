@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 from analytic import ParameterError, VehicleParams
-from analytic.closed_loop import run_closed_loop
-from analytic.control import (
+from analytic.tracking.control import (
     AdaptiveGains,
     ComputedTorque,
     ComputedTorqueGains,
@@ -15,8 +14,9 @@ from analytic.control import (
     SensorNoise,
     make_controller,
 )
-from analytic.inverse_dynamics import inverse_dynamics
-from analytic.paths import CirclePath, FigureEightPath
+from analytic.tracking.inverse_dynamics import inverse_dynamics
+from analytic.tracking.loop import run_closed_loop
+from analytic.tracking.paths import CirclePath, FigureEightPath
 
 PATH = CirclePath(period=4.0)
 EPS = float(np.finfo(float).eps)

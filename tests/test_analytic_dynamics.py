@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 
 from analytic import FORMS, ModelForm, ParameterError, VehicleParams, get_form, jacobian
-from analytic.dynamics import (
+from analytic.reduced.dynamics import (
     body_model,
     inertial_acceleration,
     printed_acceleration,
     printed_matrices,
 )
-from analytic.energy import coriolis_power
-from analytic.kinematics import body_velocity, rotation, rotation_rate
+from analytic.reduced.energy import coriolis_power
+from analytic.reduced.kinematics import body_velocity, rotation, rotation_rate
 
 RNG = np.random.default_rng(3)
 OFFSET = VehicleParams(com_x=0.031, com_y=-0.047, f=(0.4, 0.7, 0.2, 0.9))

@@ -84,7 +84,7 @@ def test_bad_input_is_named(name: str, call: Callable[[], object], value: str,
 def test_parameter_error_survives_pickling():
     import pickle
 
-    from analytic.errors import ParameterError
+    from analytic.core.errors import ParameterError
 
     err = ParameterError("m_b", -1.0, "must be a finite number > 0 kg")
     back = pickle.loads(pickle.dumps(err))
@@ -93,8 +93,8 @@ def test_parameter_error_survives_pickling():
 
 
 def test_step_refusal_suggests_only_a_step_an_integrator_takes():
-    from analytic.bounds import LARGEST_TIMESTEP, MAX_STEPS, check_steps
-    from analytic.errors import ParameterError
+    from analytic.core.bounds import LARGEST_TIMESTEP, MAX_STEPS, check_steps
+    from analytic.core.errors import ParameterError
 
     check_steps("--duration", 10.0, 10.0, 1e-3)  # 1e4 steps: within the bound
     with pytest.raises(ParameterError) as short:  # 2e7 steps of 0.5 ms: 2 ms would do

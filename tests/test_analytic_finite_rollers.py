@@ -9,24 +9,26 @@ import pytest
 from tool_modules import load_tool
 
 from analytic import MODE_NAMES, MODES, ParameterError, TorqueProfile, VehicleParams, simulate
-from analytic import finite_rollers as fr
-from analytic.dynamics import rigid_mass_matrix
-from analytic.finite_roller_contact import contact_terms
+from analytic.core.forcing import Forcing
+from analytic.core.wheel_mass import wheel_mass
 from analytic.finite_rollers import (
     FiniteRollerRun,
     RollerSpinStart,
+    finite_roller_model,
     simulate_finite_rollers,
 )
-from analytic.forcing import Forcing
-from analytic.forms import FORMS
-from analytic.roller_contact import (
+from analytic.finite_rollers.contact import contact_terms
+from analytic.finite_rollers.dynamics import Rollers, State, Torques, kinematics, rhs
+from analytic.finite_rollers.integrator import Integrator
+from analytic.reduced.dynamics import rigid_mass_matrix
+from analytic.reduced.forms import FORMS
+from analytic.reduced.roller_terms import (
     AXLE_SIGN,
     contact_constraint_rows,
     finite_roller_factor,
     roller_contact,
     roller_spin_rows,
 )
-from analytic.wheel_mass import wheel_mass
 
 P = VehicleParams()
 H = math.pi / P.n_rollers
@@ -98,7 +100,7 @@ def _lagrange_reference(P: VehicleParams, phases: np.ndarray, x: np.ndarray, qd:
     Coordinates (x, y, theta, phi_1..4, chi_ik), chi the roller angles relative to their
     hubs. T in these coordinates: the assembly locked (M_rb and I_w), plus for each roller
     A chidot (Omega_hub . a) + A chidot^2 / 2. The no-slip constraints at the floor rollers
-    come from the vector geometry of analytic.roller_contact; dM/dt, dT/dq and dC/dt are
+    come from the vector geometry of analytic.reduced.roller_terms; dM/dt, dT/dq and dC/dt are
     central differences. No part of analytic.finite_rollers is used.
     """
     n = P.n_rollers
@@ -182,15 +184,15 @@ def test_equations_match_a_full_lagrangian_reference() -> None:
     phases = rng.uniform(0, 2 * math.pi / n, 4)
     th, nu, phi = 0.3, np.array([0.4, -0.7, 1.3]), rng.uniform(-1, 1, 4)
     tau = np.array([0.3, -0.2, 0.5, 0.1])
-    model = fr.finite_roller_model(P)
-    rollers = fr._Rollers(model, phases[None], phi[None])
+    model = finite_roller_model(P)
+    rollers = Rollers(model, phases[None], phi[None])
     # Fast free rollers (3000 rad/s) make their gyroscopic coupling visible: dropping it
     # moves nudot by 0.016.
     rollers.spin[:] = rng.normal(scale=3000.0, size=(1, 4, n))
-    kin, _ = fr._kinematics(model, phi[None] + rollers.offset, nu[None])
+    kin, _ = kinematics(model, phi[None] + rollers.offset, nu[None])
     rollers.refresh(np.arange(1), model.A)
-    st = fr._State(nu[None].copy(), np.array([[0.0, 0.0, th]]), phi[None].copy(), np.zeros(1))
-    ours = fr._rhs(model, rollers, np.arange(1), st, tau[None]).nu[0]
+    st = State(nu[None].copy(), np.array([[0.0, 0.0, th]]), phi[None].copy(), np.zeros(1))
+    ours = rhs(model, rollers, np.arange(1), st, tau[None]).nu[0]
     c, s = math.cos(th), math.sin(th)
     qd_xy = np.array([c * nu[0] - s * nu[1], s * nu[0] + c * nu[1], nu[2]])
     psi_all = phi[:, None] + phases[:, None] + 2 * math.pi / n * np.arange(n)
@@ -250,22 +252,22 @@ def test_fourth_order_in_the_step() -> None:
 
 def test_handover_impulse_obeys_carnot() -> None:
     """The inelastic hand-over loses exactly the energy of the velocity jump (Carnot)."""
-    model = fr.finite_roller_model(P)
+    model = finite_roller_model(P)
     phases = np.array([[0.0, 0.05, 0.1, 0.15]])
     phi = np.array([[H, 0.2, -0.1, H - 0.05]]) - phases  # wheel 1 on its boundary
-    rollers = fr._Rollers(model, phases, np.zeros((1, 4)))
+    rollers = Rollers(model, phases, np.zeros((1, 4)))
     rollers.offset[:] = phases  # psi = phi + phases: wheel 1 at +pi/n
     rng = np.random.default_rng(3)
     rollers.spin[:] = rng.normal(scale=200.0, size=(1, 4, P.n_rollers))
     rollers.refresh(np.arange(1), model.A)
     nu = np.array([[0.6, -0.4, 1.5]])
-    state = fr._State(nu.copy(), np.zeros((1, 3)), phi.copy(), np.zeros(1))
-    integ = fr._Integrator(model, fr._Torques(Forcing(None), 1), rollers, state)
-    before, _ = fr._kinematics(model, phi + rollers.offset, nu)
+    state = State(nu.copy(), np.zeros((1, 3)), phi.copy(), np.zeros(1))
+    integ = Integrator(model, Torques(Forcing(None), 1), rollers, state)
+    before, _ = kinematics(model, phi + rollers.offset, nu)
     arriving = rollers.spin[0, 0, (rollers.contact[0, 0] - 1) % P.n_rollers]
     integ._handover(np.arange(1))
     assert rollers.handovers[0].tolist() == [1, 0, 0, 0]
-    after, _ = fr._kinematics(model, state.phi + rollers.offset, state.nu)
+    after, _ = kinematics(model, state.phi + rollers.offset, state.nu)
     omega_minus = before.omega_c[0].copy()
     omega_minus[0] = arriving
     jump = np.concatenate([nu[0] - state.nu[0], before.phidot[0] - after.phidot[0],
@@ -506,14 +508,14 @@ def test_stepped_plant_equals_the_batch_integrator() -> None:
 # ------------------------------------------------------------------ roller boundaries
 
 
-def _boundary_case() -> tuple[fr._Integrator, np.ndarray]:
+def _boundary_case() -> tuple[Integrator, np.ndarray]:
     """An integrator of one vehicle whose wheel 1 sits on its +pi/n boundary, turning
     outward slowly while the vehicle yaws: the hand-over's lever jump x_c -> -x_c then
     reverses the wheel (the compressive boundary of docs/finite_rollers.md)."""
-    model = fr.finite_roller_model(P)
+    model = finite_roller_model(P)
     phases = np.array([[0.0, 0.05, 0.1, 0.15]])
     phi = np.array([[H, 0.2, -0.1, 0.1]]) - phases
-    rollers = fr._Rollers(model, phases, np.zeros((1, 4)))
+    rollers = Rollers(model, phases, np.zeros((1, 4)))
     rollers.offset[:] = phases
     rng = np.random.default_rng(5)
     rollers.spin[:] = rng.normal(scale=50.0, size=(1, 4, P.n_rollers))
@@ -523,14 +525,14 @@ def _boundary_case() -> tuple[fr._Integrator, np.ndarray]:
     J = contact_constraint_rows(P, np.array([[H, 0.0, 0.0, 0.0]]))[0, 0]
     v = (0.2 - J[0] * u - J[2] * w) / J[1]
     nu = np.array([[u, v, w]])
-    state = fr._State(nu.copy(), np.zeros((1, 3)), phi.copy(), np.zeros(1))
-    return fr._Integrator(model, fr._Torques(Forcing(None), 1), rollers, state), nu[0]
+    state = State(nu.copy(), np.zeros((1, 3)), phi.copy(), np.zeros(1))
+    return Integrator(model, Torques(Forcing(None), 1), rollers, state), nu[0]
 
 
 def test_boundary_impulse_is_the_projection_onto_both_contacts() -> None:
     integ, nu = _boundary_case()
     model, rollers = integ.model, integ.rollers
-    before, _ = fr._kinematics(model, integ.state.phi + rollers.offset, nu[None])
+    before, _ = kinematics(model, integ.state.phi + rollers.offset, nu[None])
     J_new = contact_constraint_rows(P, np.array([[-H, 0.0, 0.0, 0.0]]))[0, 0]
     assert before.phidot[0, 0] > 0 > J_new @ nu  # compressive: pushed back from both sides
     old_roller = rollers.contact[0, 0]
@@ -544,11 +546,11 @@ def test_boundary_impulse_is_the_projection_onto_both_contacts() -> None:
     # only without yaw: w+ = 0 exactly (it is set, not solved).
     assert nu_plus[2] == 0.0
     psi = integ.state.phi[0] + rollers.offset[0]
-    after, _ = fr._kinematics(model, psi[None], nu_plus[None])
+    after, _ = kinematics(model, psi[None], nu_plus[None])
     spins_plus = rollers.spin[0].copy()
     spins_plus[np.arange(4), rollers.contact[0]] = after.omega_c[0]
     # Both rollers of wheel 1 roll without slip: the spins are those of the rows at +-pi/n.
-    K = {side: fr._kinematics(model, np.array([[side * H, *psi[1:]]]), nu_plus[None])[0]
+    K = {side: kinematics(model, np.array([[side * H, *psi[1:]]]), nu_plus[None])[0]
          for side in (1.0, -1.0)}
     assert spins_plus[0, old_roller] == pytest.approx(K[1.0].omega_c[0, 0], rel=1e-12)
     assert spins_plus[0, new_roller] == pytest.approx(K[-1.0].omega_c[0, 0], rel=1e-12)
@@ -562,11 +564,11 @@ def test_boundary_impulse_is_the_projection_onto_both_contacts() -> None:
     for direction in np.eye(3)[:2]:
         J_d = contact_constraint_rows(P, psi[None])[0] @ direction
         omega_d = np.zeros((4, P.n_rollers))
-        kin_d, _ = fr._kinematics(model, psi[None], direction[None])
+        kin_d, _ = kinematics(model, psi[None], direction[None])
         omega_d[np.arange(4), rollers.contact[0]] = kin_d.omega_c[0]
         other = new_roller if rollers.contact[0, 0] == old_roller else old_roller
         side = -1.0 if other == new_roller else 1.0
-        omega_d[0, other] = fr._kinematics(model, np.array([[side * H, *psi[1:]]]),
+        omega_d[0, other] = kinematics(model, np.array([[side * H, *psi[1:]]]),
                                            direction[None])[0].omega_c[0, 0]
         inner = (direction @ model.M_c @ jump_nu + model.I_s * J_d @ jump_phi
                  + model.A * np.sum(omega_d * jump_spin))

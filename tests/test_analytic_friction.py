@@ -5,9 +5,9 @@ import pytest
 from scipy.optimize import minimize
 
 from analytic import VehicleParams, energy_balance, get_mode, simulate
-from analytic.dynamics import body_model
-from analytic.friction import FrictionSystem, friction_update
-from analytic.kinematics import internal_mode
+from analytic.core.friction import FrictionSystem, friction_update
+from analytic.reduced.dynamics import body_model
+from analytic.reduced.kinematics import internal_mode
 
 F = 10.0  # N per wheel: axle friction r f = 0.66 N m
 STICKY = VehicleParams(f=(F, F, F, F), com_x=0.02, com_y=-0.03)

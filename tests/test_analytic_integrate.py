@@ -7,7 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from analytic import FORMS, SimulationError, TorqueProfile, VehicleParams, get_mode, simulate
-from analytic.dynamics import body_model, inertial_acceleration
+from analytic.reduced.dynamics import body_model, inertial_acceleration
 
 PARAMS = VehicleParams()
 
@@ -179,7 +179,7 @@ def test_shapes() -> None:
 
 
 def test_fast_path_coefficients_equal_the_body_model() -> None:
-    from analytic.integrate import _quadratic_coefficients
+    from analytic.reduced.integrate import _quadratic_coefficients
 
     rng = np.random.default_rng(9)
     p = VehicleParams(com_x=0.04, com_y=-0.02)
@@ -195,7 +195,7 @@ def test_fast_path_coefficients_equal_the_body_model() -> None:
 
 
 def test_integrated_lin_shih_is_the_printed_equation() -> None:
-    from analytic.dynamics import printed_acceleration
+    from analytic.reduced.dynamics import printed_acceleration
 
     p = VehicleParams(com_x=0.03, com_y=0.05)
 
@@ -214,7 +214,7 @@ def test_integrated_lin_shih_is_the_printed_equation() -> None:
 
 def test_blocks_of_the_torque_table_do_not_change_results(
         monkeypatch: pytest.MonkeyPatch) -> None:
-    import analytic.integrate as integrate
+    import analytic.reduced.integrate as integrate
 
     rng = np.random.default_rng(10)
     times = np.linspace(0.0, 1.0, 7)

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from analytic import FORMS, ParameterError, VectorizedTorque, VehicleParams, simulate
-from analytic.dynamics import body_model
-from analytic.inverse_dynamics import body_rates, inverse_dynamics
-from analytic.paths import CirclePath, DesiredPath, FigureEightPath, tour_path
+from analytic.reduced.dynamics import body_model
+from analytic.tracking.inverse_dynamics import body_rates, inverse_dynamics
+from analytic.tracking.paths import CirclePath, DesiredPath, FigureEightPath, tour_path
 
 ECCENTRIC = VehicleParams(com_x=0.02, com_y=-0.03, f=(2.6, 2.0, 2.6, 3.0))
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from analytic import VehicleParams, forward_kinematics, inverse_kinematics, jacobian
-from analytic.kinematics import (
+from analytic.reduced.kinematics import (
     b_matrix,
     body_jacobian,
     body_velocity,

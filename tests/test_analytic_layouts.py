@@ -25,8 +25,8 @@ from analytic import (
     simulate,
     wheel_angles,
 )
-from analytic.dynamics import body_model
-from analytic.kinematics import (
+from analytic.reduced.dynamics import body_model
+from analytic.reduced.kinematics import (
     WheelAngles,
     b_matrix,
     body_jacobian,
@@ -34,7 +34,11 @@ from analytic.kinematics import (
     jacobian_gram,
     lin_shih_rows,
 )
-from analytic.roller_contact import averaged_constraint_rows, contact_constraint_rows, lateral_scale
+from analytic.reduced.roller_terms import (
+    averaged_constraint_rows,
+    contact_constraint_rows,
+    lateral_scale,
+)
 
 DIAMOND = VehicleParams()
 X = VehicleParams(roller_layout=RollerLayout.X)

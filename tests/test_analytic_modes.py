@@ -7,8 +7,8 @@ import pytest
 
 from analytic import MODE_NAMES, MODES, VehicleParams, run_modes
 from analytic.finite_rollers import simulate_finite_rollers
-from analytic.kinematics import body_jacobian
 from analytic.modes import run_finite_roller_modes
+from analytic.reduced.kinematics import body_jacobian
 
 PARAMS = VehicleParams()
 

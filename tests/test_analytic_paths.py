@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from analytic import ParameterError, VehicleParams, get_mode, simulate
-from analytic.paths import (
+from analytic.tracking.paths import (
     TOUR_DISTANCE,
     TOUR_LEGS,
     TOUR_MOVE,

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from analytic import FORMS, ParameterError, SimulationError, VehicleParams, simulate
-from analytic.plant import ReducedPlant
+from analytic.reduced.plant import ReducedPlant
 
 PARAMS = VehicleParams(com_x=0.02, f=(2.6, 2.0, 2.6, 3.0))
 TAU = np.array([0.4, -0.1, 0.3, 0.2])

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from analytic import VehicleParams, roller_mass_properties, roller_profile
-from analytic.kinematics import body_jacobian
-from analytic.roller_contact import (
+from analytic.core.rollers import roller_half_angle
+from analytic.reduced.kinematics import body_jacobian
+from analytic.reduced.roller_terms import (
     AXLE_SIGN,
     averaged_constraint_rows,
     averaged_roller_spin_mass,
@@ -20,7 +21,6 @@ from analytic.roller_contact import (
     roller_spin_mass,
     roller_spin_rows,
 )
-from analytic.rollers import roller_half_angle
 
 RNG = np.random.default_rng(2)
 COUNTS = (8, 10, 12)

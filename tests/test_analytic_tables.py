@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analytic.errors import ParameterError
-from analytic.paths import read_path_csv
-from analytic.tables import MIN_TIME_STEP, read_time_table
+from analytic.core.errors import ParameterError
+from analytic.core.tables import MIN_TIME_STEP, read_time_table
+from analytic.tracking.paths import read_path_csv
 from mecanum_mj.scenarios import read_torque_csv
 
 TORQUE = ("t,tau1,tau2,tau3,tau4", read_torque_csv, 4)

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from contact_presets import FAST
 
+from analytic.core.params import VehicleParams
 from analytic.modes import MODE_NAMES
-from analytic.params import VehicleParams
 from mecanum_mj import scenarios
-from mecanum_mj.compare import (
+from mecanum_mj.comparison import (
     BUDGET_STEPS,
     Comparison,
     compare,
@@ -22,9 +22,9 @@ from mecanum_mj.compare import (
     motions,
     reduced_tracks,
 )
-from mecanum_mj.compare.metrics import velocity_turn_deg
+from mecanum_mj.comparison.metrics import velocity_turn_deg
+from mecanum_mj.records import Track
 from mecanum_mj.sim import CONTACT
-from mecanum_mj.tracks import Track
 
 
 def _line_track(name: str, speed: float, yaw_rate: float = 0.0, t_end: float = 2.0) -> Track:
@@ -91,8 +91,8 @@ def test_direction_check_on_the_reduced_model(mode):
 
 def test_direction_check_rejects_the_printed_rotation_rows():
     # Driving the printed "CW rotation" signs (-,-,-,-) turns counter-clockwise (erratum 6).
+    from analytic.core.profiles import TorqueProfile
     from analytic.modes import get_mode
-    from analytic.profiles import TorqueProfile
 
     cw = get_mode("rotate_cw")
     printed = scenarios.Scenario(name="printed_cw", kind="mode", mode=cw, duration=1.0,
@@ -184,7 +184,7 @@ def test_coasting_contact_model_turns_its_velocity_like_the_gyroscopic_term():
 
 
 def test_motions_of_runs_outside_the_table():
-    from analytic.profiles import TorqueProfile
+    from analytic.core.profiles import TorqueProfile
 
     profile = TorqueProfile.constant(np.zeros(4))
     csv_like = scenarios.Scenario(name="user", kind="csv", torque=profile, duration=2.0)

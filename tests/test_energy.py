@@ -8,11 +8,11 @@ import pytest
 
 from analytic import VehicleParams
 from analytic.modes import MODES
-from mecanum_mj.compare.energy import contact_energy
+from mecanum_mj.comparison.energy import contact_energy
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
 from mecanum_mj.sim import initial_data, initial_state, model_index
-from mecanum_mj.sim.energy import GROUPS, EnergyAudit, body_groups, body_kinetic_energy
+from mecanum_mj.sim.audit import GROUPS, EnergyAudit, body_groups, body_kinetic_energy
 from mecanum_mj.sim.rollout import rollout_states
 
 P = VehicleParams()

@@ -259,7 +259,7 @@ def test_a_full_disk_while_the_mcap_is_finished_leaves_no_part_file(tmp_path, mo
         ("mecanum_mj.outputs:", ["modes", "--mode", "north", *SHORT]),
         # The summary of several runs, once every run's folder is complete.
         ("mecanum_mj.files:", ["modes", "--mode", "north", "east", *SHORT]),
-        ("mecanum_mj.track.outputs:", ["track", "circle", "--plants", "lin_shih",
+        ("mecanum_mj.tracking.outputs:", ["track", "circle", "--plants", "lin_shih",
                                        "--duration", "0.2"]),
     ],
     ids=["modes-one", "modes-two", "track"],
@@ -290,14 +290,14 @@ def test_a_full_disk_at_the_gif_leaves_no_video_either(tmp_path, monkeypatch, ca
 
 def test_a_failed_run_into_the_default_folder_leaves_no_runs_folder(tmp_path, monkeypatch,
                                                                     capsys):
-    from analytic.errors import SimulationError
+    from analytic.core.errors import SimulationError
 
     def diverge(*args, **kwargs):
         raise SimulationError("diverged at t = 0 s (injected)")
 
     import importlib
 
-    monkeypatch.setattr(importlib.import_module("mecanum_mj.compare"), "compare", diverge)
+    monkeypatch.setattr(importlib.import_module("mecanum_mj.comparison"), "compare", diverge)
     monkeypatch.chdir(tmp_path)
     for argv in (["coast", *SHORT], ["modes", "--mode", "north", *SHORT, "--video"]):
         proc = _main(capsys, *argv)  # runs/coast and runs/modes by default

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from mecanum_mj import files
 
 

@@ -11,8 +11,8 @@ import numpy as np
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from analytic.params import VehicleParams
-from mecanum_mj.compare import DEFAULT_FORMS
+from analytic.core.params import VehicleParams
+from mecanum_mj.comparison import DEFAULT_FORMS
 from mecanum_mj.log import ENERGY_TOPIC, CameraView, ImageRecord, SignalSeries, write_run
 from mecanum_mj.log.foxglove_layout import (
     DEFAULT_MODELS,
@@ -24,11 +24,11 @@ from mecanum_mj.log.foxglove_layout import (
 from mecanum_mj.log.images import ImageFormat
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.outputs import ENERGY_SCHEMA, vehicle_meshes
+from mecanum_mj.records import Track
 from mecanum_mj.render import RenderOptions
 from mecanum_mj.scenarios import tour
 from mecanum_mj.sim import CONTACT
-from mecanum_mj.sim.energy import SERIES_FIELDS
-from mecanum_mj.tracks import Track
+from mecanum_mj.sim.audit import SERIES_FIELDS
 
 PARAMS = VehicleParams()
 PNG = b"\x89PNG\r\n\x1a\n" + b"\x00" * 16

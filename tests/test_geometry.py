@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from analytic import ParameterError, VehicleParams
-from analytic.rollers import roller_offset, roller_profile
+from analytic.core.rollers import roller_offset, roller_profile
 from mecanum_mj.model import geometry
 from mecanum_mj.model.params import ContactParams
 

@@ -1,6 +1,6 @@
 """Hostile input to every command and to the Python API, one table each: a clear one-line
 error with the exit status of the policy (:mod:`mecanum_mj.lifecycle`), or a
-:class:`~analytic.errors.ParameterError`, never a traceback, a hang or a stray file.
+:class:`~analytic.core.errors.ParameterError`, never a traceback, a hang or a stray file.
 
 Every case fails before any simulation (or after one short step), so the tables are cheap.
 """
@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from mecanum_mj.cli import main
 from mecanum_mj.lifecycle import ExitStatus
 
@@ -254,7 +254,7 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
      "--scheduler"),
     (["sweep", "{dir}/ok.toml", "--out", "{dir}/s", "--scheduler", "tcp://h:1", "--dask"],
      BAD, "not allowed with"),
-    # Tracking: the bounds of analytic.bounds on the run's length, its control rate (both
+    # Tracking: the bounds of analytic.core.bounds on the run's length, its control rate (both
     # ends), its path, and the path CSV's rules.
     (["track"], BAD, "path"),
     (["track", "nowhere"], BAD, "path='nowhere'"),
@@ -328,15 +328,15 @@ def test_hostile_command_line(files, capsys, argv, status, fragment):
 BOUND_CASES = [c for c in CLI_CASES if c[0][:1] == ["track"]
                and any(w in c[2] for w in ("asks for", "must lie in", "samples",
                                            "--control-rate=", "physics rate"))]
-"""The tracking cases refused by a bound of :mod:`analytic.bounds`."""
+"""The tracking cases refused by a bound of :mod:`analytic.core.bounds`."""
 
 
 @pytest.mark.parametrize(("argv", "status", "fragment"), BOUND_CASES,
                          ids=[" ".join(c[0])[:60] for c in BOUND_CASES])
 def test_track_bounds_refuse_before_any_controller_or_plant_exists(files, capsys, monkeypatch,
                                                                    argv, status, fragment):
-    import analytic.control.base as base
-    import mecanum_mj.track.runner as runner
+    import analytic.tracking.control.base as base
+    import mecanum_mj.tracking.runner as runner
 
     def worked(*args, **kwargs):
         raise AssertionError("work started before the refusal")
@@ -360,9 +360,9 @@ def test_every_command_has_its_hostile_cases():
 
 
 def test_a_controller_refuses_a_sample_beyond_what_its_log_holds(monkeypatch):
-    import analytic.control.base as base
-    from analytic.control import make_controller
-    from analytic.paths import CirclePath
+    import analytic.tracking.control.base as base
+    from analytic.tracking.control import make_controller
+    from analytic.tracking.paths import CirclePath
 
     monkeypatch.setattr(base, "MAX_SAMPLES", 3)  # the bound made small enough to reach
     controller = make_controller("adaptive", CirclePath())
@@ -382,14 +382,14 @@ def test_a_csv_saved_with_a_byte_order_mark_is_read(files):
 
 
 def _int64_rollers():
-    from analytic.params import VehicleParams
+    from analytic.core.params import VehicleParams
 
     assert VehicleParams(n_rollers=np.int64(12)).n_rollers == 12  # type: ignore[arg-type]
     raise ParameterError("accepted", 12, "a numpy integer is an integer")
 
 
 def _vehicle(**kw):
-    from analytic.params import VehicleParams
+    from analytic.core.params import VehicleParams
 
     return lambda: VehicleParams(**kw)
 
@@ -401,20 +401,20 @@ def _contact(**kw):
 
 
 def _simulate(**kw):
-    from analytic.integrate import simulate
+    from analytic.reduced.integrate import simulate
 
     kw.setdefault("t_end", 0.01)
     return lambda: simulate(**kw)
 
 
 def _profile(t, tau):
-    from analytic.profiles import TorqueProfile
+    from analytic.core.profiles import TorqueProfile
 
     return lambda: TorqueProfile(t=t, tau=tau)
 
 
 def _contact_run(**kw):
-    from analytic.params import VehicleParams
+    from analytic.core.params import VehicleParams
     from mecanum_mj.sim import simulate_contact
 
     kw.setdefault("torque", lambda t: np.zeros(4))
@@ -440,9 +440,9 @@ def _sweep(**kw):
 
 def _write_run(**kw):
     def call():
-        from analytic.params import VehicleParams
+        from analytic.core.params import VehicleParams
         from mecanum_mj.log import write_run
-        from mecanum_mj.tracks import Track
+        from mecanum_mj.records import Track
 
         t = np.linspace(0, 1, 11)
         z3, z4 = np.zeros((11, 3)), np.zeros((11, 4))
@@ -455,11 +455,11 @@ def _write_run(**kw):
 
 def _track(**kw):
     def call():
-        from mecanum_mj.track import TrackSpec
+        from mecanum_mj.tracking import TrackSpec
 
         loop = kw.pop("loop", None)
         if loop is not None:
-            from analytic.control import LoopSettings
+            from analytic.tracking.control import LoopSettings
 
             kw["loop"] = LoopSettings(**loop)
         return TrackSpec(**kw)
@@ -469,7 +469,7 @@ def _track(**kw):
 
 def _run_tracking(**kw):
     def call():
-        from mecanum_mj.track import TrackSpec, run_tracking
+        from mecanum_mj.tracking import TrackSpec, run_tracking
 
         return run_tracking(TrackSpec(**kw))
 
@@ -478,8 +478,8 @@ def _run_tracking(**kw):
 
 def _controller(kind: str, **loop):
     def call():
-        from analytic.control import LoopSettings, make_controller
-        from analytic.paths import CirclePath
+        from analytic.tracking.control import LoopSettings, make_controller
+        from analytic.tracking.paths import CirclePath
 
         return make_controller(kind, CirclePath(), loop=LoopSettings(**loop))
 
@@ -488,9 +488,9 @@ def _controller(kind: str, **loop):
 
 def _closed_loop(**kw):
     def call():
-        from analytic.closed_loop import run_closed_loop
-        from analytic.control import make_controller
-        from analytic.paths import CirclePath
+        from analytic.tracking.control import make_controller
+        from analytic.tracking.loop import run_closed_loop
+        from analytic.tracking.paths import CirclePath
 
         return run_closed_loop(make_controller("computed_torque", CirclePath()), **kw)
 
@@ -498,12 +498,12 @@ def _closed_loop(**kw):
 
 
 def _plant_steps(name: str, steps: int):
-    """A plant of mecanum_mj.track asked for ``steps`` steps in one advance, which is
+    """A plant of mecanum_mj.tracking asked for ``steps`` steps in one advance, which is
     refused before the first one."""
     def call():
-        from analytic.params import VehicleParams
+        from analytic.core.params import VehicleParams
         from mecanum_mj.model.params import ContactParams
-        from mecanum_mj.track import make_plant
+        from mecanum_mj.tracking import make_plant
 
         plant = make_plant(name, VehicleParams(), contact=ContactParams.preset("fast"))
         plant.start(np.zeros(3), np.zeros(3))
@@ -515,8 +515,8 @@ def _plant_steps(name: str, steps: int):
 
 def _reduced_plant_steps(steps: int):
     def call():
-        from analytic.params import VehicleParams
-        from analytic.plant import ReducedPlant
+        from analytic.core.params import VehicleParams
+        from analytic.reduced.plant import ReducedPlant
 
         return ReducedPlant(VehicleParams()).advance(np.zeros(4), steps)
 

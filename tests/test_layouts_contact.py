@@ -11,9 +11,9 @@ from contact_presets import FAST, FAST_FLAGS
 from tool_modules import load_tool
 
 from analytic import MODE_NAMES, RollerLayout, VehicleParams, mode_effect, wheel_angles
-from analytic.params import WHEEL_NAMES
+from analytic.core.params import WHEEL_NAMES
 from mecanum_mj import scenarios
-from mecanum_mj.compare import compare
+from mecanum_mj.comparison import compare
 from mecanum_mj.model import names
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model

@@ -14,8 +14,8 @@ import pytest
 import websockets
 from mcap.reader import make_reader
 
-from analytic.errors import ParameterError
-from analytic.params import VehicleParams
+from analytic.core.errors import ParameterError
+from analytic.core.params import VehicleParams
 from mecanum_mj.log import LiveOptions, LiveServer, McapRunWriter, ModelState
 
 PARAMS = VehicleParams()

@@ -23,8 +23,8 @@ from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory
 
-from analytic.errors import ParameterError, SimulationError
-from analytic.params import WHEEL_NAMES, VehicleParams
+from analytic.core.errors import ParameterError, SimulationError
+from analytic.core.params import WHEEL_NAMES, VehicleParams
 from mecanum_mj.log import (
     PHASE_TOPIC,
     CameraView,
@@ -33,7 +33,7 @@ from mecanum_mj.log import (
     wire,
     write_run,
 )
-from mecanum_mj.tracks import Track
+from mecanum_mj.records import Track
 
 PARAMS = VehicleParams()
 RATE_HZ = 50.0

@@ -9,8 +9,8 @@ from scipy.stats import qmc
 from tool_modules import load_tool
 
 from analytic import TorqueProfile, VehicleParams
-from analytic.kinematics import inverse_kinematics
 from analytic.modes import MODES
+from analytic.reduced.kinematics import inverse_kinematics
 from mecanum_mj.model.params import COLLISION_OPTIONS, MAX_TORQUE, ContactParams
 from mecanum_mj.model.spec import build_model, build_spec, compiled_model, geometry, names
 from mecanum_mj.render.scene import add_ghost
@@ -201,8 +201,8 @@ def test_kinetic_energy_with_every_roller_spinning_matches_corrected_rollers(qdo
     """Free rollers keep their spin after leaving the floor: with every roller of a wheel at
     its contact roller's rate, the contact model's kinetic energy is the reduced model's
     ``corrected_rollers`` form, whose roller term counts all n rollers."""
-    from analytic.dynamics import body_model
-    from analytic.kinematics import body_velocity
+    from analytic.reduced.dynamics import body_model
+    from analytic.reduced.kinematics import body_velocity
 
     contact = STIFF
     m = compiled_model(P, contact)

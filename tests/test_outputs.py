@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from contact_presets import FAST
 
-from analytic.errors import ParameterError
-from analytic.params import WHEEL_NAMES, VehicleParams
+from analytic.core.errors import ParameterError
+from analytic.core.params import WHEEL_NAMES, VehicleParams
 from mecanum_mj import outputs, scenarios
-from mecanum_mj.compare import Comparison, compare
-from mecanum_mj.sim.energy import SERIES_FIELDS
+from mecanum_mj.comparison import Comparison, compare
+from mecanum_mj.sim.audit import SERIES_FIELDS
 
 
 @pytest.fixture(scope="module")

@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from mecanum_mj.plots import plot_errors, plot_figure6, plot_figure7
 from mecanum_mj.provenance import provenance_line
-from mecanum_mj.tracks import Track, pose_errors
+from mecanum_mj.records import Track, pose_errors
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -13,9 +13,9 @@ import pytest
 import scipy
 from contact_presets import FAST
 
-from analytic.params import VehicleParams
+from analytic.core.params import VehicleParams
 from mecanum_mj import scenarios
-from mecanum_mj.compare import Comparison, compare
+from mecanum_mj.comparison import Comparison, compare
 from mecanum_mj.model.params import ContactParams, ContactPreset
 from mecanum_mj.outputs import save_arrays
 from mecanum_mj.provenance import (

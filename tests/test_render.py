@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from analytic.errors import ParameterError, SimulationError
-from analytic.params import VehicleParams
+from analytic.core.errors import ParameterError, SimulationError
+from analytic.core.params import VehicleParams
 from mecanum_mj import render
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import names
 from mecanum_mj.provenance import provenance_line
+from mecanum_mj.records import Track
 from mecanum_mj.render import gl
-from mecanum_mj.tracks import Track
 
 _BACKEND = gl.choice().backend
 _NO_GL = gl.probe(_BACKEND) if _BACKEND in gl.BACKENDS else None

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from contact_presets import FAST
 
-from analytic.errors import ParameterError
-from analytic.integrate import simulate
+from analytic.core.errors import ParameterError
+from analytic.core.params import VehicleParams
 from analytic.modes import MODE_NAMES, get_mode
-from analytic.params import VehicleParams
+from analytic.reduced.integrate import simulate
 from mecanum_mj import scenarios
 
 

@@ -8,8 +8,8 @@ import pytest
 from contact_presets import FAST
 
 from analytic import ParameterError, SimulationError, VehicleParams
-from analytic.kinematics import inverse_kinematics
-from analytic.profiles import TorqueProfile
+from analytic.core.profiles import TorqueProfile
+from analytic.reduced.kinematics import inverse_kinematics
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
 from mecanum_mj.sim import initial_data, model_index, rollout_contact, simulate_contact

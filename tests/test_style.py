@@ -10,7 +10,7 @@ import trimesh
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.reader import make_reader
 
-from analytic.params import VehicleParams
+from analytic.core.params import VehicleParams
 from mecanum_mj import style
 from mecanum_mj.log import McapRunWriter, ModelState
 from mecanum_mj.model import names

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from contact_presets import FAST_SWEEP
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from mecanum_mj import sim
-from mecanum_mj.compare import DEFAULT_FORMS, compare, metric_names
+from mecanum_mj.comparison import DEFAULT_FORMS, compare, metric_names
 from mecanum_mj.sweep.config import config_from_dict
 from mecanum_mj.sweep.run import run_sweep
 from mecanum_mj.sweep.space import resolve

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from analytic.modes import MODE_NAMES
 from mecanum_mj.sweep.config import config_from_dict, load_config, point_hash
 from mecanum_mj.sweep.space import resolve, resolve_point

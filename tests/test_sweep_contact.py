@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from analytic.errors import SimulationError
+from analytic.core.errors import SimulationError
 from mecanum_mj import sim
 from mecanum_mj.sim import RunStatus, run_contact_batch, structure_key
 from mecanum_mj.sim.checks import check_states

@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from analytic.errors import MecanumError, ParameterError, SimulationError
+from analytic.core.errors import MecanumError, ParameterError, SimulationError
 from mecanum_mj.sweep.execute import CLUSTER_HINT, ExecPlan, run_tasks
 
 

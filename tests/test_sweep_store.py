@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from mecanum_mj.sim import RunStatus
 from mecanum_mj.sweep.store import (
     MANIFEST_FILE,

@@ -12,9 +12,9 @@ import math
 import numpy as np
 import pytest
 
-from analytic.params import VehicleParams
+from analytic.core.params import VehicleParams
 from mecanum_mj import scenarios
-from mecanum_mj.compare import (
+from mecanum_mj.comparison import (
     BUDGET_STEPS,
     DEFAULT_FORMS,
     FINITE_ROLLERS,
@@ -24,7 +24,7 @@ from mecanum_mj.compare import (
     form_metrics,
     metric_names,
 )
-from mecanum_mj.compare.metrics import METRIC_FIELDS
+from mecanum_mj.comparison.metrics import METRIC_FIELDS
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.sim import CONTACT
 
@@ -146,7 +146,7 @@ def test_the_mcap_log_has_a_finite_rollers_ghost_and_its_errors(east, tmp_path):
 
 
 def test_model_names_are_checked():
-    from analytic.errors import ParameterError
+    from analytic.core.errors import ParameterError
 
     assert check_models(["finite_rollers"]) == ("finite_rollers",)
     with pytest.raises(ParameterError, match="finite_rollers"):

@@ -1,4 +1,4 @@
-"""Closed-loop tracking on the contact model and the reduced forms (mecanum_mj.track):
+"""Closed-loop tracking on the contact model and the reduced forms (mecanum_mj.tracking):
 accuracy, saturation, determinism, the `track` command, track sweeps and bad input."""
 
 from __future__ import annotations
@@ -15,15 +15,15 @@ from mcap.reader import make_reader
 from mcap_signals import signal_rows
 
 from analytic import ParameterError
-from analytic.closed_loop import run_closed_loop
-from analytic.control import LoopSettings, SensorNoise, make_controller
-from analytic.paths import CirclePath
+from analytic.tracking.control import LoopSettings, SensorNoise, make_controller
+from analytic.tracking.loop import run_closed_loop
+from analytic.tracking.paths import CirclePath
 from mecanum_mj.cli import main
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.sweep.config import config_from_dict
 from mecanum_mj.sweep.run import run_sweep
 from mecanum_mj.sweep.space import resolve_point
-from mecanum_mj.track import (
+from mecanum_mj.tracking import (
     DEFAULT_PARAMS,
     PlantRun,
     TrackSpec,

@@ -31,8 +31,8 @@ from analytic import (
     simulate,
     simulate_finite_rollers,
 )
-from analytic.dynamics import body_model
 from analytic.finite_rollers import DEFAULT_DT
+from analytic.reduced.dynamics import body_model
 
 THROUGHPUT_TARGET = 1e7
 """Trajectory-steps per second wanted at batch 10,000."""

@@ -19,8 +19,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from analytic.params import VehicleParams
-from analytic.profiles import TorqueProfile
+from analytic.core.params import VehicleParams
+from analytic.core.profiles import TorqueProfile
 from mecanum_mj import render
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import names

@@ -15,12 +15,12 @@ import mujoco
 import mujoco.rollout
 import numpy as np
 
-from analytic.params import VehicleParams
+from analytic.core.params import VehicleParams
 from mecanum_mj import sim
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
 from mecanum_mj.sim import simulate_contact
-from mecanum_mj.sim.energy import EnergyAudit
+from mecanum_mj.sim.audit import EnergyAudit
 
 TARGET_REALTIME = 100.0
 TARGET_THREAD_GAIN = 1.8
@@ -172,7 +172,7 @@ def logging_overhead(repeats: int = 3, rate_hz: float = 100.0) -> dict[str, floa
       ``overhead`` ((b - a) / a) and ``overhead_contact`` (log / contact).
     """
     from mecanum_mj import outputs, scenarios
-    from mecanum_mj.compare import compare
+    from mecanum_mj.comparison import compare
     from mecanum_mj.log import write_run
 
     params = VehicleParams()

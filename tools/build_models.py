@@ -12,9 +12,9 @@ import sys
 
 import mujoco
 
-from analytic.layout import RollerLayout
-from analytic.params import VehicleParams
-from analytic.rollers import roller_half_length, roller_offset, roller_profile
+from analytic.core.layout import RollerLayout
+from analytic.core.params import VehicleParams
+from analytic.core.rollers import roller_half_length, roller_offset, roller_profile
 from mecanum_mj import style
 from mecanum_mj.model import geometry, names
 from mecanum_mj.model import spec as model

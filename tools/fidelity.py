@@ -6,7 +6,7 @@ the cost.
 
 Errors are (contact - reduced) / reduced in percent: of the final planar speed |(xdot, ydot)|
 and the distance from the start for translations, of the final yaw rate and yaw angle for
-rotations. Signed magnitudes, unlike the comparison's vector errors (``mecanum_mj.compare``),
+rotations. Signed magnitudes, unlike the comparison's vector errors (``mecanum_mj.comparison``),
 so they say which model is faster. The halving change and the difference from ``reference``
 are relative changes of the same final speed or yaw rate, in percent.
 
@@ -23,13 +23,13 @@ import math
 import time
 from collections.abc import Sequence
 
+from analytic.core.params import VehicleParams
 from analytic.modes import MODES
-from analytic.params import VehicleParams
-from mecanum_mj.compare import compare
+from mecanum_mj.comparison import compare
 from mecanum_mj.model.params import DEFAULT_PRESET, PRESET_OPTIONS, ContactParams
+from mecanum_mj.records import Track
 from mecanum_mj.scenarios import mode_scenario
 from mecanum_mj.sim import CONTACT, ContactRun, simulate_contact
-from mecanum_mj.tracks import Track
 
 REDUCED_FORMS = ("corrected", "corrected_rollers")
 
@@ -47,7 +47,7 @@ class ModeFidelity:
       speed_error, travel_error: Percent error against each reduced form, keyed by
         :data:`REDUCED_FORMS`.
       headline: The comparison's headline error of each form
-        (:attr:`mecanum_mj.compare.FormMetrics.headline`), as a fraction.
+        (:attr:`mecanum_mj.comparison.FormMetrics.headline`), as a fraction.
       lost_contact: Fraction of (sample, wheel) pairs with the wheel off the floor
         (:meth:`mecanum_mj.sim.ContactRun.airborne_fraction`).
       motor_work: Motor work of the run [J].
@@ -98,7 +98,7 @@ def measure(params: VehicleParams, contact: ContactParams, torque: float, *,
             t_end: float = 2.0, modes: Sequence[str] | None = None, halving: bool = True,
             reference: ContactParams | None = None) -> list[ModeFidelity]:
     """Compare every mode at ``torque`` [N m] per driven wheel for ``t_end`` [s] from rest
-    (:func:`mecanum_mj.compare.compare`, without the error budget); with ``halving`` also
+    (:func:`mecanum_mj.comparison.compare`, without the error budget); with ``halving`` also
     run it at half the timestep, with ``reference`` also on those settings."""
     out = []
     for name in modes or list(MODES):

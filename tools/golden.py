@@ -38,8 +38,8 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from analytic.errors import ParameterError, SimulationError
-from analytic.params import VehicleParams
+from analytic.core.errors import ParameterError, SimulationError
+from analytic.core.params import VehicleParams
 from mecanum_mj.files import write_json
 from mecanum_mj.lifecycle import run_command
 from mecanum_mj.outputs import SUMMARY
@@ -101,7 +101,7 @@ METRIC_UNITS = {
     "rms_position_error": Unit.LENGTH, "distance_ratio": Unit.FRACTION,
     "turn_ratio": Unit.FRACTION, "headline": Unit.FRACTION,
 }
-"""Units of the comparison's metrics (:class:`mecanum_mj.compare.FormMetrics`); a ``_rel``
+"""Units of the comparison's metrics (:class:`mecanum_mj.comparison.FormMetrics`); a ``_rel``
 metric is a fraction."""
 
 

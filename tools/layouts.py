@@ -30,14 +30,14 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from analytic.dynamics import body_model
-from analytic.forms import FORMS, ModelForm
-from analytic.integrate import simulate
-from analytic.kinematics import jacobian_rank
-from analytic.layout import RollerLayout
+from analytic.core.layout import RollerLayout
+from analytic.core.params import VehicleParams
+from analytic.core.profiles import TorqueProfile
 from analytic.modes import MODES, mode_effect
-from analytic.params import VehicleParams
-from analytic.profiles import TorqueProfile
+from analytic.reduced.dynamics import body_model
+from analytic.reduced.forms import FORMS, ModelForm
+from analytic.reduced.integrate import simulate
+from analytic.reduced.kinematics import jacobian_rank
 from mecanum_mj import style
 from mecanum_mj.model.params import DEFAULT_PRESET, PRESET_OPTIONS, ContactParams
 from mecanum_mj.sim.run import simulate_contact

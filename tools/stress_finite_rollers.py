@@ -19,9 +19,9 @@ import time
 import numpy as np
 
 from analytic import MODE_NAMES, MODES, VehicleParams
-from analytic.errors import MecanumError
+from analytic.core.errors import MecanumError
+from analytic.core.wheel_mass import wheel_mass
 from analytic.finite_rollers import RollerSpinStart, simulate_finite_rollers
-from analytic.wheel_mass import wheel_mass
 from mecanum_mj.lifecycle import run_command
 from mecanum_mj.scenarios import tour
 

@@ -7,7 +7,7 @@ position error [mm], RMS and maximum heading error [deg], RMS and peak torque [N
 whether the limit was hit.
 
 With ``--contact PRESET`` the plant is the MuJoCo contact model instead
-(:mod:`mecanum_mj.track`, settings of that preset), one table per controller with a row per
+(:mod:`mecanum_mj.tracking`, settings of that preset), one table per controller with a row per
 path and design form, then the goal of issue 15 checked on the tour: computed torque designed
 on ``corrected_rollers`` within 5 mm RMS, 15 mm maximum, 0.5 degrees RMS heading and
 |tau| <= 1 N m.
@@ -20,11 +20,11 @@ import dataclasses
 import math
 from collections.abc import Sequence
 
-from analytic.closed_loop import TrackingMetrics, run_closed_loop
-from analytic.control import ControllerKind, make_controller
-from analytic.forms import FORMS
-from analytic.params import NUM_WHEELS, VehicleParams
-from analytic.paths import CirclePath, DesiredPath, FigureEightPath, tour_path
+from analytic.core.params import NUM_WHEELS, VehicleParams
+from analytic.reduced.forms import FORMS
+from analytic.tracking.control import ControllerKind, make_controller
+from analytic.tracking.loop import TrackingMetrics, run_closed_loop
+from analytic.tracking.paths import CirclePath, DesiredPath, FigureEightPath, tour_path
 
 TOUR_FRICTION = 2.6
 """Wheel friction f_i of the plants and designs [N] (``mecanum_mj.scenarios.TOUR_FRICTION``)."""
@@ -88,11 +88,11 @@ GOAL = {"rms_position_error_m": 5e-3, "max_position_error_m": 15e-3,
 
 def plant_table(paths: Sequence[str], controllers: Sequence[str], plant: str, preset: str,
                 params: VehicleParams) -> list[Cell]:
-    """Every (path, controller, design form) on one ``mecanum_mj.track`` plant: the contact
+    """Every (path, controller, design form) on one ``mecanum_mj.tracking`` plant: the contact
     model (at ``preset``) or ``finite_rollers`` (its roller phases those of ``preset``'s
     contact model)."""
-    from analytic.control import LoopSettings
-    from mecanum_mj.track import TrackSpec, contact_for, run_tracking
+    from analytic.tracking.control import LoopSettings
+    from mecanum_mj.tracking import TrackSpec, contact_for, run_tracking
 
     contact = contact_for(preset, LoopSettings())
     label = f"contact ({preset})" if plant == "contact" else plant

@@ -1,14 +1,14 @@
 """How far the reduced model can be trusted: the three-way comparison on Table 2's modes.
 
-For every mode of Table 2 from rest at each torque, one :func:`mecanum_mj.compare.compare`
+For every mode of Table 2 from rest at each torque, one :func:`mecanum_mj.comparison.compare`
 with the default models (the three reduced forms and ``finite_rollers``) and the error budget,
 printed as markdown:
 
-- the headline error (:attr:`mecanum_mj.compare.FormMetrics.headline`, percent) of each
+- the headline error (:attr:`mecanum_mj.comparison.FormMetrics.headline`, percent) of each
   reduced form against ``finite_rollers`` (the modelling error of the reduced equations), of
   the contact model against ``finite_rollers`` (the soft-contact artefact) and of each
   reduced form against the contact model (what a MuJoCo user sees);
-- the error budget (:data:`mecanum_mj.compare.BUDGET_STEPS`) against ``finite_rollers``:
+- the error budget (:data:`mecanum_mj.comparison.BUDGET_STEPS`) against ``finite_rollers``:
   each erratum's share, mode by mode;
 - the signed travel of each model against ``finite_rollers`` (path length for a
   translation, turned angle for a rotation, minus 1: > 0 goes further), which says who is
@@ -26,10 +26,10 @@ import dataclasses
 import time
 from collections.abc import Sequence
 
-from analytic.forms import FORMS
+from analytic.core.params import VehicleParams
 from analytic.modes import MODE_NAMES
-from analytic.params import VehicleParams
-from mecanum_mj.compare import BUDGET_STEPS, FINITE_ROLLERS, Comparison, compare
+from analytic.reduced.forms import FORMS
+from mecanum_mj.comparison import BUDGET_STEPS, FINITE_ROLLERS, Comparison, compare
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.scenarios import mode_scenario
 from mecanum_mj.sim import CONTACT
@@ -47,7 +47,7 @@ class ModeTrust:
 
     Attributes:
       mode: Mode name (``analytic.MODES``).
-      comparison: The :class:`~mecanum_mj.compare.Comparison` (all default models, budget).
+      comparison: The :class:`~mecanum_mj.comparison.Comparison` (all default models, budget).
       seconds: Wall time of the comparison [s].
     """
 

@@ -19,14 +19,14 @@ from collections.abc import Sequence
 
 from foxglove import layouts as fl
 
-from analytic.params import WHEEL_NAMES
+from analytic.core.params import WHEEL_NAMES
 from mecanum_mj import style
 from mecanum_mj.log.writer import CHASSIS, ENERGY_TOPIC, PHASE_TOPIC, WORLD_FRAME
 
 LAYOUT_FILE = pathlib.Path(__file__).with_name("foxglove_layout.json")
 """The shipped layout (``mecanum_mj/log/foxglove_layout.json``)."""
 DEFAULT_MODELS = ("contact", "lin_shih", "corrected", "corrected_rollers", "finite_rollers")
-"""The contact model and the models compared with it by default (``mecanum_mj.compare``)."""
+"""The contact model and the models compared with it by default (``mecanum_mj.comparison``)."""
 ENERGY_SERIES = (("motor_work", "motor work"), ("kinetic_energy_change", "kinetic energy"),
                  ("contact_normal", "contact normal"),
                  ("contact_tangential", "contact tangential"))

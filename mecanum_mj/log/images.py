@@ -8,7 +8,7 @@ import enum
 import math
 from collections.abc import Sequence
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 
 
 class ImageFormat(enum.StrEnum):

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from analytic.params import NUM_WHEELS
+from analytic.core.params import NUM_WHEELS
 
 
 @dataclasses.dataclass(frozen=True)

@@ -18,7 +18,7 @@ from typing import Any
 
 import foxglove
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 
 DEFAULT_HOST = "127.0.0.1"
 """Loopback: the run is not served beyond this machine unless asked."""

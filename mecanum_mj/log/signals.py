@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 from google.protobuf import descriptor_pb2
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from mecanum_mj.log import wire
 
 PACKAGE = "mecanum_mj"

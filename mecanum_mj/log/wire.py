@@ -17,7 +17,7 @@ import numpy as np
 import trimesh
 from foxglove_schemas_protobuf.TriangleListPrimitive_pb2 import TriangleListPrimitive
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 
 POSE_FIELD = struct.Struct("<BBBBBdBdBdBBBdBdBdBd")
 """Tag, length 67, then a Pose: position (tag, 27, 3 x (tag, double)) and orientation

@@ -71,9 +71,9 @@ from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from mcap.writer import CompressionType, IndexType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
 
-from analytic.bounds import check_samples
-from analytic.errors import ParameterError, SimulationError
-from analytic.params import AXLE_SIGN, NUM_WHEELS, WHEEL_NAMES, VehicleParams
+from analytic.core.bounds import check_samples
+from analytic.core.errors import ParameterError, SimulationError
+from analytic.core.params import AXLE_SIGN, NUM_WHEELS, WHEEL_NAMES, VehicleParams
 from mecanum_mj import style
 from mecanum_mj.files import PartialFile
 from mecanum_mj.lifecycle import deferred_signals
@@ -97,7 +97,7 @@ from mecanum_mj.log.layout import (
 from mecanum_mj.log.live import LiveServer
 from mecanum_mj.log.signals import Field, FieldKind, SignalEncoder, SignalSchema, SignalSeries
 from mecanum_mj.provenance import provenance
-from mecanum_mj.tracks import Track, resample
+from mecanum_mj.records import Track, resample
 
 WORLD_FRAME = "world"
 CHASSIS = "chassis"
@@ -758,7 +758,7 @@ def write_run(
 ) -> str:
     """Log a finished comparison to one MCAP file at a chosen rate.
 
-    Every track is linearly resampled (:func:`mecanum_mj.tracks.resample`) onto
+    Every track is linearly resampled (:func:`mecanum_mj.records.resample`) onto
     ``t_k = t_0 + k / rate_hz`` over the span common to all tracks; ``tracks[0]`` is the
     reference (the contact model).
 

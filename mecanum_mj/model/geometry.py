@@ -11,7 +11,7 @@ s = -1 on wheels 1 and 3 and +1 on wheels 2 and 4 gives the ground-contact axes 
 the README's conventions ((1,-1)/sqrt2 on wheels 1, 3 and (1,1)/sqrt2 on wheels 2, 4 in {R}).
 The builder takes s from ``VehicleParams.handedness`` (``x`` layout: the opposite signs).
 
-The rollers' surface is the exact profile of :mod:`analytic.rollers` (Gfrerrer 2008),
+The rollers' surface is the exact profile of :mod:`analytic.core.rollers` (Gfrerrer 2008),
 the one the reduced model's roller terms use; each roller covers psi in [-pi/n, pi/n].
 """
 
@@ -26,10 +26,10 @@ import numpy.typing as npt
 import scipy.optimize
 import trimesh
 
-from analytic.errors import ParameterError
-from analytic.params import NUM_WHEELS, VehicleParams
-from analytic.rollers import roller_offset, roller_profile
-from analytic.wheel_mass import WheelMass, split_wheel_mass
+from analytic.core.errors import ParameterError
+from analytic.core.params import NUM_WHEELS, VehicleParams
+from analytic.core.rollers import roller_offset, roller_profile
+from analytic.core.wheel_mass import WheelMass, split_wheel_mass
 from mecanum_mj.model.params import ContactParams
 
 
@@ -194,7 +194,7 @@ def _roller_inertia(params: VehicleParams, mesh: trimesh.Trimesh) -> tuple[float
 
 def _wheel_mass(params: VehicleParams, roller: trimesh.Trimesh) -> WheelMass:
     """Split the reduced model's wheel (m_w, I_w, I_wz) into rollers and hub
-    (:func:`analytic.wheel_mass.split_wheel_mass`), the rollers with their mesh inertia at
+    (:func:`analytic.core.wheel_mass.split_wheel_mass`), the rollers with their mesh inertia at
     mass m_roller."""
     return split_wheel_mass(params, *_roller_inertia(params, roller))
 

@@ -7,7 +7,7 @@ addresses the model by name (``model.joint(wheel_joint("front_right"))``), never
 
 from __future__ import annotations
 
-from analytic.params import WHEEL_NAMES
+from analytic.core.params import WHEEL_NAMES
 
 MODEL = "mecanum"
 CHASSIS = "chassis"

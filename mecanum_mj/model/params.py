@@ -28,7 +28,7 @@ from typing import Any
 
 import mujoco
 
-from analytic.errors import ParameterError, check_positive, check_range, keywords_checked
+from analytic.core.errors import ParameterError, check_positive, check_range, keywords_checked
 
 MAX_TORQUE = 20.0
 """Largest wheel torque [N m]: the motors' ``ctrlrange`` and the most a scenario accepts;

@@ -31,7 +31,7 @@ import io
 import mujoco
 import numpy as np
 
-from analytic.params import AXLE_SIGN, WHEEL_NAMES, VehicleParams
+from analytic.core.params import AXLE_SIGN, WHEEL_NAMES, VehicleParams
 from mecanum_mj import style
 from mecanum_mj.model import geometry, names
 from mecanum_mj.model.params import MAX_TORQUE, ContactParams

@@ -3,7 +3,7 @@ positions of a run placed by joint name.
 
 A run is rendered from the contact model's recorded generalised positions ``qpos`` (so
 chassis, wheels and every roller sit exactly where the simulation had them), with an
-optional translucent *ghost* of a reduced-model :class:`~mecanum_mj.tracks.Track` placed
+optional translucent *ghost* of a reduced-model :class:`~mecanum_mj.records.Track` placed
 on the scene's mocap ghost body (:func:`mecanum_mj.render.scene.add_ghost`), so the two
 models can be compared by eye. Rendering is headless over EGL (or OSMesa), chosen when the
 first renderer is created (:mod:`mecanum_mj.render.gl`).
@@ -20,14 +20,14 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from analytic.errors import ParameterError, SimulationError, check_range
+from analytic.core.errors import ParameterError, SimulationError, check_range
 from mecanum_mj.log.images import CameraView
 from mecanum_mj.model import names
+from mecanum_mj.records import Track, quat_yaw, resample
 from mecanum_mj.render import gl
 from mecanum_mj.render.options import RenderOptions
 from mecanum_mj.render.overlay import draw_overlay, overlay_lines
 from mecanum_mj.render.scene import camera_names
-from mecanum_mj.tracks import Track, quat_yaw, resample
 
 Frame = tuple[float, np.ndarray]
 """One rendered frame: (time [s], RGB image of shape (H, W, 3), uint8)."""

@@ -38,7 +38,7 @@ from collections.abc import Iterator
 from types import ModuleType
 from typing import Any
 
-from analytic.errors import MecanumError
+from analytic.core.errors import MecanumError
 
 BACKENDS = ("egl", "osmesa")
 """Headless backends this project tries, in order of preference."""
@@ -160,7 +160,7 @@ def probe(backend: str) -> str | None:
       None when the backend's library initialises, else the reason it does not.
     """
     if backend not in _PROBES:
-        from analytic.errors import ParameterError
+        from analytic.core.errors import ParameterError
 
         raise ParameterError("backend", backend, f"must be one of {BACKENDS}")
     if importlib.util.find_spec("OpenGL") is None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from analytic.errors import ParameterError, check_range, is_integer
+from analytic.core.errors import ParameterError, check_range, is_integer
 from mecanum_mj.model import names
 
 MAX_IMAGE_SIDE = 4096

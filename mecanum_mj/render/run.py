@@ -11,8 +11,9 @@ from typing import Any
 import mujoco
 import numpy.typing as npt
 
-from analytic.errors import ParameterError, check_range
+from analytic.core.errors import ParameterError, check_range
 from mecanum_mj.log.images import ImageFormat
+from mecanum_mj.records import Track
 from mecanum_mj.render.frames import Frame, render_frames
 from mecanum_mj.render.options import RenderOptions
 from mecanum_mj.render.sinks import (
@@ -25,7 +26,6 @@ from mecanum_mj.render.sinks import (
     check_target,
     drain,
 )
-from mecanum_mj.tracks import Track
 
 
 def _reporting(frames: Iterable[Frame], progress: Callable[[float], None]) -> Iterator[Frame]:

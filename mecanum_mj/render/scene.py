@@ -15,9 +15,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from analytic.errors import ParameterError
-from analytic.params import WHEEL_NAMES, VehicleParams
-from analytic.rollers import roller_half_length
+from analytic.core.errors import ParameterError
+from analytic.core.params import WHEEL_NAMES, VehicleParams
+from analytic.core.rollers import roller_half_length
 from mecanum_mj import style
 from mecanum_mj.model import names
 from mecanum_mj.model.params import ContactParams

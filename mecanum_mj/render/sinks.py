@@ -18,7 +18,7 @@ import numpy as np
 from PIL import Image
 from PIL.PngImagePlugin import PngInfo
 
-from analytic.errors import ParameterError, check_range, is_integer
+from analytic.core.errors import ParameterError, check_range, is_integer
 from mecanum_mj.files import NAME_MAX, PartialFile, atomic_path, temporary_beside
 from mecanum_mj.log.images import ImageFormat
 from mecanum_mj.provenance import provenance_line

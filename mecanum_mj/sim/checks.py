@@ -1,5 +1,5 @@
 """What makes a contact-model run fail: MuJoCo warnings, NaN, divergence, tipping over, a
-reset clock; each becomes a :class:`~analytic.errors.SimulationError` that says when and
+reset clock; each becomes a :class:`~analytic.core.errors.SimulationError` that says when and
 where.
 
 MuJoCo's warning texts go to the ``mecanum_mj.mujoco`` logger while one of our runs steps
@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterator
 import mujoco
 import numpy as np
 
-from analytic.errors import ParameterError, SimulationError
+from analytic.core.errors import ParameterError, SimulationError
 from mecanum_mj.model.params import MAX_TORQUE
 
 MAX_SPEED = 100.0

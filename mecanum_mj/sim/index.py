@@ -8,7 +8,7 @@ import dataclasses
 import mujoco
 import numpy as np
 
-from analytic.params import WHEEL_NAMES, VehicleParams
+from analytic.core.params import WHEEL_NAMES, VehicleParams
 from mecanum_mj.model import names
 
 STATE = mujoco.mjtState.mjSTATE_FULLPHYSICS

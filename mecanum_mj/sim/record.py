@@ -7,11 +7,11 @@ import dataclasses
 
 import numpy as np
 
-from analytic.errors import ParameterError
-from analytic.params import NUM_WHEELS
-from mecanum_mj.sim.energy import EnergyBooks
+from analytic.core.errors import ParameterError
+from analytic.core.params import NUM_WHEELS
+from mecanum_mj.records import Track, quat_yaw
+from mecanum_mj.sim.audit import EnergyBooks
 from mecanum_mj.sim.index import ModelIndex
-from mecanum_mj.tracks import Track, quat_yaw
 
 CONTACT = "contact"
 """Track name of the contact model's runs."""
@@ -19,7 +19,7 @@ CONTACT = "contact"
 
 @dataclasses.dataclass(frozen=True, eq=False, kw_only=True)
 class ContactRun(Track):
-    """A recorded contact-model run: a :class:`~mecanum_mj.tracks.Track` named
+    """A recorded contact-model run: a :class:`~mecanum_mj.records.Track` named
     :data:`CONTACT`, T samples every ``record_dt`` from t = 0, with the full chassis pose
     (``pos`` of the chassis frame origin G at axle height, ``quat``) and what only the
     contact model has.
@@ -30,10 +30,10 @@ class ContactRun(Track):
       contacts: Number of floor contacts of each wheel (T, 4), when the run was stepped
         here (:func:`mecanum_mj.sim.simulate_contact`); None from a rollout.
       max_roller_contacts: Most contacts on any one roller at each sample (T,), or None.
-      energy: The run's energy books (:class:`~mecanum_mj.sim.energy.EnergyBooks`), when
+      energy: The run's energy books (:class:`~mecanum_mj.sim.audit.EnergyBooks`), when
         it was stepped here; None from a rollout.
       energy_series: The books at every sample, cumulative from t = 0 (T, F) [J], columns
-        :data:`~mecanum_mj.sim.energy.SERIES_FIELDS`; None from a rollout.
+        :data:`~mecanum_mj.sim.audit.SERIES_FIELDS`; None from a rollout.
     """
 
     roller_angle: np.ndarray

@@ -26,8 +26,8 @@ import mujoco.rollout
 import numpy as np
 import numpy.typing as npt
 
-from analytic.errors import MecanumError, ParameterError, SimulationError
-from analytic.params import NUM_WHEELS, VehicleParams
+from analytic.core.errors import MecanumError, ParameterError, SimulationError
+from analytic.core.params import NUM_WHEELS, VehicleParams
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
 from mecanum_mj.scenarios import Scenario

@@ -3,7 +3,7 @@
 It steps the model from its settled start (:mod:`mecanum_mj.sim.start`) under wheel
 torques, checks every recording interval for MuJoCo warnings, NaN, divergence and tipping
 (:mod:`mecanum_mj.sim.checks`), counts the floor contacts of every wheel at every sample,
-audits the energy of every step (:class:`~mecanum_mj.sim.energy.EnergyAudit`, sampled
+audits the energy of every step (:class:`~mecanum_mj.sim.audit.EnergyAudit`, sampled
 cumulatively at every recorded sample), and turns the recorded states into a
 :class:`~mecanum_mj.sim.record.ContactRun` (:func:`~mecanum_mj.sim.record.contact_runs`, the
 conversion rollouts use too).
@@ -19,14 +19,14 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from analytic.bounds import check_samples, check_steps
-from analytic.errors import ParameterError
-from analytic.params import NUM_WHEELS, VehicleParams
-from analytic.profiles import TorqueProfile
+from analytic.core.bounds import check_samples, check_steps
+from analytic.core.errors import ParameterError
+from analytic.core.params import NUM_WHEELS, VehicleParams
+from analytic.core.profiles import TorqueProfile
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
+from mecanum_mj.sim.audit import SERIES_FIELDS, EnergyAudit
 from mecanum_mj.sim.checks import check_data, check_torque_range, mujoco_warnings
-from mecanum_mj.sim.energy import SERIES_FIELDS, EnergyAudit
 from mecanum_mj.sim.index import STATE, ModelIndex, model_index
 from mecanum_mj.sim.record import ContactRun, contact_runs
 from mecanum_mj.sim.start import initial_data
@@ -119,7 +119,7 @@ def simulate_contact(
     Returns:
       The recorded :class:`ContactRun`, T = round(t_end / record_dt) + 1 samples, with its
       energy books (``energy``) and their cumulative values at every sample
-      (``energy_series``, columns :data:`~mecanum_mj.sim.energy.SERIES_FIELDS`).
+      (``energy_series``, columns :data:`~mecanum_mj.sim.audit.SERIES_FIELDS`).
 
     Raises:
       ParameterError: bad arguments.

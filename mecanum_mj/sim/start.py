@@ -14,15 +14,15 @@ import mujoco
 import numpy as np
 import numpy.typing as npt
 
-from analytic.errors import ParameterError
-from analytic.kinematics import inverse_kinematics
-from analytic.params import VehicleParams
+from analytic.core.errors import ParameterError
+from analytic.core.params import VehicleParams
+from analytic.reduced.kinematics import inverse_kinematics
 from mecanum_mj.model import names
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
+from mecanum_mj.records import yaw_quat
 from mecanum_mj.sim.checks import check_data, mujoco_warnings
 from mecanum_mj.sim.index import STATE, ModelIndex, model_index
-from mecanum_mj.tracks import yaw_quat
 
 
 def _spin_contact_rollers(model: mujoco.MjModel, data: mujoco.MjData, idx: ModelIndex) -> None:

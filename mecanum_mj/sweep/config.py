@@ -48,8 +48,8 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from analytic.errors import ParameterError, is_integer
-from mecanum_mj.compare import DEFAULT_FORMS, MODEL_NAMES, metric_names
+from analytic.core.errors import ParameterError, is_integer
+from mecanum_mj.comparison import DEFAULT_FORMS, MODEL_NAMES, metric_names
 from mecanum_mj.files import read_input
 from mecanum_mj.sweep.grid import (
     MAX_POINTS,
@@ -68,7 +68,7 @@ from mecanum_mj.sweep.space import (
     resolve_point,
 )
 from mecanum_mj.sweep.tracking import tracking_metric_names
-from mecanum_mj.track import PATH_NAMES
+from mecanum_mj.tracking import PATH_NAMES
 
 __all__ = ["Axis", "PlotSpec", "Point", "SampleSpec", "SweepConfig", "all_metric_names",
            "config_from_dict",
@@ -165,7 +165,7 @@ class SweepConfig:
       axes: The grid axes, in file order (may be empty when a sample is given).
       sample: The space-filling sample, or None.
       forms: Models to compare with the contact model: reduced-model forms and
-        ``finite_rollers`` (:data:`mecanum_mj.compare.MODEL_NAMES`).
+        ``finite_rollers`` (:data:`mecanum_mj.comparison.MODEL_NAMES`).
       metrics: Names or fnmatch patterns of the metrics to keep.
       batch: Points per contact-model batch (one ``mujoco.rollout`` call).
       plots: Extra small-multiples figures.
@@ -214,7 +214,7 @@ class SweepConfig:
 
 def all_metric_names(forms: Sequence[str]) -> tuple[str, ...]:
     """Every metric a point may record: the comparison metrics
-    (:func:`mecanum_mj.compare.metric_names`), then those of track points
+    (:func:`mecanum_mj.comparison.metric_names`), then those of track points
     (:func:`mecanum_mj.sweep.tracking.tracking_metric_names`)."""
     return metric_names(tuple(forms)) + tracking_metric_names(tuple(forms))
 

@@ -8,12 +8,12 @@ Three steps, split so each runs where it is cheapest:
 2. :func:`point_batch` (on the workers) evaluates one batch whole: the contact model of its
    points in one ``mujoco.rollout`` (:func:`contact_batch`,
    :func:`mecanum_mj.sim.run_contact_batch`), their reduced-model forms in one vectorised
-   :func:`analytic.integrate.simulate` call per (duration, torque knots) and the
+   :func:`analytic.reduced.integrate.simulate` call per (duration, torque knots) and the
    finite-roller model, when among the forms, in one batched call per vehicle and
    (duration, torque knots) (:func:`reduced_runs`,
-   :func:`mecanum_mj.compare.finite_roller_runs`).
+   :func:`mecanum_mj.comparison.finite_roller_runs`).
 3. :func:`score` (in the same worker batch) turns one point's tracks into the comparison
-   metrics (:mod:`mecanum_mj.compare`), so a batch comes back as finished rows.
+   metrics (:mod:`mecanum_mj.comparison`), so a batch comes back as finished rows.
 """
 
 from __future__ import annotations
@@ -24,11 +24,11 @@ from collections.abc import Mapping, Sequence
 
 import numpy as np
 
-from analytic.errors import MecanumError, ParameterError
-from analytic.integrate import simulate
-from analytic.profiles import TorqueProfile
-from analytic.trajectory import Trajectory
-from mecanum_mj.compare import (
+from analytic.core.errors import MecanumError, ParameterError
+from analytic.core.profiles import TorqueProfile
+from analytic.reduced.integrate import simulate
+from analytic.reduced.trajectory import Trajectory
+from mecanum_mj.comparison import (
     FINITE_ROLLERS,
     RECORD_DT,
     REDUCED_DT,
@@ -38,11 +38,11 @@ from mecanum_mj.compare import (
     metrics_against,
     motions,
 )
+from mecanum_mj.records import Track, track_of
 from mecanum_mj.sim import CONTACT, ContactResult, RunStatus, run_contact_batch, structure_key
 from mecanum_mj.sweep.config import Point
 from mecanum_mj.sweep.space import PointSetup, Value, resolve
 from mecanum_mj.sweep.store import Outcome
-from mecanum_mj.tracks import Track, track_of
 
 
 @dataclasses.dataclass(frozen=True)
@@ -158,7 +158,8 @@ def point_batch(batch: Batch, *, forms: Sequence[str], nthread: int = 1) -> list
     Args:
       batch: The points, by id and parameters (rebuilt here with
         :func:`~mecanum_mj.sweep.space.resolve`).
-      forms: The models compared with the contact model (:data:`~mecanum_mj.compare.MODEL_NAMES`).
+      forms: The models compared with the contact model
+        (:data:`~mecanum_mj.comparison.MODEL_NAMES`).
       nthread: ``mujoco.rollout`` threads for the contact batch.
 
     Returns:
@@ -278,8 +279,8 @@ def _reduced_form_runs(setups: Mapping[str, PointSetup], forms: Sequence[str]
 
 def point_metrics(setup: PointSetup, contact: Track, reduced: Mapping[str, Track]
                   ) -> dict[str, float]:
-    """The metrics of one point (:func:`mecanum_mj.compare.metric_names`) from its tracks,
-    as a single comparison computes them (:func:`mecanum_mj.compare.flat_metrics`, without
+    """The metrics of one point (:func:`mecanum_mj.comparison.metric_names`) from its tracks,
+    as a single comparison computes them (:func:`mecanum_mj.comparison.flat_metrics`, without
     the error budget): against the contact model, and against the finite-roller model when
     it is among the tracks."""
     planar, yaw = motions(setup.scenario, contact)

@@ -26,7 +26,7 @@ import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
-from analytic.errors import MecanumError, ParameterError, SimulationError, check_integer
+from analytic.core.errors import MecanumError, ParameterError, SimulationError, check_integer
 
 T = TypeVar("T")
 R = TypeVar("R")

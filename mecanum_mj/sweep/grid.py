@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from analytic.errors import ParameterError, check_work, is_integer
+from analytic.core.errors import ParameterError, check_work, is_integer
 from mecanum_mj.sweep.space import ParamSpec, Value, param_specs
 
 SAMPLE_METHODS = ("sobol", "halton", "lhs")

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from mecanum_mj.files import write_json
 from mecanum_mj.sim import RunStatus
 from mecanum_mj.sweep.store import StoredResults

@@ -30,7 +30,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from mecanum_mj.files import claimed_folder
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.provenance import provenance
@@ -205,7 +205,7 @@ def common_contact(setups: Iterable[PointSetup], tracked: Iterable[Point]
     Args:
       setups: The setups of the valid comparison points.
       tracked: The track points (their contact model is their
-        :class:`~mecanum_mj.track.TrackSpec`'s; invalid ones are skipped).
+        :class:`~mecanum_mj.tracking.TrackSpec`'s; invalid ones are skipped).
     """
     contacts: list[ContactParams] = []
     for contact in itertools.chain((s.contact for s in setups), _track_contacts(tracked)):

@@ -2,14 +2,14 @@
 of the scenario, under one dotted name each (``vehicle.m_roller``, ``contact.timestep``,
 ``scenario.mode``), and how a flat set of such values becomes the objects both models run.
 
-A ``scenario.kind = "track"`` point is a closed-loop tracking run (:mod:`mecanum_mj.track`)
+A ``scenario.kind = "track"`` point is a closed-loop tracking run (:mod:`mecanum_mj.tracking`)
 instead: ``scenario.path`` (tour, circle, figure_eight or a CSV file), ``scenario.controller``,
 ``scenario.design_form`` and ``scenario.duration`` choose it, and
 the ``control.*`` keys set the loop (``control_rate``, ``torque_limit``), the gains of the
-chosen law (:class:`~analytic.control.ComputedTorqueGains` or
-:class:`~analytic.control.AdaptiveGains` fields) and the sensor noise
-(:class:`~analytic.control.SensorNoise` fields, ``control.seed`` its seed). Its contact model
-is ``contact.preset``'s (default ``reference``) with any ``contact.*`` changes, its step
+chosen law (:class:`~analytic.tracking.control.ComputedTorqueGains` or
+:class:`~analytic.tracking.control.AdaptiveGains` fields) and the sensor noise
+(:class:`~analytic.tracking.control.SensorNoise` fields, ``control.seed`` its seed). Its contact
+model is ``contact.preset``'s (default ``reference``) with any ``contact.*`` changes, its step
 shortened where needed to divide the control period.
 
 Values are checked by the dataclasses' own ``__post_init__``: this module only converts
@@ -27,17 +27,17 @@ import typing
 from collections.abc import Mapping
 from typing import Any
 
-from analytic.bounds import check_steps
-from analytic.control import (
+from analytic.core.bounds import check_steps
+from analytic.core.errors import MecanumError, ParameterError, parameters_named
+from analytic.core.params import NUM_WHEELS, VehicleParams
+from analytic.reduced.forms import FORMS
+from analytic.tracking.control import (
     AdaptiveGains,
     ComputedTorqueGains,
     ControllerKind,
     LoopSettings,
     SensorNoise,
 )
-from analytic.errors import MecanumError, ParameterError, parameters_named
-from analytic.forms import FORMS
-from analytic.params import NUM_WHEELS, VehicleParams
 from mecanum_mj import scenarios
 from mecanum_mj.model.params import (
     DEFAULT_PRESET,
@@ -48,7 +48,7 @@ from mecanum_mj.model.params import (
     SolverParams,
 )
 from mecanum_mj.scenarios import Scenario
-from mecanum_mj.track import DEFAULT_PARAMS, TrackSpec, contact_for
+from mecanum_mj.tracking import DEFAULT_PARAMS, TrackSpec, contact_for
 
 Value = bool | int | float | str
 """A parameter value as it appears in a sweep file and in the results table."""
@@ -268,7 +268,7 @@ def _fields_of(cls: type, values: Mapping[str, Value]) -> dict[str, Value]:
 
 def build_track(parts: Mapping[str, Mapping[str, Value]], plants: tuple[str, ...]
                 ) -> TrackSpec:
-    """The :class:`~mecanum_mj.track.TrackSpec` of a track point (module docstring) on
+    """The :class:`~mecanum_mj.tracking.TrackSpec` of a track point (module docstring) on
     ``plants``; a ``control.*`` key of the other law is an error."""
     scen = {k: v for k, v in parts["scenario"].items() if k != "kind"}
     for name in scen:
@@ -301,13 +301,13 @@ def build_track(parts: Mapping[str, Mapping[str, Value]], plants: tuple[str, ...
 
 _TRACK_KEYS = {"t_end": "scenario.duration", "path": "scenario.path",
                "control_rate": "control.control_rate"}
-"""The sweep key of each :class:`~mecanum_mj.track.TrackSpec` field its checks name."""
+"""The sweep key of each :class:`~mecanum_mj.tracking.TrackSpec` field its checks name."""
 
 
 def resolve_point(params: Mapping[str, Value], *, plants: tuple[str, ...] = ("contact",)
                   ) -> PointSetup | TrackSpec:
     """Build the vehicle, the contact model and the scenario of one point, or for a track
-    point (:func:`is_track`) its :class:`~mecanum_mj.track.TrackSpec` on ``plants``.
+    point (:func:`is_track`) its :class:`~mecanum_mj.tracking.TrackSpec` on ``plants``.
 
     A scenario that carries its own wheel friction (the tour, coasting) sets ``vehicle.f``
     unless the sweep sets ``vehicle.f`` itself.

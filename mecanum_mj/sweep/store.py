@@ -33,7 +33,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any, TextIO
 
-from analytic.errors import ParameterError
+from analytic.core.errors import ParameterError
 from mecanum_mj.files import atomic_path, read_input, write_json
 from mecanum_mj.provenance import numerical_versions
 from mecanum_mj.sim import RunStatus

@@ -1,6 +1,6 @@
 """Evaluation of sweep points that are closed-loop tracking runs (``scenario.kind =
 "track"``, :mod:`mecanum_mj.sweep.space`): each point runs its controller on the contact
-model and on the sweep's reduced forms (:func:`mecanum_mj.track.run_tracking`), and its
+model and on the sweep's reduced forms (:func:`mecanum_mj.tracking.run_tracking`), and its
 metrics are ``<plant>.<TrackingMetrics field>`` (``saturated`` as 1.0 or 0.0).
 
 Each point is one task of :func:`mecanum_mj.sweep.execute.run_tasks`: the contact model is
@@ -12,13 +12,13 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Sequence
 
-from analytic.closed_loop import TrackingMetrics
-from analytic.errors import MecanumError, ParameterError
+from analytic.core.errors import MecanumError, ParameterError
+from analytic.tracking.loop import TrackingMetrics
 from mecanum_mj.sim import CONTACT, RunStatus
 from mecanum_mj.sweep.grid import Point
 from mecanum_mj.sweep.space import Value, resolve_point
 from mecanum_mj.sweep.store import Outcome
-from mecanum_mj.track import TrackSpec, run_tracking
+from mecanum_mj.tracking import TrackSpec, run_tracking
 
 TRACKING_FIELDS = tuple(f.name for f in dataclasses.fields(TrackingMetrics))
 """The metrics of each plant of a track point."""

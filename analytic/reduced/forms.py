@@ -1,0 +1,120 @@
+"""Named forms of the reduced model: the printed Lin & Shih equations and their corrections.
+
+Each switch of :class:`ModelForm` is one erratum of the README's list or one roller term, so a study
+can turn them on one at a time (``dataclasses.replace(FORMS["lin_shih"], gyroscopic=True)``).
+Every form has errata 1 (I_w / r^2 in m33) and 4 (S = diag(sgn(phidot))) applied.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import types
+from collections.abc import Mapping
+from typing import Literal
+
+from analytic.core.errors import ParameterError
+
+YawInertia = Literal["lin_shih", "exact"]
+ComConvention = Literal["printed", "physical"]
+RollerSpin = Literal["contact", "all"]
+
+YAW_INERTIAS: tuple[str, ...] = ("lin_shih", "exact")
+COM_CONVENTIONS: tuple[str, ...] = ("printed", "physical")
+ROLLER_SPINS: tuple[str, ...] = ("contact", "all")
+
+
+@dataclasses.dataclass(frozen=True)
+class ModelForm:
+    """Which version of Eq. (2) to integrate.
+
+    Attributes:
+      yaw_inertia: ``"lin_shih"``: m33 = I_b + m_b |d|^2 + 4 (m_w + I_w/r^2)(a + b)^2, the
+        printed value with erratum 1 fixed; ``"exact"`` (erratum 2): m33 = I_b + m_b |d|^2
+        + 4 m_w (a^2 + b^2) + 4 I_wz + 4 I_w (a + b)^2 / r^2.
+      gyroscopic: Erratum 3. False treats the wheel (and roller) spin energy as if the
+        rolling constraints were holonomic, substituted into T before Lagrange's equations,
+        as Lin & Shih do; True projects the constraint forces properly, which adds
+        I_w J^T Jdot qdot = (4 I_w / r^2) thetadot (ydot, -xdot, 0): in robot-frame
+        velocities the spin inertia then adds to the accelerating mass but not to the
+        centripetal term.
+      com_convention: Erratum 5. ``"printed"`` reads the seed's d_1, d_2 as
+        ``(com_x, com_y)``, which its m13, m23 and C place at G - d_1 X_R - d_2 Y_R, i.e. on
+        the wrong side; ``"physical"`` uses d_1, d_2 = ``VehicleParams.d_seed``, putting the
+        centre of mass where ``com_x, com_y`` say. They agree when the offset is 0.
+      roller_inertia: Add the contact rollers' spin energy as a constant body-frame
+        generalized mass (:mod:`analytic.reduced.roller_terms`).
+      roller_spin: Which rollers the ``roller_inertia`` term counts. ``"contact"``: only the
+        roller in floor contact on each wheel, sweep-averaged
+        (:func:`analytic.reduced.roller_terms.averaged_roller_spin_mass`). ``"all"``: every
+        roller of every wheel at the contact roller's spin rate
+        (:func:`analytic.reduced.roller_terms.all_roller_spin_mass`), the steady state of free
+        rollers: a roller keeps its spin when it leaves the floor and meets the floor again
+        a revolution later at nearly the same rate, so on a turning wheel all n carry spin
+        energy. The contact model bears this out (a strafe with free rollers stores n times
+        the contact roller's spin energy). It over-counts on a wheel that does not turn (the
+        undriven wheels of a diagonal mode), where only the contact roller spins.
+      roller_kinematics: Use the sweep-averaged finite-roller Jacobian (along-axle velocity
+        divided by kappa = sin(pi/n)/(pi/n)) for wheel speeds, generalized forces and spin
+        energy alike.
+    """
+
+    yaw_inertia: YawInertia = "exact"
+    gyroscopic: bool = True
+    com_convention: ComConvention = "physical"
+    roller_inertia: bool = False
+    roller_kinematics: bool = False
+    roller_spin: RollerSpin = "all"
+
+    def __post_init__(self) -> None:
+        if self.yaw_inertia not in YAW_INERTIAS:
+            raise ParameterError("yaw_inertia", self.yaw_inertia,
+                                 f"must be one of {', '.join(map(repr, YAW_INERTIAS))}")
+        if self.com_convention not in COM_CONVENTIONS:
+            raise ParameterError("com_convention", self.com_convention,
+                                 f"must be one of {', '.join(map(repr, COM_CONVENTIONS))}")
+        if self.roller_spin not in ROLLER_SPINS:
+            raise ParameterError("roller_spin", self.roller_spin,
+                                 f"must be one of {', '.join(map(repr, ROLLER_SPINS))}")
+        for name in ("gyroscopic", "roller_inertia", "roller_kinematics"):
+            if not isinstance(getattr(self, name), bool):
+                raise ParameterError(name, getattr(self, name), "must be True or False")
+
+    @property
+    def name(self) -> str:
+        """The preset name if this form is one of :data:`FORMS`, else a compact description."""
+        for key, form in FORMS.items():
+            if form == self:
+                return key
+        parts = [f"yaw={self.yaw_inertia}", "gyro" if self.gyroscopic else "no-gyro",
+                 f"com={self.com_convention}"]
+        if self.roller_inertia:
+            parts.append(f"roller-inertia-{self.roller_spin}")
+        if self.roller_kinematics:
+            parts.append("roller-kinematics")
+        return "+".join(parts)
+
+
+FORMS: Mapping[str, ModelForm] = types.MappingProxyType({
+    "lin_shih": ModelForm(yaw_inertia="lin_shih", gyroscopic=False, com_convention="printed"),
+    "corrected": ModelForm(),
+    "corrected_rollers": ModelForm(roller_inertia=True, roller_spin="all"),
+})
+"""Named presets: ``lin_shih`` (as printed, errata 1 and 4 applied), ``corrected``
+(errata 2, 3 and 5 too), ``corrected_rollers`` (corrected plus the spin inertia of all
+rollers, the best match to the contact model). The finite-roller kinematic correction
+(``roller_kinematics``) stays a switch: against the contact model it makes strafe and yaw
+worse (by about 1 and 0.5 points at 0.5 N m), because the contact model's roller handover
+loses more than the averaged Jacobian gains (see the README's error budget)."""
+
+
+def get_form(form: str | ModelForm) -> ModelForm:
+    """The :class:`ModelForm` named ``form`` (or ``form`` itself if it is one).
+
+    Raises:
+      ParameterError: unknown name; the message lists the valid names.
+    """
+    if isinstance(form, ModelForm):
+        return form
+    if isinstance(form, str) and form in FORMS:
+        return FORMS[form]
+    raise ParameterError("form", form, f"must be a ModelForm or one of {', '.join(FORMS)}")

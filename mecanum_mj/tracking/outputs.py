@@ -1,0 +1,110 @@
+"""What a tracking run leaves in its output folder, as the comparison commands do.
+
+``run.mcap`` (every plant, the contact model solid when it ran, the desired path drawn in
+``/scene`` and its pose on ``/reference``; ``/errors`` also holds each plant's tracking
+error ``<plant>_track_dpos`` [m] and ``<plant>_track_dtheta`` [rad], and an adaptive law's
+estimates ``<plant>_estimate_<name>``, :data:`analytic.tracking.control.ADAPTED`), ``summary.json``
+(:meth:`TrackResult.summary`), ``figure6.png`` (torques and outputs against time),
+``figure7.png`` (desired and actual paths), ``errors.png`` (tracking errors against time) and,
+with video on, ``<name>.mp4`` and ``<name>.gif`` of the contact model with the first reduced
+plant as its ghost.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from analytic.core.errors import ParameterError
+from analytic.tracking.control import ADAPTED, ADAPTED_UNITS
+from mecanum_mj.files import output_set, write_json
+from mecanum_mj.log import ImageBuffer, write_run
+from mecanum_mj.outputs import (
+    MCAP,
+    SUMMARY,
+    check_out_dir,
+    contact_metadata,
+    render_comparison,
+    vehicle_meshes,
+)
+from mecanum_mj.plots import plot_errors, plot_figure6, plot_figure7
+from mecanum_mj.records import Track, pose_errors
+from mecanum_mj.sim import CONTACT, ContactRun
+from mecanum_mj.tracking.runner import TrackResult
+
+ESTIMATE_UNITS = dict(zip(ADAPTED, ADAPTED_UNITS, strict=True))
+"""Unit of each adapted estimate, by name (the MCAP's signal units)."""
+
+
+def ordered_tracks(result: TrackResult) -> list[Track]:
+    """The plants' tracks, the contact model first when it ran (the MCAP's reference)."""
+    names = sorted(result.runs, key=lambda n: n != CONTACT)
+    return [result.runs[n].track for n in names]
+
+
+def write_track_outputs(result: TrackResult, out: Path, *, log_rate: float = 100.0,
+                        video: bool = False, plots: bool = True,
+                        progress: Callable[[float], None] | None = None) -> dict[str, Path]:
+    """Write a tracking run's files into ``out`` (module docstring), all or none
+    (:func:`~mecanum_mj.files.output_set`).
+
+    Raises:
+      ParameterError: ``video`` without the contact model among the plants.
+
+    Returns:
+      Output kind -> path written.
+    """
+    with output_set():
+        return _write_track_outputs(result, check_out_dir(out), log_rate=log_rate,
+                                    video=video, plots=plots, progress=progress)
+
+
+def _write_track_outputs(result: TrackResult, out: Path, *, log_rate: float, video: bool,
+                         plots: bool, progress: Callable[[float], None] | None
+                         ) -> dict[str, Path]:
+    spec = result.spec
+    tracks = ordered_tracks(result)
+    contact = result.runs.get(CONTACT)
+    if video and contact is None:
+        raise ParameterError("--video", True, "renders the contact model: add it to --plants")
+    written: dict[str, Path] = {}
+    images = ImageBuffer()
+    if video and contact is not None:
+        run = contact.track
+        assert isinstance(run, ContactRun)
+        reduced = [t.name for t in tracks if t.name != CONTACT]
+        ghost = reduced[0] if reduced else None
+        images = render_comparison({t.name: t for t in tracks}, run.roller_angle, spec.params,
+                                   spec.contact, ghost=ghost, video=out / f"{spec.name}.mp4",
+                                   gif=out / f"{spec.name}.gif", progress=progress)
+        written["video"] = out / f"{spec.name}.mp4"
+        written["gif"] = out / f"{spec.name}.gif"
+    errors = {}
+    for track in tracks:
+        err = pose_errors(result.desired, track)
+        errors[f"{track.name}_track_dpos"] = (err["dpos"], "m")
+        errors[f"{track.name}_track_dtheta"] = (err["dtheta"], "rad")
+        log = result.runs[track.name].log
+        for j, name in enumerate(log.estimate_names):
+            # Held from each controller sample to the next; the last sample holds to the end.
+            k = np.clip(np.searchsorted(log.t, track.t, side="right") - 1, 0, log.t.size - 1)
+            errors[f"{track.name}_estimate_{name}"] = (log.estimates[k, j], ESTIMATE_UNITS[name])
+    meta = spec.metadata() | contact_metadata(spec.contact)
+    write_run(out / MCAP, tracks, params=spec.params,
+              meshes=vehicle_meshes(spec.params, spec.contact), metadata=meta, errors=errors,
+              rate_hz=log_rate, images=images.images, reference=result.desired)
+    written["mcap"] = out / MCAP
+    if plots:
+        title = spec.description
+        with_desired = [result.desired, *tracks]
+        written["figure6"] = Path(plot_figure6(tracks, out / "figure6.png", title=title))
+        written["figure7"] = Path(plot_figure7(with_desired, out / "figure7.png", title=title))
+        written["errors"] = Path(plot_errors(with_desired, out / "errors.png", title=title))
+    write_json(out / SUMMARY, result.summary())
+    written["summary"] = out / SUMMARY
+    return written
+
+
+__all__ = ["ordered_tracks", "write_track_outputs"]
