@@ -1,5 +1,6 @@
 """Importing the package leaves MuJoCo's warning handler to the application: the package
-routes warnings only while its own runs step (``tests/test_gl.py`` checks the GL side)."""
+routes warnings only while its own runs step (``tests/mecanum_mj/render/test_gl.py`` checks
+the GL side)."""
 
 from __future__ import annotations
 

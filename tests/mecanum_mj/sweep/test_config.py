@@ -13,7 +13,7 @@ from analytic.modes import MODE_NAMES
 from mecanum_mj.sweep.config import config_from_dict, load_config, point_hash
 from mecanum_mj.sweep.space import resolve, resolve_point
 
-SWEEPS = Path(__file__).resolve().parents[1] / "mecanum_mj" / "sweep" / "sweeps"
+SWEEPS = Path(__file__).resolve().parents[3] / "mecanum_mj" / "sweep" / "sweeps"
 
 
 def _grid(**axes):

@@ -30,7 +30,7 @@ W, H = 160, 120
 OPTIONS = render.RenderOptions(width=W, height=H, fps=10.0, overlay=False)
 
 
-SCENE = Path(__file__).resolve().parents[1] / "models" / "scene.xml"
+SCENE = Path(__file__).resolve().parents[3] / "models" / "scene.xml"
 
 
 @pytest.fixture(scope="module")

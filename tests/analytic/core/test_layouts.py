@@ -157,7 +157,7 @@ def test_work_energy_balance_in_other_layouts(params: VehicleParams, form: str) 
     tr = simulate(params, form, torque, t_end=2.0, qdot0=[0.4, -0.3, 2.0], squeeze=True)
     bal = energy_balance(tr)
     scale = np.abs(bal.work).max() + bal.kinetic.max()
-    # As for the seed's layout (test_analytic_energy): RK4 at 1 ms and Simpson on 1 ms
+    # As for the seed's layout (reduced/test_energy.py): RK4 at 1 ms and Simpson on 1 ms
     # samples leave ~1e-12 of the energies; 1e-9 is rounding with margin.
     assert np.abs(bal.residual).max() < 1e-9 * scale
     assert np.abs(bal.work).max() > 0.1 * scale
@@ -290,7 +290,7 @@ def test_friction_with_mixed_handedness_stops_the_vehicle(handedness: tuple) -> 
     # block of the friction update). Every Table 2 pattern for 0.5 s, then 1.5 s of coasting
     # against 2.6 N of axle friction per wheel (which stops every one within 1 s): it must
     # come to rest exactly, having dissipated what the torques put in, to the first-order
-    # splitting error (under 2e-3 of the dissipation at 1 ms, test_analytic_energy).
+    # splitting error (under 2e-3 of the dissipation at 1 ms, reduced/test_energy.py).
     p = VehicleParams(roller_handedness=handedness, f=(2.6,) * 4)
     t = np.array([0.0, 0.45, 0.5])
     taus = np.stack([np.stack([0.3 * np.asarray(MODES[m].signs, float)] * 2 + [np.zeros(4)])

@@ -14,7 +14,7 @@ from contact_presets import FAST_FLAGS
 
 from mecanum_mj.cli import main
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 _CONTACT_COMMANDS = ("tour", "modes", "coast", "csv")

@@ -53,7 +53,7 @@ def test_floor_roller_axes_match_table1_gamma(name: str) -> None:
 
 
 def test_committed_x_scene_has_the_x_layout() -> None:
-    root = pathlib.Path(__file__).resolve().parents[1] / "models"
+    root = pathlib.Path(__file__).resolve().parents[3] / "models"
     model = mujoco.MjModel.from_xml_path(str(root / "scene_x.xml"))
     # The XML stores body quaternions to about 7 significant digits: 1e-6 of a unit axis.
     _check_floor_axes(model, VEHICLES["x"], tol=1e-6)

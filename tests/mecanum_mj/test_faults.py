@@ -29,7 +29,7 @@ import pytest
 from mecanum_mj.files import LOCK_FILE, TEMPORARY_NAME
 from mecanum_mj.lifecycle import ExitStatus
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SHORT = ("--duration", "0.2", "--timestep", "0.002")
 """A short run: 100 contact steps."""
 
