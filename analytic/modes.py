@@ -28,13 +28,13 @@ import numpy as np
 
 from analytic.core.errors import ParameterError
 from analytic.core.params import NUM_WHEELS, VehicleParams
+from analytic.core.samples import Samples
 from analytic.finite_rollers import DEFAULT_DT, simulate_finite_rollers
 from analytic.finite_rollers import MODEL_NAME as FINITE_ROLLERS
 from analytic.reduced.dynamics import body_model
 from analytic.reduced.forms import ModelForm, get_form
 from analytic.reduced.integrate import simulate
 from analytic.reduced.kinematics import body_jacobian
-from analytic.reduced.trajectory import Trajectory
 
 _S = math.sqrt(0.5)
 
@@ -326,7 +326,7 @@ def _check_torque(torque: float) -> None:
         raise ParameterError("torque", torque, "must be a finite number [N m]")
 
 
-def _end_records(runs: Sequence[tuple[Mode, str]], traj: Trajectory,
+def _end_records(runs: Sequence[tuple[Mode, str]], traj: Samples,
                  torque: float) -> list[ModeRecord]:
     """The last sample of each batch entry of ``traj`` as a :class:`ModeRecord`."""
     records = []

@@ -10,7 +10,7 @@ import numpy.typing as npt
 
 from analytic.core.errors import ParameterError
 from analytic.core.params import NUM_WHEELS
-from analytic.reduced.trajectory import Trajectory
+from analytic.core.samples import Samples
 
 
 def yaw_quat(theta: npt.ArrayLike) -> np.ndarray:
@@ -133,8 +133,9 @@ def pose_errors(reference: Track, track: Track) -> dict[str, np.ndarray]:
     }
 
 
-def track_of(trajectory: Trajectory, row: int, name: str) -> Track:
-    """Vehicle ``row`` of a reduced-model batch (:class:`analytic.Trajectory`) as a
+def track_of(trajectory: Samples, row: int, name: str) -> Track:
+    """Vehicle ``row`` of a batch of sampled runs (a reduced-model
+    :class:`~analytic.reduced.trajectory.Trajectory` or a finite-roller run's samples) as a
     :class:`Track` named ``name``, on the trajectory's own times."""
     return Track(name=name, t=trajectory.t, q=trajectory.q[row], qdot=trajectory.qdot[row],
                  phi=trajectory.phi[row], phidot=trajectory.phidot[row],

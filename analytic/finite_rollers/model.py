@@ -19,9 +19,6 @@ from analytic.reduced.forms import FORMS
 MODEL_NAME = "finite_rollers"
 """The name of this model where reduced forms are listed."""
 
-LIMIT_FORM = FORMS["corrected_rollers"]
-"""The reduced form closest to this model (its n -> infinity limit up to the terms named in
-the tests), recorded as the :attr:`Trajectory.forms` of a finite-roller run."""
 TRIAL_REACH = 0.5
 """How far past a roller's end a trial step may look, as a fraction of the way from the end
 (psi = pi/n) to psi_0 = acos(e / R), where the analytic continuation of the exact profile
@@ -29,6 +26,7 @@ closes (rho -> 0, so the roller spin per unit speed and the right-hand side blow
 psi_0 / (pi/n) = 1.07 for n = 6 and 1.43 for n = 8 (default rho_mid) a full step of a fast
 wheel reaches it: such a trial is shortened (:meth:`Integrator._within_reach`). Halfway
 keeps rho at about half its end value there, so the trial's right-hand side stays smooth."""
+
 
 class RollerSpinStart(enum.Enum):
     """Initial spin of the rollers off the floor.

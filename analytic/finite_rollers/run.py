@@ -13,18 +13,17 @@ import numpy.typing as npt
 from analytic.core.errors import ParameterError
 from analytic.core.forcing import Forcing, TorqueInput
 from analytic.core.params import NUM_WHEELS, VehicleParams
+from analytic.core.samples import Samples
 from analytic.finite_rollers.contact import check_roller_phases
 from analytic.finite_rollers.dynamics import Rollers, State, Torques, kinematics
 from analytic.finite_rollers.integrator import Integrator
 from analytic.finite_rollers.model import (
-    LIMIT_FORM,
     MODEL_NAME,
     FiniteRollerModel,
     RollerSpinStart,
     finite_roller_model,
 )
 from analytic.reduced.integrate import batch_vectors, broadcast_batch, step_count
-from analytic.reduced.trajectory import Trajectory
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -66,8 +65,7 @@ class FiniteRollerRun:
     """A finite-roller run: the trajectory, its energy books and the roller state.
 
     Attributes:
-      trajectory: The sampled run; ``forms`` holds :data:`LIMIT_FORM` for each vehicle
-        (the energy of this model is in ``energy``, not in the form's mass matrix).
+      trajectory: The sampled run (no reduced form: this model's energy is in ``energy``).
       energy: The energy books.
       roller_spin: Absolute roller spins at the end, (B, 4, n) (or (4, n)) [rad/s].
       contact_roller: Index of each wheel's floor roller at the end, (B, 4) (or (4,)).
@@ -77,7 +75,7 @@ class FiniteRollerRun:
       model: The model constants.
     """
 
-    trajectory: Trajectory
+    trajectory: Samples
     energy: EnergyBooks
     roller_spin: np.ndarray
     contact_roller: np.ndarray
@@ -273,7 +271,7 @@ def finish_run(rec: Recorder, integ: Integrator, model: FiniteRollerModel, B: in
         arrays = {k: a[0] for k, a in arrays.items()}
         books = {k: a[0] for k, a in books.items()}
         spin, contact, handovers, boundary = spin[0], contact[0], handovers[0], boundary[0]
-    traj = Trajectory(t=rec.t, **arrays, forms=(LIMIT_FORM,) * B,
+    traj = Samples(t=rec.t, **arrays,
                       params=(model.params,) * B, dt=dt)
     return FiniteRollerRun(trajectory=traj, energy=EnergyBooks(**books), roller_spin=spin,
                            contact_roller=contact, handovers=handovers,

@@ -77,6 +77,10 @@ def energy_balance(traj: Trajectory, *, rule: str = "simpson") -> EnergyBalance:
       traj: A trajectory; record every step (``decimation=1``) for an accurate integral.
       rule: ``"simpson"`` (cumulative Simpson, O(dt^4) for smooth power) or ``"trapezoid"``.
     """
+    if not isinstance(traj, Trajectory):
+        raise ParameterError("traj", type(traj).__name__,
+                             "must be a reduced-form Trajectory (a finite-roller run keeps its "
+                             "energy books in FiniteRollerRun.energy)")
     if rule not in ("simpson", "trapezoid"):
         raise ParameterError("rule", rule, "must be one of 'simpson', 'trapezoid'")
     squeezed = traj.squeezed

@@ -8,7 +8,16 @@ import numpy as np
 import pytest
 from tool_modules import load_tool
 
-from analytic import MODE_NAMES, MODES, ParameterError, TorqueProfile, VehicleParams, simulate
+from analytic import (
+    MODE_NAMES,
+    MODES,
+    ParameterError,
+    TorqueProfile,
+    Trajectory,
+    VehicleParams,
+    energy_balance,
+    simulate,
+)
 from analytic.core.forcing import Forcing
 from analytic.core.wheel_mass import wheel_mass
 from analytic.finite_rollers import (
@@ -649,3 +658,17 @@ def test_the_locator_cases_of_the_stress_set_run_to_the_end(n: int, heavy: bool,
     # The fixed 4 ms step's truncation error at few or heavy rollers and high torque
     # (measured 4.9e-4 and 1.1e-3 of the energy): the books still close to that order.
     assert abs(e.residual[-1]) < 3e-3 * (e.work[-1] + e.kinetic[0])
+
+
+def test_a_finite_roller_run_is_not_a_reduced_form_trajectory() -> None:
+    """The run's samples name no reduced form, so the reduced energy balance, whose kinetic
+    energy is a form's mass matrix, refuses them; one vehicle of a batch keeps its rows."""
+    tau = np.stack([MODES["east"].torque(0.5), MODES["rotate_ccw"].torque(0.5)])
+    run = simulate_finite_rollers(P, tau, t_end=0.04)
+    assert not isinstance(run.trajectory, Trajectory)
+    with pytest.raises(ParameterError, match=r"FiniteRollerRun\.energy"):
+        energy_balance(run.trajectory)  # type: ignore[arg-type]
+    second = run.trajectory.vehicle(1)
+    assert type(second) is type(run.trajectory) and second.squeezed
+    np.testing.assert_array_equal(second.q, run.trajectory.q[1])
+    np.testing.assert_array_equal(second.tau, run.trajectory.tau[1])
