@@ -2,7 +2,7 @@
 
 The seed's Table 2 gives the sign of each wheel's torque (positive clockwise looking
 outward) for ten motions. N, S, E, W and the four diagonals agree with Eq. (1). Its two
-rotation rows are swapped (erratum 6 of the README): Eq. (1) gives
+rotation rows are swapped (erratum 6 of docs/errata.md): Eq. (1) gives
 r phidot = -(a + b) thetadot (1, 1, 1, 1), so counter-clockwise yaw (thetadot > 0, Z up) is
 (-, -, -, -), which the table labels CW. :attr:`Mode.signs` holds the corrected pattern,
 :attr:`Mode.printed_signs` the printed one. The torque of a mode at magnitude T is

@@ -139,7 +139,7 @@ class Scenario:
 
 def mode_scenario(mode: str | Mode, *, torque: float = 0.5, duration: float = 2.0) -> Scenario:
     """One Table 2 mode from rest: constant ``torque`` [N m] per driven wheel, with the
-    mode's Eq. 1 sign pattern (the rotation rows corrected, erratum 6 of the README)."""
+    mode's Eq. 1 sign pattern (the rotation rows corrected, erratum 6 of docs/errata.md)."""
     m = get_mode(mode) if isinstance(mode, str) else mode
     check_range("torque", torque, 0.0, MAX_TORQUE, low_open=True, unit="N m")
     check_range("duration", duration, 0.0, 3600.0, low_open=True, unit="s")
@@ -188,7 +188,7 @@ def tour_pauses() -> list[tuple[float, float]]:
 
 
 def coast(*, speed: float = 1.0, spin: float = 2.0, duration: float = 3.0) -> Scenario:
-    """Spin and translate with zero torque and no friction (erratum 3 of the README).
+    """Spin and translate with zero torque and no friction (erratum 3 of docs/errata.md).
 
     Starts at ``speed`` [m/s] forward (+Y) with yaw rate ``spin`` [rad/s]. Without the
     gyroscopic term the reduced model's path is a straight line; with it the velocity turns
@@ -212,7 +212,7 @@ def read_torque_csv(path: str | Path) -> TorqueProfile:
     and ``#`` lines skipped, times increasing).
 
     Times in seconds; torques in N m, at most :data:`MAX_TORQUE` in magnitude, in the
-    README's wheel numbering, positive clockwise looking outward; linear between samples,
+    wheel numbering of docs/errata.md, positive clockwise looking outward; linear between samples,
     held after the last.
 
     Raises:

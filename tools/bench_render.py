@@ -93,7 +93,7 @@ _LEGS = (
     ("rotate ccw", (-1.0, -1.0, -1.0, -1.0)),
 )
 """Wheel-torque signs of the seed's modes (Table 2 with its rotation rows swapped,
-erratum 6 of the README)."""
+erratum 6 of docs/errata.md)."""
 
 
 def stand_in_tour(seconds: float = TOUR_SECONDS, torque: float = 0.15) -> TorqueProfile:

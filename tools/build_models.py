@@ -152,9 +152,9 @@ angle, max - min) at n = {n}:
 timestep {solver.timestep:g} s, {solver.integrator}, {solver.solver}, jacobian
 {solver.jacobian}, cone {solver.cone}; contact solref ({_fmt(soft.solref)}), solimp
 ({_fmt(soft.solimp)}), friction {soft.friction:g}, impratio {solver.impratio:g}: the
-`reference` contact preset of `mecanum_mj.ContactParams` (README, "The contact model as a
-reference"). solref is MuJoCo's direct form (-stiffness, -damping): stiffness 2550 /s^2
-with damping 10 /s, about a tenth of critical. solimp rises from d = 0.5 at first touch to
+`reference` contact preset of `mecanum_mj.ContactParams` (docs/contact_model.md). solref is
+MuJoCo's direct form (-stiffness, -damping): stiffness 2550 /s^2 with damping 10 /s, about a
+tenth of critical. solimp rises from d = 0.5 at first touch to
 0.99 at 0.3 mm of penetration, so an incoming roller takes its load gradually at the
 hand-over instead of all at once (which cost about 2.4 mJ per wheel and hand-over with a
 constant 0.99). Halving the 0.25 ms step moves no Table 2 mode's final speed by more than
@@ -165,7 +165,7 @@ Island discovery and the mesh midphase are disabled (no effect on results).
 ### Contact artefacts (measured, 2 s from rest)
 - The soft contacts dissipate 1 to 4.4 % of the motor work (about 1 % in straight driving,
   most of it at the roller hand-overs), against the rigid finite-roller model's hand-over
-  impacts (README, "The contact model as a reference").
+  impacts (docs/contact_model.md).
 - Free rollers keep their spin after leaving the floor: in a strafe all n rollers of a
   wheel spin at the contact rate, so the reduced model's roller term counts all n rollers
   (`analytic` form `corrected_rollers`; with it, strafe and forward errors agree).

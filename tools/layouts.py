@@ -223,7 +223,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--fit", type=float, default=0.5,
                         help="fit the yaw acceleration over [0, FIT] s (default 0.5)")
     parser.add_argument("--out", default="tools/figures/layouts_yaw.png",
-                        help="figure path (default: the README's figure)")
+                        help="figure path (default: the figure of docs/layouts.md)")
     parser.add_argument("--no-sensitivity", action="store_true",
                         help="skip the contact-model variations of the x rotation")
     parser.add_argument("--contact-preset", choices=PRESET_OPTIONS,

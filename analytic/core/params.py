@@ -1,7 +1,7 @@
 """Vehicle parameters shared by the reduced model and the MuJoCo contact model.
 
 Symbols and default values are those of the seed report (D. Fisher 2014, after Lin & Shih
-2013), in SI units. Frames and sign conventions are the README's:
+2013), in SI units. Frames and sign conventions are those of docs/errata.md:
 {R} has X_R to the right (width 2a), Y_R forward (length 2b), Z_R up; wheel 1 is
 front-right at (a, b), 2 front-left (-a, b), 3 rear-left (-a, -b), 4 rear-right (a, -b).
 """
@@ -42,7 +42,7 @@ class VehicleParams:
       m_w: Mass of one whole wheel assembly, hub plus rollers [kg].
       I_w: Spin inertia of one wheel assembly about its axle [kg m^2].
       I_wz: Inertia of one wheel assembly about the vertical axis through its centre
-        [kg m^2]; the seed omits it (erratum 2 of the README). Default I_w / 2, a disc.
+        [kg m^2]; the seed omits it (erratum 2 of docs/errata.md). Default I_w / 2, a disc.
       r: Wheel radius [m].
       a: Half the track: wheel-centre to wheel-centre width is 2a [m].
       b: Half the wheelbase: wheel-centre to wheel-centre length is 2b [m].
@@ -148,7 +148,7 @@ class VehicleParams:
     @property
     def d_seed(self) -> tuple[float, float]:
         """The seed's (d_1, d_2): the printed m13, m23 and C put the centre of mass at
-        G - d_1 X_R - d_2 Y_R (erratum 5 of the README), so d_1 = -com_x, d_2 = -com_y."""
+        G - d_1 X_R - d_2 Y_R (erratum 5 of docs/errata.md), so d_1 = -com_x, d_2 = -com_y."""
         return (-self.com_x, -self.com_y)
 
     @property

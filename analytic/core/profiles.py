@@ -23,7 +23,7 @@ class TorqueProfile:
       t: Sample times, shape (K,), strictly increasing [s].
       tau: Wheel torques at the samples, shape (K, 4) for one profile or (batch, K, 4)
         for one profile per vehicle [N m]; positive is clockwise looking outward from
-        the vehicle (README, conventions), wheels in the seed's order 1..4.
+        the vehicle (docs/errata.md, conventions), wheels in the seed's order 1..4.
     """
 
     t: np.ndarray

@@ -1,6 +1,6 @@
 """Named forms of the reduced model: the printed Lin & Shih equations and their corrections.
 
-Each switch of :class:`ModelForm` is one erratum of the README's list or one roller term, so a study
+Each switch of :class:`ModelForm` is one erratum of docs/errata.md or one roller term, so a study
 can turn them on one at a time (``dataclasses.replace(FORMS["lin_shih"], gyroscopic=True)``).
 Every form has errata 1 (I_w / r^2 in m33) and 4 (S = diag(sgn(phidot))) applied.
 """
@@ -104,7 +104,7 @@ FORMS: Mapping[str, ModelForm] = types.MappingProxyType({
 rollers, the best match to the contact model). The finite-roller kinematic correction
 (``roller_kinematics``) stays a switch: against the contact model it makes strafe and yaw
 worse (by about 1 and 0.5 points at 0.5 N m), because the contact model's roller handover
-loses more than the averaged Jacobian gains (see the README's error budget)."""
+loses more than the averaged Jacobian gains (see the error budget of docs/trust.md)."""
 
 
 def get_form(form: str | ModelForm) -> ModelForm:

@@ -7,7 +7,7 @@ bottom when the wheel angle psi from it is 0 has, in the wheel frame, the axis d
 a(psi) = (cos g, s_i sin g cos psi, s_i sin g sin psi) through A(psi) = (0, e sin psi,
 -e cos psi), with s_i = h_i the wheel's roller handedness (``params.handedness``,
 :mod:`analytic.core.layout`): -1, +1, -1, +1 for wheels 1..4 of the ``diamond`` layout, so that at
-psi = 0 the axes in {R} are (1,-1), (1,1), (1,-1), (1,1) / sqrt2 (README, conventions), and
+psi = 0 the axes in {R} are (1,-1), (1,1), (1,-1), (1,1) / sqrt2 (docs/errata.md, conventions), and
 the opposite signs for ``x``; psi grows as the wheel turns the positive way. The floor
 contact is P = A + sigma a + rho n with sigma = -s_i sigma_G(psi),
 rho = rho_G(psi) and n the downward unit normal to a in the plane of a and Z. For the exact

@@ -127,7 +127,7 @@ class Comparison:
     def summary(self) -> dict[str, Any]:
         """A JSON-ready summary: scenario, per model the final pose and velocity, the
         metrics against the contact model and against the finite-roller model, the budget,
-        the direction checks and the energy books (schema in the README)."""
+        the direction checks and the energy books (schema in docs/summary_json.md)."""
         models = {}
         for name, tr in self.tracks.items():
             models[name] = {

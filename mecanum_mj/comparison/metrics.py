@@ -144,7 +144,7 @@ def turned_angle(track: Track) -> float:
 def velocity_turn_deg(track: Track) -> float | None:
     """Angle from the first to the last planar velocity in {I} [deg], counter-clockwise
     positive (None when either is below 1 mm/s): how far a coasting vehicle's velocity
-    turned (erratum 3 of the README)."""
+    turned (erratum 3 of docs/errata.md)."""
     v0, v1 = track.qdot[0, :2], track.qdot[-1, :2]
     if min(np.hypot(*v0), np.hypot(*v1)) < 1e-3:
         return None

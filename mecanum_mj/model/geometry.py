@@ -7,8 +7,9 @@ Wheel frame {W} (every wheel alike): origin at the wheel centre, x along the out
 Roller k sits at wheel angle beta_k = phase + 2 pi k / n: its centre is
 Rx(beta_k) (0, 0, -e), e = r - rho_mid, and its axis is Rx(beta_k) u_b with
 u_b = (cos gamma, s sin gamma, 0) the axis of the roller at the bottom; the handedness
-s = -1 on wheels 1 and 3 and +1 on wheels 2 and 4 gives the ground-contact axes of
-the README's conventions ((1,-1)/sqrt2 on wheels 1, 3 and (1,1)/sqrt2 on wheels 2, 4 in {R}).
+s = -1 on wheels 1 and 3 and +1 on wheels 2 and 4 gives the ground-contact axes of the
+conventions of docs/errata.md ((1,-1)/sqrt2 on wheels 1, 3 and (1,1)/sqrt2 on wheels 2, 4 in
+{R}).
 The builder takes s from ``VehicleParams.handedness`` (``x`` layout: the opposite signs).
 
 The rollers' surface is the exact profile of :mod:`analytic.core.rollers` (Gfrerrer 2008),

@@ -2,9 +2,9 @@
 
 Body tree: ``chassis`` (free joint ``root``; frame origin at the geometric centre G at
 wheel-axle height) -> four ``<wheel>_wheel`` hub bodies on hinges about the outward axle
-(positive clockwise looking outward, README conventions) -> ``n`` passive ``<wheel>_roller_kk``
-bodies on hinges about their own axes. The rollers touch the floor only, through one
-explicit ``<pair>`` each (:func:`add_floor_pairs`): every vehicle geom has contype =
+(positive clockwise looking outward, the conventions of docs/errata.md) -> ``n`` passive
+``<wheel>_roller_kk`` bodies on hinges about their own axes. The rollers touch the floor only,
+through one explicit ``<pair>`` each (:func:`add_floor_pairs`): every vehicle geom has contype =
 conaffinity = 0, so the broadphase pairs it with nothing. The floor has contype =
 conaffinity = :data:`FLOOR_CONTYPE`, MuJoCo's default bit, so a body a user adds with
 default geoms rests on it (and passes through the vehicle).

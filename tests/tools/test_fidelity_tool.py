@@ -1,5 +1,5 @@
-"""The fidelity tool that produces the README's preset and energy tables runs and books
-what it says: errors, halving change, difference from reference, dissipation, cost."""
+"""The fidelity tool that produces the preset and energy tables of docs/contact_model.md runs
+and books what it says: errors, halving change, difference from reference, dissipation, cost."""
 
 from __future__ import annotations
 

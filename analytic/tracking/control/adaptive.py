@@ -1,64 +1,6 @@
-r"""A backstepping adaptive tracking law with nonlinear damping and sigma-modification.
-
-The structure is Lin & Shih's (2013): backstepping on the pose error through a
-virtual velocity, a parameter update from a Lyapunov function, a nonlinear damping term
-against what the parameters cannot express, and sigma-modification to keep the estimates
-bounded. It is derived here on the robot-frame reduced model of :mod:`analytic.reduced.dynamics`,
-which covers every form of :data:`analytic.FORMS`.
-
-**Model, linear in the parameters.** Eq. (2R) reads M nudot + Lambda(M_rot nu) nu =
-J^T (tau - tau_f) with the skew matrix Lambda(p) = [[0, 0, -p_v], [0, 0, p_u],
-[p_v, -p_u, 0]] (so c(nu) = Lambda(M_rot nu) nu and z^T Lambda(p) z = 0 for every z). The
-unknowns are theta = (m, I, e_x, e_y, tau_c): the rigid mass m = m_b + 4 m_w, the yaw
-entry I = M_33, the eccentricity moments e_x = M_23 = m_b d_x, e_y = -M_13 = m_b d_y, and a
-common axle friction torque tau_c = r f. Then M = M_0 + sum_k theta_k E_k and
-M_rot = M_rot,0 + sum_k theta_k E_k with E_m = diag(1, 1, 0), E_I = diag(0, 0, 1),
-E_ex = e_2 e_3^T + e_3 e_2^T, E_ey = -(e_1 e_3^T + e_3 e_1^T); M_0 and M_rot,0 (the wheel
-and roller spin inertias, known from the design form) are what is left. (M_rot,33 never
-enters Lambda.) The friction torque is tau_f = tau_c sgn(J nu); the regressor uses the
-smooth s = tanh(J nu_r / phidot_eps) of the virtual wheel speeds J nu_r (step 1) instead:
-starting from rest, the measured wheel speeds are 0 and would compensate no friction until
-the error has grown, and near tracking nu_r = nu - z; the difference is part of d below.
-
-**Step 1 (kinematics).** With the pose error e = q - q_d (heading wrapped) and
-qdot = R^T nu, choose the virtual velocity nu_r = R (qdot_d - Lambda_1 e); with
-z = nu - nu_r this gives edot = -Lambda_1 e + R^T z.
-
-**Step 2 (dynamics).** M zdot = J^T tau - Lambda(p) z - (Y theta + Y_0) - d with
-p = M_rot nu, the regressor Y = [E_k nudot_r + Lambda(E_k nu) nu_r | J^T s] (3 x 5),
-Y_0 = M_0 nudot_r + Lambda(M_rot,0 nu) nu_r, nudot_r = R (qddot_d - Lambda_1 edot)
-+ w (nu_r,v, -nu_r,u, 0) (the rate of R), and d what the model
-misses (the sign smoothing, another form's terms, the hold). The law is::
-
-    J^T tau = F = Y theta^ + Y_0 - K_2 z - R K_e e - kappa Ybar Ybar^T z,   tau = P F,
-    theta^_k = s_k vartheta^_k,   vartheta^dot = -Gamma (Ybar^T z + sigma (vartheta^ - vartheta_0)),
-
-in the relative parameters vartheta = theta / s (s_k the design values; for friction
-``friction_scale`` when the design has none), with Ybar = Y diag(s) (generalized force per
-unit relative error) and vartheta_0 = theta_0 / s the design.
-
-**Lyapunov argument.** V = 1/2 e^T K_e e + 1/2 z^T M z + 1/2 vtilde^T Gamma^-1 vtilde,
-vtilde = vartheta^ - vartheta. M is constant and z^T Lambda z = 0, so along solutions
-
-    Vdot = -e^T K_e Lambda_1 e + e^T K_e R^T z - z^T R K_e e - z^T K_2 z + z^T Ybar vtilde
-           - kappa |Ybar^T z|^2 + z^T d - vtilde^T (Ybar^T z + sigma (vartheta^ - vartheta_0))
-         = -e^T K_e Lambda_1 e - z^T K_2 z - kappa |Ybar^T z|^2 + z^T d
-           - sigma vtilde^T (vtilde + vartheta - vartheta_0).
-
-The cross terms cancel (the role of R K_e e in F), and the update cancels z^T Ybar vtilde.
-With d = Ybar delta + d_1 (a parameter-shaped mismatch plus a bounded rest), Young's
-inequality gives z^T Ybar delta - kappa |Ybar^T z|^2 <= |delta|^2 / (4 kappa) (the nonlinear
-damping's job), -z^T K_2 z / 2 + z^T d_1 <= |d_1|^2 / (2 k_min) with k_min the smallest
-entry of K_2, and -sigma vtilde^T (vtilde + vartheta - vartheta_0) <= -sigma/2 |vtilde|^2
-+ sigma/2 |vartheta - vartheta_0|^2 (sigma-modification's), so Vdot <= -c V + beta: e, z and vtilde
-are uniformly ultimately bounded, for any bounded model error. With d = 0 and sigma = 0,
-Vdot <= -e^T K_e Lambda_1 e - z^T K_2 z <= 0: e, z -> 0 (Barbalat), and where Ybar is
-persistently exciting vtilde -> 0, the estimates converge to the plant's parameters; a
-small sigma biases them towards the design by about sigma / (Gamma-weighted excitation).
-
-**Discrete form.** At each sample the law uses the current estimates, which are then
-advanced by one forward-Euler step of the update over the control period.
-"""
+"""A backstepping adaptive tracking law with nonlinear damping and sigma-modification, after
+Lin & Shih (2013), on the robot-frame reduced model (derivation: ``docs/tracking.md``,
+"The adaptive law")."""
 
 from __future__ import annotations
 

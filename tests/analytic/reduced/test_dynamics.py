@@ -131,7 +131,7 @@ def test_yaw_inertia_values() -> None:
                                   + 4 * p.I_w * (p.a + p.b) ** 2 / p.r**2, rel=1e-14)
     # Erratum 2: the difference is 4 m_w ((a+b)^2 - l^2) - 4 I_wz = 8 m_w a b - 4 I_wz.
     assert ls - exact == pytest.approx(8 * p.m_w * p.a * p.b - 4 * p.I_wz, rel=1e-12)
-    # Lin & Shih's m33 is about 9 % too high for the seed's numbers (README, erratum 2).
+    # Lin & Shih's m33 is about 9 % too high for the seed's numbers (docs/errata.md, erratum 2).
     assert 0.09 < ls / exact - 1 < 0.10
 
 

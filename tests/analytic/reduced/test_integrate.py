@@ -79,7 +79,7 @@ def test_coasting_spin_and_translate() -> None:
     np.testing.assert_allclose(co.q[:, :2], pos, rtol=0, atol=1e-9)
     np.testing.assert_allclose(co.q[:, 2], 2.0 * t, rtol=0, atol=1e-11)
     turned = math.degrees(math.atan2(co.qdot[-1, 1], co.qdot[-1, 0]))
-    # The README: the velocity turns by about 32 degrees.
+    # docs/trust.md, coasting: the velocity turns by about 32 degrees.
     assert 31.5 < turned < 32.5
 
 

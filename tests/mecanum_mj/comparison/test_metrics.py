@@ -164,7 +164,7 @@ def test_forward_mode_contact_close_to_reduced(north):
 
 
 def test_coasting_contact_model_turns_its_velocity_like_the_gyroscopic_term():
-    # Erratum 3 of the README: coasting from 1 m/s forward at 2 rad/s for 3 s, the velocity
+    # Erratum 3 of docs/errata.md: coasting from 1 m/s forward at 2 rad/s for 3 s, the velocity
     # turns by about 32 degrees with the gyroscopic term and not at all without it. The
     # contact model, which knows nothing of either form, is the judge.
     c = compare(VehicleParams(), FAST, scenarios.coast(), budget=False)

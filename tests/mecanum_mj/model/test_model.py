@@ -64,7 +64,7 @@ def _reduced_kinetic_energy(params: VehicleParams, contact: ContactParams,
     """Rigid and contact-roller parts of the corrected model's kinetic energy [J].
 
     Rigid part: 1/2 qdot^T (M + I_w J^T J) qdot, M = diag(m_b + 4 m_w, same,
-    I_b + 4 m_w l^2 + 4 I_wz) (erratum 2 of the README, no CoM offset), J from Eq. 1 at
+    I_b + 4 m_w l^2 + 4 I_wz) (erratum 2 of docs/errata.md, no CoM offset), J from Eq. 1 at
     theta = 0. Roller part: each contact roller (at the bottom, psi = 0) spins at
     omega = v_h . (u x z) / rho_mid so its contact point does not slip; its extra energy
     is A omega (u . Omega_wheel) + A omega^2 / 2.

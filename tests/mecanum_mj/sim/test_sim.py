@@ -17,7 +17,7 @@ from mecanum_mj.sim import initial_data, model_index, rollout_contact, simulate_
 P = VehicleParams()
 C = FAST.replace(settle_time=0.1)
 
-# Table 2 with the rotation rows as Eq. 1 has them (erratum 6 of the README): direction in {R}
+# Table 2 with the rotation rows as Eq. 1 has them (erratum 6 of docs/errata.md): direction in {R}
 MODES = {
     "N": ((-1, 1, 1, -1), (0, 1, 0)), "S": ((1, -1, -1, 1), (0, -1, 0)),
     "E": ((1, 1, -1, -1), (1, 0, 0)), "W": ((-1, -1, 1, 1), (-1, 0, 0)),
