@@ -26,7 +26,7 @@ PAGES = (README, *sorted((ROOT / "docs").glob("*.md")))
 
 SHELL = ("sh", "bash", "shell")
 """Info strings of the blocks whose lines are shell commands."""
-NOT_RUN = ("text", "toml")
+NOT_RUN = ("text", "toml", "json")
 """Info strings of the blocks shown only (equations, schemas, file examples)."""
 
 
