@@ -26,8 +26,7 @@ from mecanum_mj.lifecycle import run_command
 FILES = ("summary.json", "results.csv")
 """The files compared, wherever they lie under the two folders."""
 
-RECORDED = ("provenance", "versions", "versions_id", "version_sets", "commit", "platform",
-            "elapsed", "wall", "seconds", "created", "output", "out", "path")
+RECORDED = ("provenance", "versions_id", "version_sets", "wall_s")
 """Keys (and CSV columns) that record how or where a run was made, not what it computed:
 compared as present, not by value."""
 
@@ -36,7 +35,7 @@ def _leaves(value: Any, key: str = "") -> Iterator[tuple[str, Any]]:
     """(dotted key, leaf) of a JSON value, skipping :data:`RECORDED` subtrees."""
     if isinstance(value, dict):
         for k, v in value.items():
-            if k in RECORDED or any(k.endswith("_" + r) for r in ("seconds", "elapsed")):
+            if k in RECORDED:
                 continue
             yield from _leaves(v, f"{key}.{k}" if key else k)
     elif isinstance(value, list):
