@@ -14,6 +14,7 @@ from analytic.core.params import NUM_WHEELS
 from analytic.finite_rollers.contact import contact_terms
 from analytic.finite_rollers.model import FiniteRollerModel
 from analytic.reduced.dynamics import coadjoint
+from analytic.reduced.dynamics import friction_system as reduced_friction_system
 
 
 @dataclasses.dataclass
@@ -192,14 +193,8 @@ class Torques:
 
 
 def friction_system(model: FiniteRollerModel, kin: Kinematics) -> FrictionSystem:
-    J, M = kin.J, kin.M_e
-    G = np.linalg.solve(M, np.swapaxes(J, 1, 2))
-    gram = np.einsum("kia,kib->kab", J, J)
-    P = np.swapaxes(np.linalg.solve(gram, np.swapaxes(J, 1, 2)), 1, 2)
-    null = np.stack([(-1.0) ** j * np.linalg.det(np.delete(J, j, axis=1))
-                     for j in range(NUM_WHEELS)], axis=-1)
-    null /= np.linalg.norm(null, axis=1, keepdims=True)
-    K = J.shape[0]
-    A = np.einsum("kia,kaj->kij", J, G)
-    return FrictionSystem(J=J, M=M, G=G, A=0.5 * (A + np.swapaxes(A, 1, 2)), P=P, null=null,
-                          limit=np.broadcast_to(model.friction, (K, NUM_WHEELS)).copy())
+    """The friction update's matrices at the configuration ``kin`` (K vehicles):
+    :func:`analytic.reduced.dynamics.friction_system` of J and the effective mass M_e."""
+    K = kin.J.shape[0]
+    return reduced_friction_system(kin.J, kin.M_e,
+                                   np.broadcast_to(model.friction, (K, NUM_WHEELS)).copy())

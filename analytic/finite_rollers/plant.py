@@ -1,5 +1,5 @@
 """One finite-roller vehicle advanced step by step under held wheel torques: the plant of a
-closed loop."""
+closed loop (:class:`analytic.tracking.plant.Plant`)."""
 
 from __future__ import annotations
 
@@ -8,21 +8,30 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from analytic.core.bounds import check_steps
-from analytic.core.errors import ParameterError, is_integer
+from analytic.core.bounds import check_more_steps
+from analytic.core.errors import ParameterError
 from analytic.core.forcing import Forcing
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.finite_rollers.contact import check_roller_phases
 from analytic.finite_rollers.dynamics import kinematics
-from analytic.finite_rollers.model import RollerSpinStart, finite_roller_model
+from analytic.finite_rollers.model import (
+    LIMIT_FORM,
+    MODEL_NAME,
+    RollerSpinStart,
+    finite_roller_model,
+)
 from analytic.finite_rollers.run import DEFAULT_DT, MAX_DT, start_integrator
 from analytic.reduced.integrate import batch_vectors
+from analytic.reduced.trajectory import Trajectory
 
 
 class FiniteRollerPlant:
     """One finite-roller vehicle advanced step by step under held wheel torques (a
     zero-order hold): the model of :func:`simulate_finite_rollers` for a closed loop, whose
     torques depend on the state.
+
+    Its samples (:meth:`samples`) are a squeezed :class:`Trajectory` with the wheel angles
+    and speeds, its form :data:`LIMIT_FORM` as :func:`simulate_finite_rollers` gives.
 
     Args:
       params: The vehicle.
@@ -49,24 +58,39 @@ class FiniteRollerPlant:
         self._forcing = Forcing(lambda t: self._held)
         self.reset(np.zeros(3), np.zeros(3))
 
+    @property
+    def name(self) -> str:
+        """:data:`analytic.finite_rollers.MODEL_NAME`."""
+        return MODEL_NAME
+
     def reset(self, q0: npt.ArrayLike, qdot0: npt.ArrayLike) -> None:
         """Put the vehicle at pose q0 (3,) with inertial velocity qdot0 (3,) at t = 0, its
-        wheel angles 0."""
+        wheel angles 0, and forget the samples."""
         q = batch_vectors("q0", q0, 3).reshape(1, 3).astype(float)
         qd = batch_vectors("qdot0", qdot0, 3).reshape(1, 3).astype(float)
-        self._integ = start_integrator(self.model, q, qd, np.zeros((1, NUM_WHEELS)), self._phases,
-                             self._roller_spin, self._forcing)
+        self._integ = start_integrator(self.model, q, qd, np.zeros((1, NUM_WHEELS)),
+                                       self._phases, self._roller_spin, self._forcing)
         self.t = 0.0
+        self._steps = 0
+        self._held = np.zeros(NUM_WHEELS)
+        self._samples: list[tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                  np.ndarray]] = []
 
     def advance(self, tau: npt.ArrayLike, steps: int) -> None:
-        """Hold wheel torques ``tau`` (4,) [N m] for ``steps`` steps of ``dt``."""
-        if not is_integer(steps) or steps < 0:
-            raise ParameterError("steps", steps, "must be an integer >= 0")
-        check_steps("steps", steps, steps * self.dt, self.dt)
+        """Record a sample, then hold wheel torques ``tau`` (4,) [N m] for ``steps`` steps of
+        ``dt``.
+
+        Raises:
+          ParameterError: bad torques, or more than :data:`analytic.core.bounds.MAX_STEPS`
+            steps since :meth:`reset`.
+        """
         held = np.asarray(tau, dtype=float)
         if held.shape != (NUM_WHEELS,) or not np.all(np.isfinite(held)):
             raise ParameterError("tau", held, f"must be {NUM_WHEELS} finite torques [N m]")
+        check_more_steps("steps", self._steps, steps)
+        self._steps += int(steps)
         self._held = held.copy()
+        self._samples.append(self._sample())
         grid = np.broadcast_to(held, (1, NUM_WHEELS))
         with np.errstate(over="ignore", invalid="ignore"):
             for _ in range(int(steps)):
@@ -88,3 +112,20 @@ class FiniteRollerPlant:
         st = self._integ.state
         kin, _ = kinematics(self.model, st.phi + self._integ.rollers.offset, st.nu)
         return st.phi[0].copy(), kin.phidot[0].copy()
+
+    def _sample(self) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                               np.ndarray]:
+        """(t, state (6,), nu (3,), phi (4,), phidot (4,), held tau (4,)) now."""
+        phi, phidot = self.wheels
+        return (self.t, self.state, self._integ.state.nu[0].copy(), phi, phidot,
+                self._held.copy())
+
+    def samples(self) -> Trajectory:
+        """The sample of every :meth:`advance` since :meth:`reset`, then the current state
+        (the torques held last repeated there), as a squeezed :class:`Trajectory`."""
+        t, state, nu, phi, phidot, tau = (np.array([s[i] for s in [*self._samples,
+                                                                   self._sample()]])
+                                          for i in range(6))
+        return Trajectory(t=t, q=state[:, :3], qdot=state[:, 3:], nu=nu, phi=phi,
+                          phidot=phidot, tau=tau, forms=(LIMIT_FORM,),
+                          params=(self.model.params,), dt=self.dt)

@@ -23,7 +23,7 @@ from analytic.finite_rollers.model import (
     RollerSpinStart,
     finite_roller_model,
 )
-from analytic.reduced.integrate import batch_vectors, broadcast_batch, step_count
+from analytic.reduced.integrate import batch_inputs, step_count
 from analytic.reduced.trajectory import Trajectory
 
 
@@ -192,21 +192,12 @@ def simulate_finite_rollers(
     if not isinstance(roller_spin, RollerSpinStart):
         raise ParameterError("roller_spin", roller_spin,
                              f"must be one of {', '.join(str(m) for m in RollerSpinStart)}")
-    q0a = batch_vectors("q0", q0, 3)
-    qd0a = batch_vectors("qdot0", qdot0, 3)
-    phi0a = batch_vectors("phi0", phi0, NUM_WHEELS)
     ph = check_roller_phases(params, np.zeros(NUM_WHEELS) if phases is None else phases)
     forcing = Forcing(torque)
-    B = broadcast_batch({"q0": q0a.shape[0] if q0a.ndim == 2 else None,
-                     "qdot0": qd0a.shape[0] if qd0a.ndim == 2 else None,
-                     "phi0": phi0a.shape[0] if phi0a.ndim == 2 else None,
-                     "phases": ph.shape[0] if ph.ndim == 2 else None,
-                     "torque": forcing.batch}, batch)
-    if squeeze and B != 1:
-        raise ParameterError("squeeze", squeeze, f"needs a single vehicle (batch is {B})")
-    q0a = np.array(np.broadcast_to(q0a, (B, 3)))
-    qd0a = np.broadcast_to(qd0a, (B, 3))
-    phi0a = np.array(np.broadcast_to(phi0a, (B, NUM_WHEELS)))
+    B, vec = batch_inputs({"q0": (q0, 3), "qdot0": (qdot0, 3), "phi0": (phi0, NUM_WHEELS)},
+                          {"phases": ph.shape[0] if ph.ndim == 2 else None,
+                           "torque": forcing.batch}, batch=batch, squeeze=squeeze)
+    q0a, qd0a, phi0a = np.array(vec["q0"]), vec["qdot0"], np.array(vec["phi0"])
     ph = np.broadcast_to(ph, (B, NUM_WHEELS))
     integ = start_integrator(model, q0a, qd0a, phi0a, ph, roller_spin, forcing)
     times = np.empty(2 * n_steps + 1)

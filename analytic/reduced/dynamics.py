@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from analytic.core.errors import ParameterError
+from analytic.core.friction import FrictionSystem
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.reduced.forms import ModelForm, get_form
 from analytic.reduced.kinematics import (
@@ -187,6 +188,41 @@ def structured_inverse(M: np.ndarray) -> np.ndarray:
     return out
 
 
+def friction_system(J: np.ndarray, M: np.ndarray, limit: np.ndarray, *,
+                    M_inv: np.ndarray | None = None, gram: np.ndarray | None = None,
+                    null: np.ndarray | None = None) -> FrictionSystem:
+    """The matrices of the friction update (:class:`analytic.core.friction.FrictionSystem`)
+    of B vehicles with wheel Jacobians J (B, 4, 3) and generalized masses M (B, 3, 3).
+
+    G = M^-1 J^T (B, 3, 4), A = J G symmetrised (B, 4, 4), P = J (J^T J)^-1 (B, 4, 3) (J / diag
+    when every J^T J is diagonal, as for the named layouts: exact) and the unit null vector n
+    of J^T (B, 4) (signed cofactors of J, normalised).
+
+    Args:
+      J, M: As above.
+      limit: Axle friction torques r f_i, (B, 4) [N m].
+      M_inv: M^-1 when known exactly (:func:`structured_inverse`); else M is solved.
+      gram: J^T J when known exactly (:func:`analytic.reduced.kinematics.jacobian_gram`).
+      null: n when known exactly (:func:`analytic.reduced.kinematics.internal_mode`).
+    """
+    Jt = np.swapaxes(J, 1, 2)
+    G = np.linalg.solve(M, Jt) if M_inv is None else M_inv @ Jt
+    if gram is None:
+        gram = np.einsum("kia,kib->kab", J, J)
+    off = ~np.eye(3, dtype=bool)
+    if np.all(gram[:, off] == 0.0):
+        P = J / np.diagonal(gram, axis1=1, axis2=2)[:, None, :]
+    else:
+        P = np.swapaxes(np.linalg.solve(gram, Jt), 1, 2)
+    if null is None:
+        null = np.stack([(-1.0) ** j * np.linalg.det(np.delete(J, j, axis=1))
+                         for j in range(NUM_WHEELS)], axis=-1)
+        null = null / np.linalg.norm(null, axis=1, keepdims=True)
+    A = J @ G
+    return FrictionSystem(J=J, M=M, G=G, A=0.5 * (A + np.swapaxes(A, 1, 2)), P=P, null=null,
+                          limit=np.asarray(limit, dtype=float))
+
+
 @functools.lru_cache(maxsize=256)
 def _body_model(params: VehicleParams, form: ModelForm) -> BodyModel:
     scale = lateral_scale(params) if form.roller_kinematics else 1.0
@@ -200,14 +236,11 @@ def _body_model(params: VehicleParams, form: ModelForm) -> BodyModel:
                  else averaged_roller_spin_mass(params))
     M_rot = M_rb if form.gyroscopic else M
     M_inv = structured_inverse(M)
-    G = M_inv @ J.T
-    A = J @ G
-    diagonal = np.all(gram[~np.eye(3, dtype=bool)] == 0.0)
-    P = J / np.diag(gram) if diagonal else np.linalg.solve(gram, J.T).T
-    null = internal_mode(params, lateral_scale=scale)
     friction = params.r * np.asarray(params.f, dtype=float)
+    fs = friction_system(J[None], M[None], friction[None], M_inv=M_inv[None], gram=gram[None],
+                         null=internal_mode(params, lateral_scale=scale)[None])
     return BodyModel(params=params, form=form, J=J, M=M, M_rot=M_rot.copy(), M_inv=M_inv,
-                     friction=friction, G=G, A=0.5 * (A + A.T), P=P, null=null)
+                     friction=friction, G=fs.G[0], A=fs.A[0], P=fs.P[0], null=fs.null[0])
 
 
 def body_model(params: VehicleParams, form: str | ModelForm = "corrected") -> BodyModel:
@@ -315,3 +348,4 @@ def inertial_acceleration(model: BodyModel, q: npt.ArrayLike, qdot: npt.ArrayLik
         t = t - model.friction * np.sign(phidot)
     force = np.einsum("...ji,...j->...i", J_in, t)
     return np.linalg.solve(M_in, (force - c_hol - c_con)[..., None])[..., 0]
+

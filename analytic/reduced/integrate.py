@@ -12,7 +12,8 @@ M^-1 is computed once per vehicle, so a step needs no linear solve; every right-
 a polynomial, so it needs no trigonometry either (z is integrated, not renormalised: it stays
 unit to RK4 accuracy, and the output qdot = R^T nu uses it). The torques and a_F are
 tabulated per block of steps (:mod:`analytic.core.forcing`) and the step is straight-line code for
-the coefficient pattern (:mod:`analytic.reduced.rk4`).
+the coefficient pattern (:mod:`analytic.reduced.rk4`), taken by the one step of the reduced
+model, :class:`analytic.reduced.stepper.ReducedStepper`.
 
 Why classic RK4: the smooth dynamics is not stiff (its only time scales are the torque
 profile's and the rotation's), order 4 with 4 stages is the cheapest accuracy per right-hand
@@ -28,47 +29,23 @@ and ends a step exactly at rest keeps its pose exactly.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from analytic.core.bounds import check_steps
-from analytic.core.coefficients import Row, column, nonzero_terms
-from analytic.core.errors import (
-    ParameterError,
-    SimulationError,
-    float_array,
-    is_integer,
-    keywords_checked,
-)
+from analytic.core.coefficients import column
+from analytic.core.errors import ParameterError, float_array, is_integer, keywords_checked
 from analytic.core.forcing import Forcing, TorqueInput
-from analytic.core.friction import FrictionSystem, friction_update
 from analytic.core.params import NUM_WHEELS, VehicleParams
-from analytic.reduced.dynamics import BodyModel, body_model
+from analytic.reduced.dynamics import body_model
 from analytic.reduced.forms import FORMS, ModelForm, get_form
-from analytic.reduced.rk4 import make_stepper
+from analytic.reduced.stepper import RECORD_ROWS, ReducedStepper
 from analytic.reduced.trajectory import Trajectory
 
-__all__ = ["FORMS", "TorqueInput", "simulate"]
-
-_MAX_SPEED = 1e6
-"""|u|, |v| [m/s] or |w| [rad/s] beyond which a run counts as diverged."""
-
-
-def _quadratic_coefficients(model: BodyModel) -> np.ndarray:
-    """Q (3, 6) with -M^-1 c(nu) = Q (uu, uv, uw, vv, vw, ww) for p = M_rot nu.
-
-    With M_rot = [[a, b, d], [b, e, f], [d, f, g]]: c_u = -b uw - e vw - f ww,
-    c_v = a uw + b vw + d ww, c_w = b uu + (e - a) uv + f uw - b vv - d vw.
-    """
-    (a, b, d), (_, e, f), _ = model.M_rot
-    C = np.array([[0.0, 0.0, -b, 0.0, -e, -f],
-                  [0.0, 0.0, a, 0.0, b, d],
-                  [b, e - a, f, -b, -d, 0.0]])
-    return -(model.M_inv @ C)
-
+__all__ = ["FORMS", "TorqueInput", "batch_inputs", "simulate"]
 
 def _as_list(name: str, value: Any, kind: type, convert: Callable[[Any], Any]) -> list[Any]:
     if isinstance(value, (kind, str)):
@@ -116,6 +93,33 @@ def broadcast_batch(sizes: dict[str, int | None], batch: int | None) -> int:
         raise ParameterError("batch", desc, "all batched inputs must have the same length "
                              "(or length 1)")
     return values.pop() if values else 1
+
+
+def batch_inputs(vectors: Mapping[str, tuple[npt.ArrayLike | None, int]],
+                 lengths: Mapping[str, int | None], *, batch: int | None,
+                 squeeze: bool) -> tuple[int, dict[str, np.ndarray]]:
+    """The batch size B of a batched run and its per-vehicle vectors broadcast to B.
+
+    Args:
+      vectors: name -> (value, width): each checked by :func:`batch_vectors` ((width,) or
+        (batch, width), finite; None for zeros).
+      lengths: name -> the batch length of the other batched inputs (None or 1: shared).
+      batch: Force B copies (:func:`broadcast_batch`).
+      squeeze: Whether the caller drops the batch axis (then B must be 1).
+
+    Returns:
+      (B, name -> the vector as a read-only view of shape (B, width)).
+
+    Raises:
+      ParameterError: a bad vector, lengths that disagree, or ``squeeze`` with B != 1.
+    """
+    checked = {name: batch_vectors(name, value, width)
+               for name, (value, width) in vectors.items()}
+    B = broadcast_batch({**lengths, **{name: arr.shape[0] if arr.ndim == 2 else None
+                                       for name, arr in checked.items()}}, batch)
+    if squeeze and B != 1:
+        raise ParameterError("squeeze", squeeze, f"needs a single vehicle (batch is {B})")
+    return B, {name: np.broadcast_to(arr, (B, arr.shape[-1])) for name, arr in checked.items()}
 
 
 def step_count(t_end: float, dt: float, decimation: int) -> int:
@@ -189,26 +193,19 @@ def simulate(
     n_steps = step_count(t_end, dt, decimation)
     plist = _as_list("params", params, VehicleParams, _params)
     flist = _as_list("form", form, ModelForm, get_form)
-    q0a = batch_vectors("q0", q0, 3)
-    qd0a = batch_vectors("qdot0", qdot0, 3)
-    phi0a = batch_vectors("phi0", phi0, NUM_WHEELS)
     tq = Forcing(torque)
-    B = broadcast_batch({"params": len(plist), "form": len(flist),
-                          "q0": q0a.shape[0] if q0a.ndim == 2 else None,
-                          "qdot0": qd0a.shape[0] if qd0a.ndim == 2 else None,
-                          "phi0": phi0a.shape[0] if phi0a.ndim == 2 else None,
-                          "torque": tq.batch}, batch)
-    if squeeze and B != 1:
-        raise ParameterError("squeeze", squeeze, f"needs a single vehicle (batch is {B})")
+    B, vec = batch_inputs({"q0": (q0, 3), "qdot0": (qdot0, 3), "phi0": (phi0, NUM_WHEELS)},
+                          {"params": len(plist), "form": len(flist), "torque": tq.batch},
+                          batch=batch, squeeze=squeeze)
+    q0a, qd0a, phi0a = vec["q0"], vec["qdot0"], vec["phi0"]
     plist = plist * B if len(plist) == 1 else plist
     flist = flist * B if len(flist) == 1 else flist
     models = [body_model(p, f) for p, f in zip(plist, flist, strict=True)]
-    q0a = np.broadcast_to(q0a, (B, 3))
-    qd0a = np.broadcast_to(qd0a, (B, 3))
-    phi0a = np.broadcast_to(phi0a, (B, NUM_WHEELS))
+    stepper = ReducedStepper(models, float(dt))
     with np.errstate(over="ignore", invalid="ignore"):  # non-finite states are checked
-        rec = _integrate(models, tq, q0a, qd0a, n_steps, float(dt), decimation, progress)
-    return _trajectory(rec, models, q0a, phi0a, n_steps, float(dt), decimation, squeeze)
+        rec = _integrate(stepper, tq, q0a, qd0a, n_steps, decimation, progress)
+    t = (np.arange(n_steps // decimation + 1) * decimation) * float(dt)
+    return stepper.trajectory(rec, q0a, phi0a, t, squeeze=squeeze)
 
 
 _BLOCK_VALUES = 1 << 22
@@ -219,42 +216,14 @@ PROGRESS_INTERVAL = 0.1
 """Simulated time between calls of ``simulate``'s ``progress`` callback [s]."""
 
 
-def _integrate(models: list[BodyModel], tq: Forcing, q0: np.ndarray, qdot0: np.ndarray,
-               n_steps: int, h: float, decimation: int,
+def _integrate(stepper: ReducedStepper, tq: Forcing, q0: np.ndarray, qdot0: np.ndarray,
+               n_steps: int, decimation: int,
                progress: Callable[[float], None] | None = None) -> np.ndarray:
-    """Run RK4 (+ friction); returns the records (14, T, B): u, v, w, z_x, z_y, x, y,
-    theta, s_u, s_v, tau_1..4."""
-    B = len(models)
-    G = np.stack([m.G for m in models])
-    Q = np.stack([_quadratic_coefficients(m) for m in models])
-    quad_terms = nonzero_terms(Q)
-
-    step = make_stepper(h, quad_terms)
-
-    limits = np.stack([m.friction for m in models])
-    fric = None
-    if np.any(limits > 0):
-        fric = FrictionSystem(J=np.stack([m.J for m in models]),
-                              M=np.stack([m.M for m in models]), G=G,
-                              A=np.stack([m.A for m in models]),
-                              P=np.stack([m.P for m in models]),
-                              null=np.stack([m.null for m in models]), limit=limits)
-
-    th0 = q0[:, 2]
-    nu0 = np.empty((B, 3))
-    z0 = np.empty((B, 2))
-    for b in range(B):
-        c, s = math.cos(th0[b]), math.sin(th0[b])
-        z0[b] = (c, s)
-        nu0[b] = (c * qdot0[b, 0] + s * qdot0[b, 1], -s * qdot0[b, 0] + c * qdot0[b, 1],
-                  qdot0[b, 2])
-
-    def row(values: np.ndarray) -> Row:
-        return float(values[0]) if B == 1 else np.array(values, dtype=float)
-
-    state = (row(nu0[:, 0]), row(nu0[:, 1]), row(nu0[:, 2]), row(z0[:, 0]), row(z0[:, 1]),
-             row(q0[:, 0]), row(q0[:, 1]), row(th0), row(np.zeros(B)), row(np.zeros(B)))
-    rec = np.empty((14, n_steps // decimation + 1, B))
+    """Run ``stepper`` from q0, qdot0 (B, 3); returns the records
+    (:meth:`ReducedStepper.record`, shape (14, T, B))."""
+    B, h, G = stepper.batch, stepper.h, stepper.G
+    state = stepper.start(q0, qdot0)
+    rec = np.empty((RECORD_ROWS, n_steps // decimation + 1, B))
     t_batch = 1 if tq.batch is None else B
     f_batch = B if t_batch > 1 or any(not isinstance(column(G[:, j, i]), float)
                                       for j in range(3) for i in range(NUM_WHEELS)) else 1
@@ -272,98 +241,13 @@ def _integrate(models: list[BodyModel], tq: Forcing, q0: np.ndarray, qdot0: np.n
         for s in range(ns):
             n = start + s
             if n % decimation == 0:
-                _record(rec, n // decimation, state, tau[(s - first) // decimation], models,
-                        n * h)
-            new = step(state, forces[2 * s], forces[2 * s + 1], forces[2 * s + 2])
-            if fric is not None:
-                new = _apply_friction(fric, new, state, h, (n + 1) * h, B)
-            if not _finite(new[0], new[1], new[2]):
-                _raise_nonfinite(models, new[:3], (n + 1) * h, B)
-            state = new
+                stepper.record(rec, n // decimation, state, tau[(s - first) // decimation])
+            state = stepper.step(state, forces[2 * s], forces[2 * s + 1], forces[2 * s + 2],
+                                 (n + 1) * h)
             if progress is not None and (n + 1) % report == 0:
                 progress((n + 1) * h)
     # The last block always records its end, t_end (decimation divides n_steps).
-    _record(rec, n_steps // decimation, state, tau[-1], models, n_steps * h)
+    stepper.record(rec, n_steps // decimation, state, tau[-1])
     if progress is not None:
         progress(n_steps * h)
     return rec
-
-
-def _finite(u: Row, v: Row, w: Row) -> bool:
-    """True when every u, v, w is finite (a sum of squares is inf or nan otherwise)."""
-    if isinstance(u, float) and isinstance(v, float) and isinstance(w, float):
-        return math.isfinite(u + v + w)
-    return math.isfinite(float(np.dot(u, u) + np.dot(v, v) + np.dot(w, w)))
-
-
-def _record(rec: np.ndarray, k: int, state: tuple[Row, ...], tau: np.ndarray,
-            models: list[BodyModel], time: float) -> None:
-    """Store sample k (and check for divergence)."""
-    for idx, val in enumerate(state):
-        rec[idx, k] = val
-    rec[10:14, k] = tau
-    nu = rec[0:3, k]
-    if not np.all(np.abs(nu) <= _MAX_SPEED):
-        bad = int(np.flatnonzero(~np.all(np.abs(nu) <= _MAX_SPEED, axis=0))[0])
-        raise SimulationError(
-            f"reduced model diverged at t = {time:.6g} s in vehicle {bad} "
-            f"({models[bad].form.name}): nu = {nu[:, bad].tolist()}")
-
-
-def _apply_friction(fric: FrictionSystem, state: tuple[Row, ...], before: tuple[Row, ...],
-                    h: float, time: float, B: int) -> tuple[Row, ...]:
-    """Friction update of the velocities of ``state`` (after a smooth step from
-    ``before``); the pose of a vehicle at rest before and after stays that of ``before``."""
-    nu_free = np.empty((B, 3))
-    old = np.empty((B, 3))
-    for j in range(3):
-        nu_free[:, j] = state[j]
-        old[:, j] = before[j]
-    new, _ = friction_update(fric, nu_free, h, time=time)
-    rest = np.all(old == 0.0, axis=1) & np.all(new == 0.0, axis=1)
-    nu_rows: tuple[Row, ...]
-    if B == 1:
-        nu_rows = tuple(float(new[0, j]) for j in range(3))
-        pose = before[3:] if rest[0] else state[3:]
-    else:
-        nu_rows = tuple(np.ascontiguousarray(new[:, j]) for j in range(3))
-        pose = (tuple(np.where(rest, po, p) for p, po in zip(state[3:], before[3:],
-                                                              strict=True))
-                if np.any(rest) else state[3:])
-    return (*nu_rows, *pose)
-
-
-def _raise_nonfinite(models: list[BodyModel], nu: tuple[Row, ...], time: float,
-                     B: int) -> None:
-    arr = np.empty((B, 3))
-    for j in range(3):
-        arr[:, j] = nu[j]
-    with np.errstate(invalid="ignore"):
-        bad_rows = ~np.all(np.abs(arr) <= _MAX_SPEED, axis=1)
-    bad = int(np.flatnonzero(bad_rows)[0]) if np.any(bad_rows) else 0
-    raise SimulationError(
-        f"reduced model state became non-finite at t = {time:.6g} s in vehicle {bad} "
-        f"({models[bad].form.name}): nu = {arr[bad].tolist()}")
-
-
-def _trajectory(rec: np.ndarray, models: list[BodyModel], q0: np.ndarray, phi0: np.ndarray,
-                n_steps: int, h: float, decimation: int, squeeze: bool) -> Trajectory:
-    u, v, w, zx, zy, x, y, th, su, sv = (rec[i].T for i in range(10))  # each (B, T)
-    tau = np.moveaxis(rec[10:14], 0, -1).transpose(1, 0, 2)  # (B, T, 4)
-    J = np.stack([m.J for m in models])  # (B, 4, 3)
-    sw = th - q0[:, 2:3]
-    phi = np.empty((*u.shape, NUM_WHEELS))
-    phidot = np.empty((*u.shape, NUM_WHEELS))
-    for i in range(NUM_WHEELS):
-        j0, j1, j2 = (J[:, i, k][:, None] for k in range(3))
-        phi[..., i] = phi0[:, i:i + 1] + (j0 * su + j1 * sv + j2 * sw)
-        phidot[..., i] = j0 * u + j1 * v + j2 * w
-    q = np.stack([x, y, th], axis=-1)
-    nu = np.stack([u, v, w], axis=-1)
-    qdot = np.stack([zx * u - zy * v, zy * u + zx * v, w], axis=-1)
-    t = (np.arange(n_steps // decimation + 1) * decimation) * h
-    arrays = {"q": q, "qdot": qdot, "nu": nu, "phi": phi, "phidot": phidot, "tau": tau}
-    if squeeze:
-        arrays = {k: a[0] for k, a in arrays.items()}
-    return Trajectory(t=t, **arrays, forms=tuple(m.form for m in models),
-                      params=tuple(m.params for m in models), dt=h)

@@ -1,32 +1,32 @@
 """A reduced-form vehicle stepped one control period at a time: the plant of a closed loop.
 
 :func:`analytic.simulate` integrates a whole run for known torques. A controller in the loop
-chooses the torques from the state it samples, so :class:`ReducedPlant` steps the same
-integrator (the RK4 step of :mod:`analytic.reduced.rk4` on the state (u, v, w, z_x, z_y, x, y,
-theta, s_u, s_v), then the implicit Coulomb update of :mod:`analytic.core.friction`) with the
-torques held constant over the steps it is asked for (a zero-order hold).
+chooses the torques from the state it samples, so :class:`ReducedPlant` takes the same step
+(:class:`analytic.reduced.stepper.ReducedStepper`: RK4, then the implicit Coulomb update)
+with the torques held constant over the steps it is asked for (a zero-order hold). It
+implements :class:`analytic.tracking.plant.Plant`.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import numpy.typing as npt
 
 from analytic.core.bounds import check_more_steps
-from analytic.core.coefficients import nonzero_terms
-from analytic.core.errors import ParameterError, SimulationError, check_positive
-from analytic.core.friction import FrictionSystem, friction_update
+from analytic.core.errors import ParameterError, check_positive
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.reduced.dynamics import BodyModel, body_model
 from analytic.reduced.forms import ModelForm
-from analytic.reduced.integrate import _quadratic_coefficients
-from analytic.reduced.rk4 import make_stepper
+from analytic.reduced.stepper import RECORD_ROWS, ReducedStepper, State
+from analytic.reduced.trajectory import Trajectory
 
 
 class ReducedPlant:
     """One vehicle of a reduced form, advanced under held wheel torques.
+
+    Held torques tau over n steps give the numbers of ``simulate(params, form, tau,
+    t_end=n dt, dt=dt, q0=q0, qdot0=qdot0)`` bit for bit; its samples
+    (:meth:`samples`) are a :class:`Trajectory` as ``simulate`` returns, wheel angles from 0.
 
     Args:
       params: The plant's vehicle (friction from its ``f``).
@@ -41,29 +41,29 @@ class ReducedPlant:
         check_positive("dt", dt, "s")
         self.model: BodyModel = body_model(params, form)
         self.dt = float(dt)
-        Q = _quadratic_coefficients(self.model)[None]
-        self._step = make_stepper(self.dt, nonzero_terms(Q))
-        m = self.model
-        self._friction = None
-        if np.any(m.friction > 0):
-            self._friction = FrictionSystem(J=m.J[None], M=m.M[None], G=m.G[None], A=m.A[None],
-                                            P=m.P[None], null=m.null[None],
-                                            limit=m.friction[None])
+        self._stepper = ReducedStepper([self.model], self.dt)
         self.reset(q0, qdot0)
+
+    @property
+    def name(self) -> str:
+        """The form's name."""
+        return self.model.form.name
 
     def reset(self, q0: npt.ArrayLike = (0.0, 0.0, 0.0),
               qdot0: npt.ArrayLike = (0.0, 0.0, 0.0)) -> None:
-        """Put the vehicle at pose q0 with inertial velocity qdot0, at t = 0."""
+        """Put the vehicle at pose q0 with inertial velocity qdot0, at t = 0, and forget the
+        samples."""
         q = np.asarray(q0, dtype=float)
         qd = np.asarray(qdot0, dtype=float)
         for name, arr in (("q0", q), ("qdot0", qd)):
             if arr.shape != (3,) or not np.all(np.isfinite(arr)):
                 raise ParameterError(name, arr.tolist(), "must be 3 finite numbers")
-        c, s = math.cos(q[2]), math.sin(q[2])
-        self._state: tuple[float, ...] = (
-            c * qd[0] + s * qd[1], -s * qd[0] + c * qd[1], float(qd[2]), c, s,
-            float(q[0]), float(q[1]), float(q[2]), 0.0, 0.0)
+        self._q0 = q.copy()
+        self._state: State = self._stepper.start(q[None], qd[None])
         self.steps = 0
+        self._times: list[float] = []
+        self._records: list[tuple[State, np.ndarray]] = []
+        self._held = np.zeros(NUM_WHEELS)
 
     @property
     def t(self) -> float:
@@ -92,29 +92,36 @@ class ReducedPlant:
         return np.concatenate([self.q, self.qdot])
 
     def advance(self, tau: npt.ArrayLike, steps: int = 1) -> None:
-        """Hold torques ``tau`` (4,) [N m] for ``steps`` integration steps.
+        """Record a sample, then hold torques ``tau`` (4,) [N m] for ``steps`` integration
+        steps.
 
         Raises:
           ParameterError: bad torques, or more than :data:`analytic.core.bounds.MAX_STEPS`
             steps since the last :meth:`reset`.
+          SimulationError: the state became non-finite or diverged.
         """
         t = np.asarray(tau, dtype=float)
         if t.shape != (NUM_WHEELS,) or not np.all(np.isfinite(t)):
             raise ParameterError("tau", t.tolist(), "must be 4 finite wheel torques [N m]")
         check_more_steps("steps", self.steps, steps)
-        force = (self.model.G @ t).tolist()
+        self._times.append(self.t)
+        self._records.append((self._state, t.copy()))
+        self._held = t.copy()
+        force = self._stepper.held_forces(t[None])
         state = self._state
-        for _ in range(steps):
-            new = self._step(state, force, force, force)
-            self.steps += 1
-            if self._friction is not None:
-                before = state
-                nu, _ = friction_update(self._friction, np.array([new[0:3]]), self.dt,
-                                        time=self.t)
-                at_rest = all(v == 0.0 for v in before[0:3]) and not np.any(nu)
-                new = (*(float(v) for v in nu[0]), *(before[3:] if at_rest else new[3:]))
-            if not all(math.isfinite(v) and abs(v) < 1e6 for v in new[0:3]):
-                raise SimulationError(f"reduced plant ({self.model.form.name}) diverged at "
-                                      f"t = {self.t:.6g} s: nu = {list(new[0:3])}")
-            state = new
-        self._state = state
+        with np.errstate(over="ignore", invalid="ignore"):  # non-finite states are checked
+            for _ in range(steps):
+                state = self._stepper.step(state, force, force, force, (self.steps + 1) * self.dt)
+                self.steps += 1
+                self._state = state
+
+    def samples(self) -> Trajectory:
+        """The sample of every :meth:`advance` since :meth:`reset`, then the current state
+        (the torques held last repeated there), as a squeezed :class:`Trajectory` (wheel
+        angles from 0)."""
+        records = [*self._records, (self._state, self._held)]
+        rec = np.empty((RECORD_ROWS, len(records), 1))
+        for k, (state, tau) in enumerate(records):
+            self._stepper.record(rec, k, state, tau[:, None])
+        return self._stepper.trajectory(rec, self._q0[None], np.zeros((1, NUM_WHEELS)),
+                                        np.array([*self._times, self.t]), squeeze=True)

@@ -1,26 +1,33 @@
-"""A controller closing the loop around a reduced-form plant, and tracking metrics.
+"""The closed loop: a controller driving any :class:`~analytic.tracking.plant.Plant`, and
+tracking metrics.
 
-The plant (:class:`analytic.reduced.plant.ReducedPlant`) may be any form with any parameters, not
-necessarily the design's. Each physics step of size dt asks the controller for its torque;
-the controller samples every 1 / control_rate seconds and holds its torque in between, so
-the plant sees a zero-order hold, as a MuJoCo stepping loop calling the same controller
-would.
+Per control period T = 1 / control_rate, :func:`run_loop` samples the plant's state, asks the
+controller for its torque (``controller.torque(k T, state)``: the controller adds its noise,
+evaluates its law and limits the torque) and has the plant record the sample and hold the
+torque for the period's T / dt physics steps (a zero-order hold). The plant starts on the
+path, at its pose and velocity at t = 0, unless told otherwise. The metrics
+(:func:`tracking_metrics`) compare the plant's poses at the K + 1 sample times with the
+desired poses there.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
+from typing import Generic
 
 import numpy as np
 import numpy.typing as npt
 
 from analytic.core.bounds import check_steps
 from analytic.core.errors import check_positive
-from analytic.core.params import NUM_WHEELS, VehicleParams
+from analytic.core.params import VehicleParams
 from analytic.reduced.forms import ModelForm
 from analytic.reduced.plant import ReducedPlant
+from analytic.reduced.trajectory import Trajectory
 from analytic.tracking.control.base import Controller, ControllerLog, wrap_angle
+from analytic.tracking.plant import Plant, SamplesT_co
 
 
 @dataclasses.dataclass(frozen=True)
@@ -67,76 +74,104 @@ def tracking_metrics(q: npt.ArrayLike, q_d: npt.ArrayLike, tau: npt.ArrayLike, *
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
-class ClosedLoopResult:
-    """One closed-loop run on a reduced-form plant, sampled every physics step.
+class ClosedLoopResult(Generic[SamplesT_co]):
+    """One closed-loop run, sampled once per control period.
 
     Attributes:
-      t: Times, shape (T,) [s].
-      q: Plant pose, shape (T, 3); q_d: desired pose, shape (T, 3).
-      qdot: Plant inertial velocity, shape (T, 3).
-      tau: Torque applied over the step that starts at t, shape (T, 4) [N m] (the last row
-        repeats the one before: no step follows it).
-      metrics: :class:`TrackingMetrics` over all T samples.
+      samples: The plant's K + 1 samples (:meth:`Plant.samples`): times t (K + 1,), poses
+        q and velocities qdot (K + 1, 3), torques tau (K + 1, 4) held from each sample on
+        (the last repeats the one before: no step follows it).
+      q_d: The desired pose at the sample times, shape (K + 1, 3).
+      metrics: :class:`TrackingMetrics` over the K + 1 samples.
       log: The controller's per-sample log (measured state, torques, estimates).
-      plant_form: The plant's form name; plant_params: its parameters.
     """
 
-    t: np.ndarray
-    q: np.ndarray
+    samples: SamplesT_co
     q_d: np.ndarray
-    qdot: np.ndarray
-    tau: np.ndarray
     metrics: TrackingMetrics
     log: ControllerLog
-    plant_form: str
-    plant_params: VehicleParams
+
+    @property
+    def t(self) -> np.ndarray:
+        """Sample times (K + 1,) [s]."""
+        return self.samples.t
+
+    @property
+    def q(self) -> np.ndarray:
+        """Plant poses (K + 1, 3)."""
+        return self.samples.q
+
+    @property
+    def qdot(self) -> np.ndarray:
+        """Plant inertial velocities (K + 1, 3)."""
+        return self.samples.qdot
+
+    @property
+    def tau(self) -> np.ndarray:
+        """Torques held from each sample on (K + 1, 4) [N m]."""
+        return self.samples.tau
+
+
+PROGRESS_INTERVAL = 0.1
+"""Simulated time between calls of :func:`run_loop`'s ``progress`` callback [s]."""
+
+
+def run_loop(controller: Controller, plant: Plant[SamplesT_co], *,
+             t_end: float | None = None, q0: npt.ArrayLike | None = None,
+             qdot0: npt.ArrayLike | None = None,
+             progress: Callable[[float], None] | None = None,
+             ) -> ClosedLoopResult[SamplesT_co]:
+    """Close ``controller``'s loop around ``plant`` (module doc).
+
+    Args:
+      controller: The controller (reset here first).
+      plant: Any :class:`~analytic.tracking.plant.Plant` (reset here first).
+      t_end: Duration [s]; None for the path's. The run has K = ceil(t_end / T) periods.
+      q0, qdot0: Initial pose and inertial velocity (3,) each; None starts on the path,
+        at its pose and velocity at t = 0 (what a tracking user expects: no start error).
+      progress: Called with the plant's time [s] about every :data:`PROGRESS_INTERVAL`.
+
+    Raises:
+      ParameterError: a control rate above the plant's physics rate, a period that is not a
+        whole number of its steps, or a run of more than
+        :data:`analytic.core.bounds.MAX_STEPS` steps, before any step.
+      SimulationError: the plant failed.
+    """
+    period = controller.loop.period
+    steps = controller.loop.substeps(plant.dt)
+    duration = controller.path.duration if t_end is None else t_end
+    check_positive("t_end", duration, "s")
+    n = max(1, math.ceil(duration / period - 1e-9))
+    check_steps("t_end", duration, n * period, plant.dt)
+    start = controller.path.sample(0.0)
+    plant.reset(start.q[0] if q0 is None else q0, start.qdot[0] if qdot0 is None else qdot0)
+    controller.reset()
+    report = max(1, round(PROGRESS_INTERVAL / period))
+    for k in range(n):
+        plant.advance(controller.torque(k * period, plant.state), steps)
+        if progress is not None and (k + 1) % report == 0:
+            progress(plant.t)
+    samples = plant.samples()
+    log = controller.log()
+    q_d = controller.path.sample(samples.t).q
+    metrics = tracking_metrics(samples.q, q_d, samples.tau,
+                               saturated=bool(np.any(log.saturated)))
+    return ClosedLoopResult(samples=samples, q_d=q_d, metrics=metrics, log=log)
 
 
 def run_closed_loop(controller: Controller, *, plant_params: VehicleParams | None = None,
                     plant_form: str | ModelForm = "corrected_rollers", dt: float = 1e-3,
                     t_end: float | None = None, q0: npt.ArrayLike | None = None,
-                    qdot0: npt.ArrayLike | None = None) -> ClosedLoopResult:
-    """Run ``controller`` on a reduced-form plant over its path.
+                    qdot0: npt.ArrayLike | None = None) -> ClosedLoopResult[Trajectory]:
+    """:func:`run_loop` on a reduced-form plant (:class:`ReducedPlant`).
 
     Args:
-      controller: The controller (reset here first).
+      controller: The controller.
       plant_params: The plant's vehicle; None uses the design's.
       plant_form: The plant's form.
-      dt: Physics step [s]; the control period must be a whole number of steps (so the
-        control rate is at most the physics rate 1 / dt).
-      t_end: Duration [s], a whole number of steps; None for the path's duration.
-      q0, qdot0: Initial state; None starts on the path (its pose and velocity at t = 0).
-
-    Raises:
-      ParameterError: a control rate above the physics rate, a period that is not a
-        whole number of physics steps, or a run of more than
-        :data:`analytic.core.bounds.MAX_STEPS` steps.
+      dt: Physics step [s]; the control period must be a whole number of steps.
+      t_end, q0, qdot0: As :func:`run_loop`.
     """
-    controller.loop.substeps(dt)
-    duration = controller.path.duration if t_end is None else t_end
-    check_positive("t_end", duration, "s")
-    check_steps("t_end", duration, duration, dt)
-    n = math.ceil(duration / dt - 1e-9)
     params = controller.model.params if plant_params is None else plant_params
-    start = controller.path.sample(0.0)
-    plant = ReducedPlant(params, plant_form, dt=dt,
-                         q0=start.q[0] if q0 is None else q0,
-                         qdot0=start.qdot[0] if qdot0 is None else qdot0)
-    controller.reset()
-    q = np.empty((n + 1, 3))
-    qdot = np.empty((n + 1, 3))
-    tau = np.empty((n + 1, NUM_WHEELS))
-    for k in range(n + 1):
-        state = plant.state
-        q[k], qdot[k] = state[:3], state[3:]
-        if k == n:
-            tau[k] = tau[k - 1] if k else 0.0
-            break
-        tau[k] = controller.torque(plant.t, state)
-        plant.advance(tau[k])
-    t = np.arange(n + 1) * dt
-    q_d = controller.path.sample(t).q
-    log = controller.log()
-    metrics = tracking_metrics(q, q_d, tau, saturated=bool(np.any(log.saturated)))
-    return ClosedLoopResult(t=t, q=q, q_d=q_d, qdot=qdot, tau=tau, metrics=metrics, log=log,
-                            plant_form=plant.model.form.name, plant_params=params)
+    return run_loop(controller, ReducedPlant(params, plant_form, dt=dt), t_end=t_end, q0=q0,
+                    qdot0=qdot0)
