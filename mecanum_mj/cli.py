@@ -526,7 +526,7 @@ def _run_comparisons(args: argparse.Namespace, scenarios: Sequence[Any]) -> int:
             single = len(scenarios) == 1 and not args.json
             with _bar(f"{scenario.name}: contact, then reduced models", 2 * scenario.duration,
                       single and scenario.duration >= 5) as advance:
-                comparison = compare(params, contact, scenario, forms=forms, progress=advance)
+                comparison = compare(params, contact, scenario, models=forms, progress=advance)
             if out is not None:
                 folder = out if len(scenarios) == 1 else out / scenario.name
                 with _bar(f"{scenario.name}: rendering", scenario.duration,

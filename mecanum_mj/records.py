@@ -134,8 +134,9 @@ def pose_errors(reference: Track, track: Track) -> dict[str, np.ndarray]:
 
 
 def track_of(trajectory: Trajectory, row: int, name: str) -> Track:
-    """Vehicle ``row`` of a reduced-model batch (:class:`analytic.Trajectory`) as a
+    """Vehicle ``row`` of a batch (:class:`analytic.Trajectory` of a reduced form, of the
+    finite-roller model or of a plant's samples; row 0 of a squeezed one) as a
     :class:`Track` named ``name``, on the trajectory's own times."""
-    return Track(name=name, t=trajectory.t, q=trajectory.q[row], qdot=trajectory.qdot[row],
-                 phi=trajectory.phi[row], phidot=trajectory.phidot[row],
-                 tau=trajectory.tau[row])
+    one = trajectory.vehicle(row)
+    return Track(name=name, t=one.t, q=one.q, qdot=one.qdot, phi=one.phi, phidot=one.phidot,
+                 tau=one.tau)

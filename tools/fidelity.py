@@ -111,7 +111,7 @@ def measure(params: VehicleParams, contact: ContactParams, torque: float, *,
         def recorded(*_: object, _run: ContactRun = crun, **__: object) -> ContactRun:
             return _run
 
-        comparison = compare(params, contact, scen, forms=REDUCED_FORMS, budget=False,
+        comparison = compare(params, contact, scen, models=REDUCED_FORMS, budget=False,
                              run=recorded)
         speed, travel = _signed_final(comparison.tracks[CONTACT], rotation)
         se, te = {}, {}

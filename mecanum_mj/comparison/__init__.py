@@ -11,7 +11,9 @@ from mecanum_mj.comparison.comparison import (
     RECORD_DT,
     REDUCED_DT,
     Comparison,
+    TrackScores,
     compare,
+    score_tracks,
 )
 from mecanum_mj.comparison.directions import DirectionCheck, direction_check
 from mecanum_mj.comparison.energy import (
@@ -50,6 +52,7 @@ __all__ = [
     "DirectionCheck",
     "FormMetrics",
     "ModelRuns",
+    "TrackScores",
     "check_models",
     "compare",
     "contact_energy",
@@ -66,4 +69,5 @@ __all__ = [
     "model_tracks",
     "motions",
     "reduced_tracks",
+    "score_tracks",
 ]

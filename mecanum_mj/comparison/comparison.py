@@ -18,7 +18,7 @@ a time, so each erratum and each neglected effect gets its share, against both r
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -54,8 +54,8 @@ from mecanum_mj.records import Track, pose_errors
 from mecanum_mj.scenarios import Scenario
 from mecanum_mj.sim import CONTACT, ContactRun, simulate_contact
 
-__all__ = ["BUDGET_STEPS", "DEFAULT_FORMS", "RECORD_DT", "REDUCED_DT", "Comparison", "compare",
-           "reduced_tracks"]
+__all__ = ["BUDGET_STEPS", "DEFAULT_FORMS", "RECORD_DT", "REDUCED_DT", "Comparison", "TrackScores",
+           "compare", "reduced_tracks", "score_tracks"]
 
 DEFAULT_FORMS = ("lin_shih", "corrected", "corrected_rollers", FINITE_ROLLERS)
 """Models compared with the contact model by default: the reduced model as printed,
@@ -178,6 +178,44 @@ def _budget_rows(budget: Sequence[tuple[str, FormMetrics]]) -> list[dict[str, An
             for label, m in budget]
 
 
+@dataclasses.dataclass(frozen=True, eq=False)
+class TrackScores:
+    """The metrics of several models' tracks of one scenario (:func:`score_tracks`).
+
+    Attributes:
+      planar, yaw: The motions the headline errors are about (:func:`motions`).
+      metrics: Model name -> :class:`FormMetrics` against the contact model.
+      vs_finite_rollers: Model name -> :class:`FormMetrics` against the finite-roller model
+        (the contact model first); empty when it is not among the tracks.
+      directions: Model name -> :class:`DirectionCheck` (mode scenarios only).
+    """
+
+    planar: bool
+    yaw: bool
+    metrics: dict[str, FormMetrics]
+    vs_finite_rollers: dict[str, FormMetrics]
+    directions: dict[str, DirectionCheck]
+
+
+def score_tracks(scenario: Scenario, vehicle: VehicleParams,
+                 tracks: Mapping[str, Track]) -> TrackScores:
+    """Score ``tracks`` (model name -> track on one grid, :data:`CONTACT` first) of
+    ``scenario`` run on ``vehicle``: every model against the contact model, against the
+    finite-roller model when it is among them, and the Table 2 direction checks. What a
+    comparison (:func:`compare`) and a sweep point report."""
+    planar, yaw = motions(scenario, tracks[CONTACT])
+    metrics = metrics_against(CONTACT, tracks, planar=planar, yaw=yaw)
+    vs_finite = (metrics_against(FINITE_ROLLERS, tracks, planar=planar, yaw=yaw)
+                 if FINITE_ROLLERS in tracks else {})
+    directions = {}
+    for name, track in tracks.items():
+        check = direction_check(track, scenario, vehicle)
+        if check is not None:
+            directions[name] = check
+    return TrackScores(planar=planar, yaw=yaw, metrics=metrics, vs_finite_rollers=vs_finite,
+                       directions=directions)
+
+
 def _budget_forms() -> list[tuple[str, ModelForm]]:
     form = get_form("lin_shih")
     out = []
@@ -192,19 +230,19 @@ def compare(
     contact: ContactParams | None,
     scenario: Scenario,
     *,
-    forms: Sequence[str] = DEFAULT_FORMS,
+    models: Sequence[str] = DEFAULT_FORMS,
     record_dt: float = RECORD_DT,
     budget: bool = True,
     run: Callable[..., ContactRun] = simulate_contact,
     progress: Callable[[float], None] | None = None,
 ) -> Comparison:
-    """Run ``scenario`` on the contact model and on each model of ``forms``; measure.
+    """Run ``scenario`` on the contact model and on each model of ``models``; measure.
 
     Args:
       params: The vehicle (the scenario's wheel friction, if it has one, replaces ``f``).
       contact: Contact-model numerics (None: defaults).
       scenario: What to run.
-      forms: Models to compare (:data:`~mecanum_mj.comparison.models.MODEL_NAMES`: reduced
+      models: Models to compare (:data:`~mecanum_mj.comparison.models.MODEL_NAMES`: reduced
         forms and ``finite_rollers``); with ``finite_rollers`` among them, the comparison
         is three-way.
       record_dt: Recording interval of all models [s]; a multiple of 1 ms.
@@ -216,7 +254,7 @@ def compare(
     Returns:
       The :class:`Comparison`.
     """
-    forms = check_models(forms)
+    models = check_models(models)
     steps = record_dt / REDUCED_DT
     if not (record_dt > 0 and abs(steps - round(steps)) < 1e-9):
         raise ParameterError("record_dt", record_dt, "must be a positive multiple of 0.001 s")
@@ -227,35 +265,28 @@ def compare(
     ref = crun.track()
     labelled = [(f"budget/{label}", form) for label, form in _budget_forms()] if budget else []
     # One batched reduced-model call for the compared forms and the budget's steps.
-    runs = model_tracks(vehicle, contact, scenario, forms, ref.t, extra_forms=labelled,
+    runs = model_tracks(vehicle, contact, scenario, models, ref.t, extra_forms=labelled,
                         progress=None if progress is None else
                         (lambda t: progress(scenario.duration + t)))
-    compared = {name: runs.tracks[name] for name in forms}
-    planar, yaw = motions(scenario, ref)
+    compared = {name: runs.tracks[name] for name in models}
     tracks = {CONTACT: ref, **compared}
-    metrics = metrics_against(CONTACT, tracks, planar=planar, yaw=yaw)
+    scores = score_tracks(scenario, vehicle, tracks)
+    planar, yaw = scores.planar, scores.yaw
     steps_of = [(label.removeprefix("budget/"), runs.tracks[label]) for label, _ in labelled]
     budget_rows = [(label, form_metrics(label, ref, tr, planar=planar, yaw=yaw))
                    for label, tr in steps_of]
-    directions = {}
-    for name, tr in tracks.items():
-        check = direction_check(tr, scenario, vehicle)
-        if check is not None:
-            directions[name] = check
     errors = {name: _pose_series(ref, tr) for name, tr in compared.items()}
-    vs_finite: dict[str, FormMetrics] = {}
     budget_finite: list[tuple[str, FormMetrics]] = []
     if FINITE_ROLLERS in tracks:
         exact = tracks[FINITE_ROLLERS]
-        vs_finite = metrics_against(FINITE_ROLLERS, tracks, planar=planar, yaw=yaw)
         budget_finite = [(label, form_metrics(label, exact, tr, planar=planar, yaw=yaw))
                          for label, tr in steps_of]
         errors.update({f"{name}_vs_{FINITE_ROLLERS}": _pose_series(exact, tr)
                        for name, tr in tracks.items() if name != FINITE_ROLLERS})
     return Comparison(scenario=scenario, params=vehicle, contact=contact, tracks=tracks,
-                      contact_run=crun, metrics=metrics, budget=tuple(budget_rows),
-                      directions=directions, errors=errors,
-                      metrics_vs_finite_rollers=vs_finite,
+                      contact_run=crun, metrics=scores.metrics, budget=tuple(budget_rows),
+                      directions=scores.directions, errors=errors,
+                      metrics_vs_finite_rollers=scores.vs_finite_rollers,
                       budget_vs_finite_rollers=tuple(budget_finite),
                       finite_rollers=runs.finite_rollers)
 

@@ -157,10 +157,8 @@ def finite_roller_runs(params: VehicleParams, setups: Sequence[tuple[ContactPara
     same = traj.t.shape == grid.shape and np.allclose(traj.t, grid, rtol=0, atol=1e-9)
     tracks = []
     for row in range(len(setups)):
-        track = Track(name=FINITE_ROLLERS, t=grid if same else traj.t, q=traj.q[row],
-                      qdot=traj.qdot[row], phi=traj.phi[row], phidot=traj.phidot[row],
-                      tau=traj.tau[row])
-        tracks.append(track if same else resample(track, grid))
+        track = track_of(traj, row, FINITE_ROLLERS)
+        tracks.append(dataclasses.replace(track, t=grid) if same else resample(track, grid))
     return tracks, run
 
 

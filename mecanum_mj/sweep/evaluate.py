@@ -32,11 +32,9 @@ from mecanum_mj.comparison import (
     FINITE_ROLLERS,
     RECORD_DT,
     REDUCED_DT,
-    direction_check,
     finite_roller_runs,
     flat_metrics,
-    metrics_against,
-    motions,
+    score_tracks,
 )
 from mecanum_mj.records import Track, track_of
 from mecanum_mj.sim import CONTACT, ContactResult, RunStatus, run_contact_batch, structure_key
@@ -146,7 +144,7 @@ def contact_batch(batch: Batch, setups: Mapping[str, PointSetup], *, nthread: in
     return [ContactOutcome(pid, r) for (pid, _), r in zip(batch.jobs, results, strict=True)]
 
 
-def point_batch(batch: Batch, *, forms: Sequence[str], nthread: int = 1) -> list[Outcome]:
+def point_batch(batch: Batch, *, models: Sequence[str], nthread: int = 1) -> list[Outcome]:
     """Evaluate one batch of points to its outcomes (a picklable worker function).
 
     Every point of the batch runs its contact model (:func:`contact_batch`), its reduced
@@ -158,7 +156,7 @@ def point_batch(batch: Batch, *, forms: Sequence[str], nthread: int = 1) -> list
     Args:
       batch: The points, by id and parameters (rebuilt here with
         :func:`~mecanum_mj.sweep.space.resolve`).
-      forms: The models compared with the contact model
+      models: The models compared with the contact model
         (:data:`~mecanum_mj.comparison.MODEL_NAMES`).
       nthread: ``mujoco.rollout`` threads for the contact batch.
 
@@ -168,8 +166,8 @@ def point_batch(batch: Batch, *, forms: Sequence[str], nthread: int = 1) -> list
     """
     setups = {pid: resolve(dict(params)) for pid, params in batch.jobs}
     contacts = contact_batch(batch, setups, nthread=nthread)
-    reduced = reduced_runs(setups, forms)
-    return [score(setups[c.point_id], c, reduced[c.point_id], forms) for c in contacts]
+    reduced = reduced_runs(setups, models)
+    return [score(setups[c.point_id], c, reduced[c.point_id]) for c in contacts]
 
 
 def _decimation(n_steps: int) -> int:
@@ -202,9 +200,10 @@ def _simulate(setups: Sequence[PointSetup], forms: Sequence[str]) -> Trajectory:
     )
 
 
-def reduced_runs(setups: Mapping[str, PointSetup], forms: Sequence[str]
+def reduced_runs(setups: Mapping[str, PointSetup], models: Sequence[str]
                  ) -> dict[str, dict[str, Track] | MecanumError]:
-    """Every point's tracks of the compared models, one per form.
+    """Every point's tracks of the compared models (reduced forms and ``finite_rollers``),
+    one per model.
 
     All points with the same duration (in whole steps of :data:`REDUCED_DT`) and
     torque-knot times (e.g. all Table 2 modes) and all their reduced forms go into one
@@ -215,9 +214,9 @@ def reduced_runs(setups: Mapping[str, PointSetup], forms: Sequence[str]
     Returns:
       point id -> {form: Track}, or the error of a point whose run failed.
     """
-    reduced = [f for f in forms if f != FINITE_ROLLERS]
+    reduced = [f for f in models if f != FINITE_ROLLERS]
     out = _reduced_form_runs(setups, reduced) if reduced else {pid: {} for pid in setups}
-    if FINITE_ROLLERS in forms:
+    if FINITE_ROLLERS in models:
         ok = {pid: setups[pid] for pid, tracks in out.items()
               if not isinstance(tracks, MecanumError)}
         for pid, result in _finite_roller_runs(ok).items():
@@ -226,7 +225,7 @@ def reduced_runs(setups: Mapping[str, PointSetup], forms: Sequence[str]
                 out[pid] = result if isinstance(result, MecanumError) else tracks
             else:
                 tracks[FINITE_ROLLERS] = result
-    return {pid: tracks if isinstance(tracks, MecanumError) else {f: tracks[f] for f in forms}
+    return {pid: tracks if isinstance(tracks, MecanumError) else {m: tracks[m] for m in models}
             for pid, tracks in out.items()}
 
 
@@ -280,24 +279,17 @@ def _reduced_form_runs(setups: Mapping[str, PointSetup], forms: Sequence[str]
 def point_metrics(setup: PointSetup, contact: Track, reduced: Mapping[str, Track]
                   ) -> dict[str, float]:
     """The metrics of one point (:func:`mecanum_mj.comparison.metric_names`) from its tracks,
-    as a single comparison computes them (:func:`mecanum_mj.comparison.flat_metrics`, without
-    the error budget): against the contact model, and against the finite-roller model when
-    it is among the tracks."""
-    planar, yaw = motions(setup.scenario, contact)
-    tracks = {CONTACT: contact, **reduced}
-    metrics = metrics_against(CONTACT, tracks, planar=planar, yaw=yaw)
-    exact = (metrics_against(FINITE_ROLLERS, tracks, planar=planar, yaw=yaw)
-             if FINITE_ROLLERS in tracks else None)
-    directions = {}
-    for name, track in tracks.items():
-        check = direction_check(track, setup.scenario, setup.vehicle)
-        if check is not None:
-            directions[name] = check
-    return flat_metrics(metrics, directions, vs_finite_rollers=exact)
+    as a single comparison computes them (:func:`mecanum_mj.comparison.score_tracks`,
+    flattened by :func:`mecanum_mj.comparison.flat_metrics`, without the error budget):
+    against the contact model, and against the finite-roller model when it is among the
+    tracks."""
+    scores = score_tracks(setup.scenario, setup.vehicle, {CONTACT: contact, **reduced})
+    return flat_metrics(scores.metrics, scores.directions,
+                        vs_finite_rollers=scores.vs_finite_rollers or None)
 
 
 def score(setup: PointSetup, contact: ContactOutcome,
-          reduced: Mapping[str, Track] | MecanumError, forms: Sequence[str]) -> Outcome:
+          reduced: Mapping[str, Track] | MecanumError) -> Outcome:
     """The outcome of one point from its contact run and its reduced runs."""
     pid = contact.point_id
     if contact.result.run is None:

@@ -182,7 +182,7 @@ def execute(
             if outcome.point_id in by_id:
                 record(outcome)
         batches = sweep_eval.plan_batches(compared, setups, config.batch)
-        evaluate = functools.partial(sweep_eval.point_batch, forms=config.forms)
+        evaluate = functools.partial(sweep_eval.point_batch, models=config.forms)
         with run_tasks(evaluate, batches, plan) as stream:
             for _, outcomes in stream:
                 for outcome in outcomes:

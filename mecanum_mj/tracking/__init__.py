@@ -3,9 +3,10 @@
 
 - :mod:`~mecanum_mj.tracking.paths`: the desired paths by name (tour, circle, figure_eight) or
   a CSV file.
-- :mod:`~mecanum_mj.tracking.plants`: one plant interface for the contact model and the reduced
-  forms.
-- :mod:`~mecanum_mj.tracking.runner`: the sampled loop, a run over several plants, metrics.
+- :mod:`~mecanum_mj.tracking.plants`: the plants by name, all of the one protocol
+  :class:`analytic.tracking.plant.Plant`: the contact model, finite rollers, the reduced forms.
+- :mod:`~mecanum_mj.tracking.runner`: a run of the one loop
+  (:func:`analytic.tracking.loop.run_loop`) over several plants, metrics.
 - :mod:`~mecanum_mj.tracking.outputs`: a run's MCAP, plots, summary and video.
 """
 
@@ -15,7 +16,6 @@ from mecanum_mj.tracking.plants import (
     PLANT_NAMES,
     ContactPlant,
     Plant,
-    ReducedFormPlant,
     make_plant,
 )
 from mecanum_mj.tracking.runner import (
@@ -40,7 +40,6 @@ __all__ = [
     "PathName",
     "Plant",
     "PlantRun",
-    "ReducedFormPlant",
     "TrackResult",
     "TrackSpec",
     "contact_for",

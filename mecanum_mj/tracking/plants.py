@@ -1,12 +1,13 @@
-"""The plants a tracking controller can drive, one interface for all: a reduced form
+"""The plants a tracking controller can drive, by name, all of the one protocol
+:class:`analytic.tracking.plant.Plant`: a reduced form
 (:class:`analytic.reduced.plant.ReducedPlant`), the rigid finite-roller model
-(:class:`analytic.finite_rollers.FiniteRollerPlant`) or the MuJoCo contact model stepped
-here.
+(:class:`analytic.finite_rollers.FiniteRollerPlant`, its roller rings in the contact model's
+phases) or the MuJoCo contact model stepped here (:class:`ContactPlant`).
 
 A plant starts at a pose and velocity, reports the state a controller measures
-(x, y, theta, xdot, ydot, thetadot of G in {I}, theta continuous), holds wheel torques for a
-number of physics steps of ``dt`` (a zero-order hold), and records a sample whenever the
-runner asks, which becomes a :class:`~mecanum_mj.records.Track` at the end.
+(x, y, theta, xdot, ydot, thetadot of G in {I}, theta continuous), records a sample and
+holds wheel torques for a number of physics steps of ``dt`` at each advance (a zero-order
+hold); its samples become a :class:`~mecanum_mj.records.Track` (:func:`plant_track`).
 
 The contact plant reuses the contact model's settled start
 (:func:`mecanum_mj.sim.initial_data`), its warning scope and per-interval checks
@@ -16,7 +17,6 @@ The contact plant reuses the contact model's settled start
 
 from __future__ import annotations
 
-import abc
 import math
 
 import mujoco
@@ -30,12 +30,13 @@ from analytic.finite_rollers import DEFAULT_DT as FINITE_ROLLERS_DT
 from analytic.finite_rollers import MODEL_NAME as FINITE_ROLLERS
 from analytic.finite_rollers import FiniteRollerPlant
 from analytic.reduced.forms import FORMS
-from analytic.reduced.kinematics import inverse_kinematics
 from analytic.reduced.plant import ReducedPlant
+from analytic.reduced.trajectory import Trajectory
+from analytic.tracking.plant import Plant
 from mecanum_mj.model.geometry import wheel_geometry
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
-from mecanum_mj.records import Track, quat_yaw
+from mecanum_mj.records import Track, quat_yaw, track_of
 from mecanum_mj.sim.checks import check_data, mujoco_warnings
 from mecanum_mj.sim.index import STATE, model_index
 from mecanum_mj.sim.record import CONTACT, ContactRun, contact_runs, world_yaw_rate
@@ -55,116 +56,13 @@ DEFAULT_PLANTS = (CONTACT, *FORMS)
 preset per simulated second)."""
 
 
-class Plant(abc.ABC):
-    """A vehicle advanced under held wheel torques.
+class ContactPlant:
+    """The MuJoCo contact model as a :class:`~analytic.tracking.plant.Plant`, stepped in
+    this process.
 
-    Attributes:
-      name: The plant's name (:data:`PLANT_NAMES`).
-      dt: Physics step [s].
-    """
-
-    name: str
-    dt: float
-    _steps_taken: int = 0
-
-    def _count_steps(self, steps: int) -> None:
-        """Refuse, before they are taken, ``steps`` more physics steps that would pass
-        :data:`analytic.core.bounds.MAX_STEPS` since :meth:`start` (every advance calls it)."""
-        check_more_steps("steps", self._steps_taken, steps)
-        self._steps_taken += steps
-
-    @abc.abstractmethod
-    def start(self, q0: npt.ArrayLike, qdot0: npt.ArrayLike) -> None:
-        """Put the vehicle at pose q0 (3,) with inertial velocity qdot0 (3,) at t = 0 and
-        forget the recorded samples."""
-
-    @property
-    @abc.abstractmethod
-    def t(self) -> float:
-        """Simulated time [s]."""
-
-    @property
-    @abc.abstractmethod
-    def state(self) -> np.ndarray:
-        """(x, y, theta, xdot, ydot, thetadot) of G in {I}, shape (6,), theta continuous."""
-
-    @abc.abstractmethod
-    def advance(self, tau: np.ndarray, steps: int) -> None:
-        """Hold torques ``tau`` (4,) [N m] for ``steps`` physics steps."""
-
-    @abc.abstractmethod
-    def record(self, tau: np.ndarray) -> None:
-        """Record the current state, with the torques ``tau`` (4,) applied from it on."""
-
-    @abc.abstractmethod
-    def track(self) -> Track:
-        """The recorded samples as a :class:`Track` named :attr:`name`."""
-
-
-class _AnalyticPlant(Plant):
-    """A :class:`Plant` over a pure-numpy plant of ``analytic`` (``reset``, ``t``,
-    ``state``, ``advance``), its samples kept here."""
-
-    _plant: ReducedPlant | FiniteRollerPlant
-    _samples: list[tuple[np.ndarray, ...]]
-
-    def start(self, q0: npt.ArrayLike, qdot0: npt.ArrayLike) -> None:
-        self._plant.reset(q0, qdot0)
-        self._samples = []
-        self._steps_taken = 0
-
-    @property
-    def t(self) -> float:
-        return self._plant.t
-
-    @property
-    def state(self) -> np.ndarray:
-        return self._plant.state
-
-    def advance(self, tau: np.ndarray, steps: int) -> None:
-        self._count_steps(steps)
-        self._plant.advance(tau, steps)
-
-
-class ReducedFormPlant(_AnalyticPlant):
-    """A reduced form (:class:`analytic.reduced.plant.ReducedPlant`) as a :class:`Plant`.
-
-    Wheel angles are not part of the reduced state: the track's phidot = J(theta) qdot
-    (Eq. 1) and phi its trapezoidal integral from 0.
-
-    Args:
-      params: The vehicle; form: one of :data:`analytic.reduced.forms.FORMS`; dt: step [s].
-    """
-
-    def __init__(self, params: VehicleParams, form: str, *, dt: float = REDUCED_DT) -> None:
-        if form not in FORMS:
-            raise ParameterError("plant", form, f"must be one of {', '.join(PLANT_NAMES)}")
-        self.name = form
-        self.params = params
-        self.dt = float(dt)
-        self._plant = ReducedPlant(params, form, dt=self.dt)
-        self._samples = []
-
-    def record(self, tau: np.ndarray) -> None:
-        self._samples.append((np.array(self.t), self.state, np.array(tau, dtype=float)))
-
-    def track(self) -> Track:
-        t = np.array([s[0] for s in self._samples])
-        state = np.array([s[1] for s in self._samples])
-        tau = np.array([s[2] for s in self._samples])
-        phidot = inverse_kinematics(self.params, state[:, 2], state[:, 3:])
-        phi = np.zeros_like(phidot)
-        phi[1:] = np.cumsum(0.5 * (phidot[1:] + phidot[:-1]) * np.diff(t)[:, None], axis=0)
-        return Track(name=self.name, t=t, q=state[:, :3], qdot=state[:, 3:], phi=phi,
-                     phidot=phidot, tau=tau)
-
-
-class ContactPlant(Plant):
-    """The MuJoCo contact model as a :class:`Plant`, stepped in this process.
-
-    Each :meth:`advance` is one ``mj_step(model, data, steps)`` under the held torques,
-    inside :func:`~mecanum_mj.sim.checks.mujoco_warnings`, then
-    :func:`~mecanum_mj.sim.checks.check_data` (warnings, NaN, divergence, tipping).
+    Each :meth:`advance` records the MuJoCo state, then is one ``mj_step(model, data,
+    steps)`` under the held torques, inside :func:`~mecanum_mj.sim.checks.mujoco_warnings`,
+    then :func:`~mecanum_mj.sim.checks.check_data` (warnings, NaN, divergence, tipping).
 
     Args:
       params: The vehicle; contact: the contact-model settings (dt is their timestep).
@@ -184,8 +82,11 @@ class ContactPlant(Plant):
         self._yaw = 0.0
         self._states: list[np.ndarray] = []
         self._tau: list[np.ndarray] = []
+        self._steps_taken = 0
 
-    def start(self, q0: npt.ArrayLike, qdot0: npt.ArrayLike) -> None:
+    def reset(self, q0: npt.ArrayLike, qdot0: npt.ArrayLike) -> None:
+        """Settle the vehicle at pose q0 (3,) with inertial velocity qdot0 (3,) at t = 0
+        (:func:`~mecanum_mj.sim.start.initial_data`) and forget the samples."""
         self.data = initial_data(self.params, self.contact, q0, qdot0, model=self.model)
         self._yaw = float(np.asarray(q0, dtype=float)[2])
         self._states, self._tau = [], []
@@ -193,15 +94,17 @@ class ContactPlant(Plant):
 
     def _data(self) -> mujoco.MjData:
         if self.data is None:
-            raise ParameterError("plant", CONTACT, "call start() first")
+            raise ParameterError("plant", CONTACT, "call reset() first")
         return self.data
 
     @property
     def t(self) -> float:
+        """Simulated time [s]."""
         return float(self._data().time)
 
     @property
     def state(self) -> np.ndarray:
+        """(x, y, theta, xdot, ydot, thetadot) of G in {I}, shape (6,), theta continuous."""
         d = self._data()
         quat = np.array(d.qpos[3:7])
         yaw = float(quat_yaw(quat))
@@ -210,66 +113,66 @@ class ContactPlant(Plant):
         rate = float(world_yaw_rate(quat, np.array(d.qvel[3:6])))
         return np.array([d.qpos[0], d.qpos[1], self._yaw, d.qvel[0], d.qvel[1], rate])
 
-    def advance(self, tau: np.ndarray, steps: int) -> None:
+    def advance(self, tau: npt.ArrayLike, steps: int) -> None:
+        """Record a sample, then hold torques ``tau`` (4,) [N m] for ``steps`` physics steps.
+
+        Raises:
+          ParameterError: more than :data:`analytic.core.bounds.MAX_STEPS` steps since
+            :meth:`reset`, refused before the first.
+          SimulationError: a MuJoCo warning, NaN, divergence or tip-over in the period.
+        """
         d = self._data()
-        self._count_steps(steps)
+        check_more_steps("steps", self._steps_taken, steps)
+        self._steps_taken += steps
+        held = np.array(tau, dtype=float)
+        self._record(held)
         t0 = d.time
-        d.ctrl[self._idx.actuator] = tau
+        d.ctrl[self._idx.actuator] = held
         with mujoco_warnings():
             mujoco.mj_step(self.model, d, steps)
         check_data(self.model, d, f"in the control period from t={t0:.6g} to {d.time:.6g} s")
 
-    def record(self, tau: np.ndarray) -> None:
+    def _record(self, tau: np.ndarray) -> None:
         state = np.zeros(self._nstate)
         mujoco.mj_getState(self.model, self._data(), state, STATE)
         self._states.append(state)
-        self._tau.append(np.array(tau, dtype=float))
+        self._tau.append(tau)
 
-    def track(self) -> ContactRun:
-        """The recorded samples as a :class:`~mecanum_mj.sim.ContactRun` (evenly spaced:
-        the runner records once per control period)."""
-        if len(self._states) < 2:
-            raise ParameterError("samples", len(self._states), "a track needs >= 2 samples")
-        states = np.array(self._states)[None]
-        every = round((self._states[1][0] - self._states[0][0]) / self.dt)  # time first
-        return contact_runs(self._idx, states, np.array(self._tau)[None], timestep=self.dt,
-                            every=max(1, every))[0]
+    def samples(self) -> ContactRun:
+        """The sample of every :meth:`advance` since :meth:`reset`, then the current state
+        (the torques held last repeated there), as a :class:`~mecanum_mj.sim.ContactRun`
+        (evenly spaced: the loop advances one control period at a time).
+
+        Raises:
+          ParameterError: no advance yet (a run needs >= 2 samples).
+        """
+        if not self._states:
+            raise ParameterError("samples", 1, "a track needs >= 2 samples (advance first)")
+        current = np.zeros(self._nstate)
+        mujoco.mj_getState(self.model, self._data(), current, STATE)
+        states = np.array([*self._states, current])[None]
+        every = round((states[0, 1, 0] - states[0, 0, 0]) / self.dt)  # time first
+        tau = np.array([*self._tau, self._tau[-1]])[None]
+        return contact_runs(self._idx, states, tau, timestep=self.dt, every=max(1, every))[0]
 
 
-class FiniteRollersPlant(_AnalyticPlant):
-    """The rigid finite-roller model as a :class:`Plant`, its roller rings in the contact
-    model's phases (``wheel_geometry(params, contact).phases``) and its rollers off the floor
-    starting with their hubs, as the contact model's do.
+AnyPlant = ReducedPlant | FiniteRollerPlant | ContactPlant
+"""The plants :func:`make_plant` builds, each a :class:`~analytic.tracking.plant.Plant`."""
 
-    Args:
-      params: The vehicle; contact: the contact-model settings it shares the roller phases
-      with; dt: step [s].
-    """
 
-    def __init__(self, params: VehicleParams, contact: ContactParams, *, dt: float) -> None:
-        self.name = FINITE_ROLLERS
-        self.params = params
-        self.dt = float(dt)
-        self._finite = FiniteRollerPlant(params, dt=self.dt,
-                                         phases=wheel_geometry(params, contact).phases)
-        self._plant = self._finite
-        self._samples = []
-
-    def record(self, tau: np.ndarray) -> None:
-        phi, phidot = self._finite.wheels
-        self._samples.append((np.array(self.t), self.state, np.array(tau, dtype=float), phi,
-                              phidot))
-
-    def track(self) -> Track:
-        t, state, tau, phi, phidot = (np.array([s[i] for s in self._samples])
-                                      for i in range(5))
-        return Track(name=self.name, t=t, q=state[:, :3], qdot=state[:, 3:], phi=phi,
-                     phidot=phidot, tau=tau)
+def plant_track(samples: Trajectory | Track, name: str) -> Track:
+    """A plant's samples (:meth:`~analytic.tracking.plant.Plant.samples`) as a
+    :class:`Track` named ``name``: a contact run is one already, an ``analytic`` plant's
+    :class:`~analytic.Trajectory` becomes one (:func:`~mecanum_mj.records.track_of`)."""
+    return samples if isinstance(samples, Track) else track_of(samples, 0, name)
 
 
 def make_plant(name: str, params: VehicleParams, *, contact: ContactParams | None = None,
-               control_period: float = 0.005) -> Plant:
-    """The plant named ``name`` (:data:`PLANT_NAMES`).
+               control_period: float = 0.005) -> AnyPlant:
+    """The plant named ``name`` (:data:`PLANT_NAMES`): the contact model, the rigid
+    finite-roller model with the contact model's roller phases
+    (``wheel_geometry(params, contact).phases``) and its rollers off the floor starting
+    with their hubs, as the contact model's do, or a reduced form.
 
     Args:
       name: ``"contact"``, ``"finite_rollers"`` or a reduced form.
@@ -283,8 +186,8 @@ def make_plant(name: str, params: VehicleParams, *, contact: ContactParams | Non
         return ContactPlant(params, contact)
     dt = plant_dt(name, contact, control_period)
     if name == FINITE_ROLLERS:
-        return FiniteRollersPlant(params, contact, dt=dt)
-    return ReducedFormPlant(params, name, dt=dt)
+        return FiniteRollerPlant(params, dt=dt, phases=wheel_geometry(params, contact).phases)
+    return ReducedPlant(params, name, dt=dt)
 
 
 def plant_dt(name: str, contact: ContactParams, control_period: float) -> float:
@@ -322,6 +225,5 @@ def reduced_dt(control_period: float) -> float:
     return control_period / math.ceil(control_period / REDUCED_DT - 1e-9)
 
 
-__all__ = ["DEFAULT_PLANTS", "PLANT_NAMES", "REDUCED_DT", "ContactPlant",
-           "FiniteRollersPlant", "Plant", "ReducedFormPlant",
-           "make_plant", "max_plant_dt", "plant_dt", "reduced_dt"]
+__all__ = ["DEFAULT_PLANTS", "PLANT_NAMES", "REDUCED_DT", "AnyPlant", "ContactPlant", "Plant",
+           "make_plant", "max_plant_dt", "plant_dt", "plant_track", "reduced_dt"]

@@ -32,7 +32,7 @@ from analytic.tracking.control import (
     LoopSettings,
     make_controller,
 )
-from analytic.tracking.loop import TrackingMetrics, tracking_metrics
+from analytic.tracking.loop import TrackingMetrics, run_loop
 from analytic.tracking.paths import DesiredPath
 from mecanum_mj.model.params import ContactParams, ContactPreset
 from mecanum_mj.provenance import provenance
@@ -42,10 +42,11 @@ from mecanum_mj.tracking.paths import desired_path, path_label
 from mecanum_mj.tracking.plants import (
     DEFAULT_PLANTS,
     PLANT_NAMES,
-    Plant,
+    AnyPlant,
     make_plant,
     max_plant_dt,
     plant_dt,
+    plant_track,
 )
 
 DESIRED = "desired"
@@ -54,10 +55,6 @@ DESIRED = "desired"
 DEFAULT_PARAMS = VehicleParams().replace(f=(TOUR_FRICTION,) * NUM_WHEELS)
 """The vehicle of a tracking run: the defaults with the tour's wheel friction
 (:data:`mecanum_mj.scenarios.TOUR_FRICTION`, 2.6 N), which the designs compensate."""
-
-PROGRESS_INTERVAL = 0.1
-"""Simulated time between calls of a run's ``progress`` callback [s]."""
-
 
 def _contact_default() -> ContactParams:
     return ContactParams.preset(ContactPreset.REFERENCE)
@@ -248,34 +245,19 @@ class TrackResult:
                 "provenance": provenance(self.spec.contact)}
 
 
-def run_plant(controller: Controller, plant: Plant, *, t_end: float,
+def run_plant(controller: Controller, plant: AnyPlant, *, t_end: float,
               progress: Callable[[float], None] | None = None) -> PlantRun:
-    """Close ``controller``'s loop around ``plant`` for ``t_end`` seconds (module doc).
+    """Close ``controller``'s loop around ``plant`` for ``t_end`` seconds
+    (:func:`analytic.tracking.loop.run_loop`, from the path's pose and velocity at t = 0).
 
     Raises:
       ParameterError: a control rate above the plant's physics rate, or a period that is
         not a whole number of its steps.
       SimulationError: the plant failed (MuJoCo warning, NaN, divergence, tip-over).
     """
-    period = controller.loop.period
-    steps = controller.loop.substeps(plant.dt)
-    n = max(1, math.ceil(t_end / period - 1e-9))
-    report = max(1, round(PROGRESS_INTERVAL / period))
-    plant.start(controller.path.start, np.zeros(3))
-    controller.reset()
-    tau = np.zeros(NUM_WHEELS)
-    for k in range(n):
-        tau = controller.torque(k * period, plant.state)
-        plant.record(tau)
-        plant.advance(tau, steps)
-        if progress is not None and (k + 1) % report == 0:
-            progress(plant.t)
-    plant.record(tau)
-    track = plant.track()
-    log = controller.log()
-    q_d = controller.path.sample(track.t).q
-    metrics = tracking_metrics(track.q, q_d, track.tau, saturated=bool(np.any(log.saturated)))
-    return PlantRun(track=track, metrics=metrics, log=log)
+    run = run_loop(controller, plant, t_end=t_end, progress=progress)
+    return PlantRun(track=plant_track(run.samples, plant.name), metrics=run.metrics,
+                    log=run.log)
 
 
 def desired_track(path: DesiredPath, t: np.ndarray, params: VehicleParams) -> Track:
@@ -295,7 +277,7 @@ def run_tracking(spec: TrackSpec, *,
     Args:
       spec: The run.
       progress: Called with (plant name, simulated time [s]) about every
-        :data:`PROGRESS_INTERVAL` of each plant's run.
+        :data:`analytic.tracking.loop.PROGRESS_INTERVAL` of each plant's run.
     """
     runs: dict[str, PlantRun] = {}
     for name in spec.plants:

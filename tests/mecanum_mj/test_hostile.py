@@ -506,7 +506,7 @@ def _plant_steps(name: str, steps: int):
         from mecanum_mj.tracking import make_plant
 
         plant = make_plant(name, VehicleParams(), contact=ContactParams.preset("fast"))
-        plant.start(np.zeros(3), np.zeros(3))
+        plant.reset(np.zeros(3), np.zeros(3))
         plant.advance(np.zeros(4), 1)
         return plant.advance(np.zeros(4), steps)
 

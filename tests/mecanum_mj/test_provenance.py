@@ -61,7 +61,7 @@ def test_contact_changed_from_a_preset_names_none() -> None:
 @pytest.fixture(scope="module")
 def comparison() -> Comparison:
     scenario = scenarios.mode_scenario("north", torque=0.5, duration=0.1)
-    return compare(VehicleParams(n_rollers=10), FAST, scenario, forms=["corrected"])
+    return compare(VehicleParams(n_rollers=10), FAST, scenario, models=["corrected"])
 
 
 def test_summary_carries_provenance(comparison: Comparison) -> None:

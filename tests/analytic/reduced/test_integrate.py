@@ -179,7 +179,7 @@ def test_shapes() -> None:
 
 
 def test_fast_path_coefficients_equal_the_body_model() -> None:
-    from analytic.reduced.integrate import _quadratic_coefficients
+    from analytic.reduced.stepper import quadratic_coefficients
 
     rng = np.random.default_rng(9)
     p = VehicleParams(com_x=0.04, com_y=-0.02)
@@ -189,7 +189,7 @@ def test_fast_path_coefficients_equal_the_body_model() -> None:
     mono = np.stack([u * u, u * v, u * w, v * v, v * w, w * w], axis=1)
     for form in FORMS:
         m = body_model(p, form)
-        fast = tau @ m.G.T + mono @ _quadratic_coefficients(m).T
+        fast = tau @ m.G.T + mono @ quadratic_coefficients(m).T
         # Same equation, regrouped into monomials: rounding of O(10) accelerations.
         np.testing.assert_allclose(fast, m.acceleration(nu, tau), rtol=0, atol=1e-12)
 

@@ -5,6 +5,7 @@ import pytest
 
 from analytic import FORMS, ParameterError, SimulationError, VehicleParams, simulate
 from analytic.reduced.plant import ReducedPlant
+from analytic.reduced.stepper import MAX_SPEED
 
 PARAMS = VehicleParams(com_x=0.02, f=(2.6, 2.0, 2.6, 3.0))
 TAU = np.array([0.4, -0.1, 0.3, 0.2])
@@ -14,13 +15,44 @@ TAU = np.array([0.4, -0.1, 0.3, 0.2])
 def test_matches_simulate(form: str) -> None:
     q0, qdot0 = np.array([0.1, -0.2, 0.3]), np.array([0.05, 0.0, 0.4])
     plant = ReducedPlant(PARAMS, form, dt=1e-3, q0=q0, qdot0=qdot0)
-    plant.advance(TAU, 500)
-    run = simulate(PARAMS, form, TAU, t_end=0.5, dt=1e-3, q0=q0, qdot0=qdot0, squeeze=True)
-    # Same RK4 step and friction update on the same state; only the force rows G tau are
-    # formed in another order: 1e-13 is rounding carried over 500 steps.
-    np.testing.assert_allclose(plant.q, run.q[-1], atol=1e-13)
-    np.testing.assert_allclose(plant.qdot, run.qdot[-1], atol=1e-13)
-    assert plant.t == pytest.approx(0.5)
+    for _ in range(100):  # 100 held periods of 5 steps: the steps of one 500-step run
+        plant.advance(TAU, 5)
+    run = simulate(PARAMS, form, TAU, t_end=0.5, dt=1e-3, q0=q0, qdot0=qdot0, decimation=5,
+                   squeeze=True)
+    # One stepper (RK4, friction, divergence check) and the same force rows G tau: in one
+    # process the plant's samples are simulate()'s records bit for bit.
+    samples = plant.samples()
+    for name in ("q", "qdot", "nu", "phi", "phidot", "tau"):
+        np.testing.assert_array_equal(getattr(samples, name), getattr(run, name), err_msg=name)
+    np.testing.assert_array_equal(plant.state, np.concatenate([run.q[-1], run.qdot[-1]]))
+    # Sample times: the plant counts steps (k 5 dt), simulate multiplies (k 5) dt.
+    np.testing.assert_allclose(samples.t, run.t, rtol=0, atol=1e-15)
+    assert samples.forms == run.forms and samples.params == run.params
+
+
+def test_samples_hold_each_torque_from_its_sample_on() -> None:
+    plant = ReducedPlant(PARAMS, "corrected")
+    torques = [TAU, 2 * TAU, -TAU]
+    for tau in torques:
+        plant.advance(tau, 3)
+    samples = plant.samples()
+    # K advances give K + 1 samples; the last repeats the torques held last.
+    np.testing.assert_array_equal(samples.tau, [*torques, torques[-1]])
+    np.testing.assert_allclose(samples.t, [0.0, 3e-3, 6e-3, 9e-3], rtol=0, atol=1e-15)
+    plant.reset()
+    assert plant.samples().t.tolist() == [0.0]  # reset forgets the samples
+
+
+def test_one_divergence_limit_for_plant_and_simulate() -> None:
+    # Torques that drive |nu| past MAX_SPEED within a few 1 s steps: both raise at the
+    # same step with the same message, since they step through one ReducedStepper.
+    tau = 1e6 * np.ones(4)
+    with pytest.raises(SimulationError) as sim:
+        simulate(VehicleParams(), "corrected", tau, t_end=5.0, dt=1.0)
+    with pytest.raises(SimulationError) as plant:
+        ReducedPlant(VehicleParams(), "corrected", dt=1.0).advance(tau, 5)
+    assert str(sim.value) == str(plant.value)
+    assert f"beyond {MAX_SPEED:g}" in str(sim.value)
 
 
 def test_held_by_friction() -> None:

@@ -177,7 +177,7 @@ def test_a_sweep_with_finite_rollers_records_its_metrics(tmp_path):
     row = next(r for r in table.rows if r["scenario.mode"] == "east")
     point = next(p for p in config.points() if p.point_id == row["point_id"])
     setup = resolve(point.mapping)
-    single = compare(setup.vehicle, setup.contact, setup.scenario, forms=config.forms,
+    single = compare(setup.vehicle, setup.contact, setup.scenario, models=config.forms,
                      budget=False).metrics_dict()
     # The sweep runs the same finite-roller model on the same grid and the reduced forms in
     # a batch with a vectorised torque path: equal to the single comparison to rounding.
