@@ -14,8 +14,11 @@ from analytic.tracking.control import (
     make_controller,
     true_parameters,
 )
-from analytic.tracking.loop import run_closed_loop, tracking_metrics
-from analytic.tracking.paths import CirclePath, FigureEightPath
+from analytic.finite_rollers.plant import FiniteRollerPlant
+from analytic.reduced.plant import ReducedPlant
+from analytic.tracking.loop import run_closed_loop, run_loop, tracking_metrics
+from analytic.tracking.paths import CirclePath, DesiredPath, FigureEightPath
+from analytic.tracking.plant import Plant
 
 OFFSET = np.array([0.005, -0.003, 0.01])
 """Initial pose error [m, m, rad]: small, the linear regime."""
@@ -140,3 +143,58 @@ def test_control_rate_above_physics_rate() -> None:
                                  loop=LoopSettings(control_rate=300.0))
     with pytest.raises(ParameterError, match="whole number of physics steps"):
         run_closed_loop(controller, dt=1e-3)
+
+
+class _Cruise(DesiredPath):
+    """A straight line at constant speed along x from t = 0 (not from rest)."""
+
+    speed = 0.3  # [m/s]
+
+    @property
+    def duration(self) -> float:
+        return 1.0
+
+    def _evaluate(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        zero = np.zeros_like(t)
+        q = np.stack([self.speed * t, zero, zero], axis=1)
+        qdot = np.stack([np.full_like(t, self.speed), zero, zero], axis=1)
+        return q, qdot, np.zeros_like(q)
+
+
+def test_the_loop_starts_on_the_path_pose_and_velocity() -> None:
+    # Without friction or offsets a straight cruise needs no torque (c(nu) = 0 at w = 0 for
+    # a symmetric vehicle): started on the path's velocity the plant coasts along it; from
+    # rest it would stay behind by speed x t (0.3 m at the end).
+    controller = make_controller("feedforward", _Cruise())
+    run = run_closed_loop(controller, plant_form="corrected")
+    np.testing.assert_array_equal(run.qdot[0], [_Cruise.speed, 0.0, 0.0])
+    np.testing.assert_array_equal(run.tau, 0.0)
+    # x = speed t to rounding of 1000 RK4 steps of O(0.3 mm) each: 1e-12 m.
+    assert run.metrics.max_position_error_m < 1e-12
+
+
+def _plants() -> list[Plant]:
+    params = VehicleParams(com_x=0.01, f=(2.6,) * 4)
+    return [ReducedPlant(params, "corrected_rollers", dt=1e-3),
+            FiniteRollerPlant(params, dt=2.5e-3)]
+
+
+@pytest.mark.parametrize("plant", _plants(), ids=lambda p: p.name)
+def test_the_loop_samples_what_the_controller_measured_and_held(plant: Plant) -> None:
+    path = CirclePath(period=4.0)
+    controller = make_controller("computed_torque", path, params=VehicleParams(f=(2.6,) * 4))
+    run = run_loop(controller, plant, t_end=0.5)
+    period = controller.loop.period
+    K = 100  # 0.5 s at 200 Hz
+    # One sample per control period and the end: the plant's clock sums steps of dt.
+    np.testing.assert_allclose(run.t, np.arange(K + 1) * period, rtol=0, atol=1e-12)
+    # Without noise the controller measured the plant's state at each sample and the plant
+    # held the torque it chose: the same numbers in one process.
+    log = run.log
+    np.testing.assert_array_equal(log.measured, np.column_stack([run.q, run.qdot])[:K])
+    np.testing.assert_array_equal(log.tau, run.tau[:K])
+    np.testing.assert_array_equal(run.tau[K], run.tau[K - 1])
+    np.testing.assert_array_equal(run.q_d, path.sample(run.t).q)
+    # Designed on corrected_rollers, both plants follow the circle to well under 1 mm
+    # (measured 0.06 mm on corrected_rollers, 0.29 mm on the rolling finite rollers).
+    assert run.metrics.max_position_error_m < 1e-3

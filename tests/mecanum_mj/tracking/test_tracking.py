@@ -16,7 +16,6 @@ from mcap_signals import signal_rows
 
 from analytic import ParameterError
 from analytic.tracking.control import LoopSettings, SensorNoise, make_controller
-from analytic.tracking.loop import run_closed_loop
 from analytic.tracking.paths import CirclePath
 from mecanum_mj.cli import main
 from mecanum_mj.model.params import ContactParams
@@ -121,16 +120,32 @@ def test_noisy_runs_are_deterministic_with_their_seed() -> None:
     assert not np.array_equal(first, run(8))
 
 
-def test_reduced_plant_runner_matches_the_analytic_closed_loop() -> None:
+@pytest.mark.parametrize("name", ["contact", "finite_rollers", "lin_shih"])
+def test_every_plant_runs_the_one_loop(name: str) -> None:
     path = CirclePath(period=4.0)
     controller = make_controller("computed_torque", path, params=DEFAULT_PARAMS,
                                  design_form="corrected")
-    reference = run_closed_loop(controller, plant_form="lin_shih", t_end=1.0, dt=1e-3)
-    plant = make_plant("lin_shih", DEFAULT_PARAMS, control_period=controller.loop.period)
-    run = run_plant(controller, plant, t_end=1.0)
-    # The same integrator, step, hold and controller: the samples every 5 ms are the same
-    # numbers (to rounding of the summed clock).
-    np.testing.assert_allclose(run.track.q, reference.q[::5], rtol=0, atol=1e-12)
+    contact = contact_for("fast", controller.loop)
+    plant = make_plant(name, DEFAULT_PARAMS, contact=contact,
+                       control_period=controller.loop.period)
+    run = run_plant(controller, plant, t_end=0.25)
+    track, log = run.track, run.log
+    K = 50  # 0.25 s at 200 Hz
+    assert track.name == name and track.t.size == K + 1
+    # One sample per period; the plants' clocks sum steps (MuJoCo adds its timestep).
+    np.testing.assert_allclose(track.t, np.arange(K + 1) * controller.loop.period, rtol=0,
+                               atol=1e-12)
+    # The track holds the torque the controller chose at each sample, the last repeated.
+    np.testing.assert_array_equal(track.tau[:K], log.tau)
+    np.testing.assert_array_equal(track.tau[K], track.tau[K - 1])
+    # The controller measured the plant's state at each sample (no noise), and the track
+    # is made of those samples (the contact plant's converted from the recorded MuJoCo
+    # state the same way): equal in one process.
+    np.testing.assert_array_equal(log.measured, np.column_stack([track.q, track.qdot])[:K])
+    # Every plant starts on the path (at rest there) and follows it: measured 1.0 mm
+    # (contact, fast preset), 0.15 mm (finite rollers), 0.05 mm (lin_shih) at most.
+    np.testing.assert_array_equal(track.q[0], path.start)
+    assert run.metrics.max_position_error_m < 2e-3
 
 
 def test_contact_preset_timestep_divides_the_control_period() -> None:
