@@ -32,7 +32,7 @@ from analytic.finite_rollers import FiniteRollerPlant
 from analytic.reduced.forms import FORMS
 from analytic.reduced.plant import ReducedPlant
 from analytic.reduced.trajectory import Trajectory
-from analytic.tracking.plant import Plant
+from analytic.tracking.plant import Plant, Samples
 from mecanum_mj.model.geometry import wheel_geometry
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
@@ -160,11 +160,19 @@ AnyPlant = ReducedPlant | FiniteRollerPlant | ContactPlant
 """The plants :func:`make_plant` builds, each a :class:`~analytic.tracking.plant.Plant`."""
 
 
-def plant_track(samples: Trajectory | Track, name: str) -> Track:
+def plant_track(samples: Samples, name: str) -> Track:
     """A plant's samples (:meth:`~analytic.tracking.plant.Plant.samples`) as a
     :class:`Track` named ``name``: a contact run is one already, an ``analytic`` plant's
-    :class:`~analytic.Trajectory` becomes one (:func:`~mecanum_mj.records.track_of`)."""
-    return samples if isinstance(samples, Track) else track_of(samples, 0, name)
+    :class:`~analytic.Trajectory` becomes one (:func:`~mecanum_mj.records.track_of`).
+
+    Raises:
+      ParameterError: samples of another type.
+    """
+    if isinstance(samples, Track):
+        return samples
+    if isinstance(samples, Trajectory):
+        return track_of(samples, 0, name)
+    raise ParameterError("samples", type(samples).__name__, "must be a Track or a Trajectory")
 
 
 def make_plant(name: str, params: VehicleParams, *, contact: ContactParams | None = None,

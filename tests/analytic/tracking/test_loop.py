@@ -6,6 +6,8 @@ import numpy as np
 import pytest
 
 from analytic import FORMS, ParameterError, VehicleParams
+from analytic.finite_rollers.plant import FiniteRollerPlant
+from analytic.reduced.plant import ReducedPlant
 from analytic.tracking.control import (
     ADAPTED,
     AdaptiveGains,
@@ -14,8 +16,6 @@ from analytic.tracking.control import (
     make_controller,
     true_parameters,
 )
-from analytic.finite_rollers.plant import FiniteRollerPlant
-from analytic.reduced.plant import ReducedPlant
 from analytic.tracking.loop import run_closed_loop, run_loop, tracking_metrics
 from analytic.tracking.paths import CirclePath, DesiredPath, FigureEightPath
 from analytic.tracking.plant import Plant
