@@ -79,7 +79,7 @@ class LoopSettings:
     Attributes:
       control_rate: Sampling rate of the controller [Hz]; it holds its torque (zero-order
         hold) between samples. It must not exceed the plant's physics rate (checked by the
-        runner, :func:`analytic.tracking.loop.run_closed_loop`).
+        runner, :func:`analytic.tracking.loop.run_loop`).
       torque_limit: Largest |tau_i| [N m]; a command beyond it is scaled down as a whole
         (tau * limit / max |tau_i|), which keeps the direction of the commanded force.
       noise: Sensor noise on the sampled state.

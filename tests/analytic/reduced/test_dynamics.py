@@ -187,3 +187,25 @@ def test_gyroscopic_term_is_physics_md_formula() -> None:
                                                            0 * qdot[:, 0]], axis=1)
     # The two forms differ by exactly M^-1 times the gyroscopic force (rounding only).
     np.testing.assert_allclose(M_full @ (without - with_g).T, gyro.T, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("form", list(FORMS))
+def test_exact_friction_terms_agree_with_the_general_ones(form: str) -> None:
+    from analytic.reduced.dynamics import friction_system
+
+    for params in (VehicleParams(), OFFSET):
+        m = body_model(params, form)
+        general = friction_system(m.J[None], m.M[None], m.friction[None])
+        # The body model's terms use the exact inverse, Gram matrix and null vector; the
+        # general path (the finite-roller model's) solves for them: rounding of O(1-100)
+        # entries, 1e-12 absolute.
+        for name in ("G", "A", "P"):
+            np.testing.assert_allclose(getattr(general, name)[0], getattr(m, name), rtol=0,
+                                       atol=1e-12, err_msg=name)
+        # n spans the null space of J^T: the same up to its sign.
+        sign = float(np.sign(general.null[0] @ m.null))
+        np.testing.assert_allclose(sign * general.null[0], m.null, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(m.J.T @ m.null, 0.0, rtol=0, atol=1e-12)
+        # G = M^-1 J^T and A = J G, with A symmetric.
+        np.testing.assert_allclose(m.M @ m.G, m.J.T, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(m.A, m.A.T)
