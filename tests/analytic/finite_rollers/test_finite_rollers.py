@@ -654,11 +654,11 @@ def test_the_locator_cases_of_the_stress_set_run_to_the_end(n: int, heavy: bool,
 def test_both_integrators_broadcast_a_batch_alike() -> None:
     # One broadcast (batch_inputs) checks both integrators' batched inputs: the same
     # refusal, naming the lengths that disagree, before any work.
-    kw = {"t_end": 0.01, "q0": np.zeros((2, 3)), "qdot0": np.zeros((3, 3))}
+    q0, qdot0 = np.zeros((2, 3)), np.zeros((3, 3))
     with pytest.raises(ParameterError) as reduced:
-        simulate(P, "corrected", None, dt=1e-3, **kw)
+        simulate(P, "corrected", None, t_end=0.01, dt=1e-3, q0=q0, qdot0=qdot0)
     with pytest.raises(ParameterError) as finite:
-        simulate_finite_rollers(P, None, dt=1e-3, **kw)
+        simulate_finite_rollers(P, None, t_end=0.01, dt=1e-3, q0=q0, qdot0=qdot0)
     assert str(reduced.value) == str(finite.value)
     assert "q0: 2, qdot0: 3" in str(finite.value)
     one = simulate_finite_rollers(P, None, t_end=0.004, dt=4e-3, q0=np.zeros((2, 3)))
