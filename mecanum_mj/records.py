@@ -134,9 +134,10 @@ def pose_errors(reference: Track, track: Track) -> dict[str, np.ndarray]:
 
 
 def track_of(trajectory: Samples, row: int, name: str) -> Track:
-    """Vehicle ``row`` of a batch of sampled runs (a reduced-model
-    :class:`~analytic.reduced.trajectory.Trajectory` or a finite-roller run's samples) as a
+    """Vehicle ``row`` of a batch of sampled runs (:class:`~analytic.core.samples.Samples`:
+    a reduced form's trajectory, a finite-roller run's or a plant's samples; row 0 of a
+    squeezed one) as a
     :class:`Track` named ``name``, on the trajectory's own times."""
-    return Track(name=name, t=trajectory.t, q=trajectory.q[row], qdot=trajectory.qdot[row],
-                 phi=trajectory.phi[row], phidot=trajectory.phidot[row],
-                 tau=trajectory.tau[row])
+    one = trajectory.vehicle(row)
+    return Track(name=name, t=one.t, q=one.q, qdot=one.qdot, phi=one.phi, phidot=one.phidot,
+                 tau=one.tau)

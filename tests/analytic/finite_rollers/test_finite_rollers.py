@@ -672,3 +672,17 @@ def test_a_finite_roller_run_is_not_a_reduced_form_trajectory() -> None:
     assert type(second) is type(run.trajectory) and second.squeezed
     np.testing.assert_array_equal(second.q, run.trajectory.q[1])
     np.testing.assert_array_equal(second.tau, run.trajectory.tau[1])
+
+
+def test_both_integrators_broadcast_a_batch_alike() -> None:
+    # One broadcast (batch_inputs) checks both integrators' batched inputs: the same
+    # refusal, naming the lengths that disagree, before any work.
+    q0, qdot0 = np.zeros((2, 3)), np.zeros((3, 3))
+    with pytest.raises(ParameterError) as reduced:
+        simulate(P, "corrected", None, t_end=0.01, dt=1e-3, q0=q0, qdot0=qdot0)
+    with pytest.raises(ParameterError) as finite:
+        simulate_finite_rollers(P, None, t_end=0.01, dt=1e-3, q0=q0, qdot0=qdot0)
+    assert str(reduced.value) == str(finite.value)
+    assert "q0: 2, qdot0: 3" in str(finite.value)
+    one = simulate_finite_rollers(P, None, t_end=0.004, dt=4e-3, q0=np.zeros((2, 3)))
+    assert one.trajectory.q.shape == (2, 2, 3)  # (3,) inputs broadcast to the batch of 2
