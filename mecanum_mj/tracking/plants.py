@@ -26,12 +26,12 @@ import numpy.typing as npt
 from analytic.core.bounds import check_more_steps
 from analytic.core.errors import ParameterError
 from analytic.core.params import VehicleParams
+from analytic.core.samples import Samples
 from analytic.finite_rollers import DEFAULT_DT as FINITE_ROLLERS_DT
 from analytic.finite_rollers import MODEL_NAME as FINITE_ROLLERS
 from analytic.finite_rollers import FiniteRollerPlant
 from analytic.reduced.forms import FORMS
 from analytic.reduced.plant import ReducedPlant
-from analytic.reduced.trajectory import Trajectory
 from analytic.tracking.plant import Plant, PlantSamples
 from mecanum_mj.model.geometry import wheel_geometry
 from mecanum_mj.model.params import ContactParams
@@ -163,16 +163,16 @@ AnyPlant = ReducedPlant | FiniteRollerPlant | ContactPlant
 def plant_track(samples: PlantSamples, name: str) -> Track:
     """A plant's samples (:meth:`~analytic.tracking.plant.Plant.samples`) as a
     :class:`Track` named ``name``: a contact run is one already, an ``analytic`` plant's
-    :class:`~analytic.Trajectory` becomes one (:func:`~mecanum_mj.records.track_of`).
+    :class:`~analytic.core.samples.Samples` become one (:func:`~mecanum_mj.records.track_of`).
 
     Raises:
       ParameterError: samples of another type.
     """
     if isinstance(samples, Track):
         return samples
-    if isinstance(samples, Trajectory):
+    if isinstance(samples, Samples):
         return track_of(samples, 0, name)
-    raise ParameterError("samples", type(samples).__name__, "must be a Track or a Trajectory")
+    raise ParameterError("samples", type(samples).__name__, "must be a Track or Samples")
 
 
 def make_plant(name: str, params: VehicleParams, *, contact: ContactParams | None = None,
