@@ -1,6 +1,11 @@
 """MCAP logging of runs for Foxglove: the writer, its row layout and its wire encoding.
 
-- :mod:`~mecanum_mj.log.writer`: :class:`McapRunWriter` and :func:`write_run`.
+- :mod:`~mecanum_mj.log.writer`: :class:`McapRunWriter`, the streaming writer of one file;
+  :mod:`~mecanum_mj.log.run`: :func:`write_run`, a finished run at a chosen rate.
+- :mod:`~mecanum_mj.log.frames`, :mod:`~mecanum_mj.log.scene`,
+  :mod:`~mecanum_mj.log.channels`, :mod:`~mecanum_mj.log.metadata`: the file's frames and
+  poses, its meshes, its per-step signals in either layout, its metadata records
+  (:mod:`~mecanum_mj.log.registry` registers their channels).
 - :mod:`~mecanum_mj.log.layout`: the named layout of one model's row at one step.
 - :mod:`~mecanum_mj.log.wire`: hand-written protobuf encoding of the per-step messages.
 - :mod:`~mecanum_mj.log.images`: encoded camera images and their buffer.
@@ -8,26 +13,15 @@
 - :mod:`~mecanum_mj.log.live`: the Foxglove WebSocket live view.
 """
 
+from mecanum_mj.log.channels import LAYOUTS, ChannelLayout
+from mecanum_mj.log.frames import CHASSIS, FRAME_SUFFIXES, WHEEL_FRAMES, WORLD_FRAME
 from mecanum_mj.log.images import CameraView, ImageBuffer, ImageFormat, ImageRecord
 from mecanum_mj.log.layout import ROW, RowLayout
 from mecanum_mj.log.live import LiveOptions, LiveServer
+from mecanum_mj.log.metadata import params_metadata, versions_metadata
+from mecanum_mj.log.run import write_run
 from mecanum_mj.log.signals import Field, FieldKind, SignalSchema, SignalSeries
-from mecanum_mj.log.writer import (
-    CHASSIS,
-    ENERGY_TOPIC,
-    FRAME_SUFFIXES,
-    LAYOUTS,
-    PHASE_TOPIC,
-    WHEEL_FRAMES,
-    WORLD_FRAME,
-    ChannelLayout,
-    Compression,
-    McapRunWriter,
-    ModelState,
-    params_metadata,
-    versions_metadata,
-    write_run,
-)
+from mecanum_mj.log.writer import ENERGY_TOPIC, PHASE_TOPIC, Compression, McapRunWriter, ModelState
 
 __all__ = [
     "CHASSIS",

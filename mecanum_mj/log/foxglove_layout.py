@@ -21,7 +21,8 @@ from foxglove import layouts as fl
 
 from analytic.core.params import WHEEL_NAMES
 from mecanum_mj import style
-from mecanum_mj.log.writer import CHASSIS, ENERGY_TOPIC, PHASE_TOPIC, WORLD_FRAME
+from mecanum_mj.log.frames import CHASSIS, WORLD_FRAME
+from mecanum_mj.log.writer import ENERGY_TOPIC, PHASE_TOPIC
 
 LAYOUT_FILE = pathlib.Path(__file__).with_name("foxglove_layout.json")
 """The shipped layout (``mecanum_mj/log/foxglove_layout.json``)."""
