@@ -18,7 +18,7 @@ from analytic.core.errors import ParameterError
 from mecanum_mj import comparison, files
 from mecanum_mj.cli.options import contact_params, live_server, vehicle_params
 from mecanum_mj.cli.printing import pct, progress_bar, table
-from mecanum_mj.comparison import DEFAULT_FORMS, RECORD_DT, Comparison, energy_summary
+from mecanum_mj.comparison import DEFAULT_FORMS, RECORD_DT, Comparison
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.outputs import output_folder, write_outputs
 from mecanum_mj.scenarios import Scenario
@@ -54,7 +54,7 @@ def comparison_rows(result: Comparison) -> list[list[str]]:
     planar, yaw = result.motions
     dash = "-"
     exact = result.metrics_vs_finite_rollers
-    energy = energy_summary(result)
+    energy = result.energy()
     for name, m in result.metrics.items():
         rows.append([
             result.scenario.name, name,

@@ -118,6 +118,12 @@ class Comparison:
         (:func:`~mecanum_mj.comparison.metrics.motions`)."""
         return motions(self.scenario, self.tracks[CONTACT])
 
+    def energy(self) -> dict[str, dict[str, Any]]:
+        """The energy books of the models that keep them (the summary's ``"energy"``,
+        :func:`~mecanum_mj.comparison.energy.energy_summary`)."""
+        exact = self.finite_rollers
+        return energy_summary(self.contact_run.energy, None if exact is None else exact.energy)
+
     def metrics_dict(self) -> dict[str, float]:
         """Every metric flat (:func:`~mecanum_mj.comparison.metrics.flat_metrics`), budget
         included."""
@@ -158,7 +164,7 @@ class Comparison:
         if self.metrics_vs_finite_rollers:
             out["metrics_vs_finite_rollers"] = _metric_table(self.metrics_vs_finite_rollers)
             out["budget_vs_finite_rollers"] = _budget_rows(self.budget_vs_finite_rollers)
-        energy = energy_summary(self)
+        energy = self.energy()
         if energy:
             out["energy"] = energy
         out["provenance"] = provenance(self.contact)

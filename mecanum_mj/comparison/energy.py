@@ -17,15 +17,12 @@ difference of the two fractions is the soft-contact artefact.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from analytic.finite_rollers import EnergyBooks as FiniteRollerBooks
 from mecanum_mj.comparison.models import FINITE_ROLLERS
 from mecanum_mj.sim import CONTACT
 from mecanum_mj.sim.audit import EnergyBooks as ContactBooks
-
-if TYPE_CHECKING:
-    from mecanum_mj.comparison.comparison import Comparison
 
 WHEEL_FRICTION = "wheel_friction"
 """Key of the wheels' Coulomb friction in ``dissipated_J``."""
@@ -94,13 +91,19 @@ def finite_roller_energy(books: FiniteRollerBooks) -> dict[str, Any]:
          "handover_impact": float(books.impact[-1])})
 
 
-def energy_summary(comparison: Comparison) -> dict[str, dict[str, Any]]:
+def energy_summary(contact: ContactBooks | None = None,
+                   finite_rollers: FiniteRollerBooks | None = None
+                   ) -> dict[str, dict[str, Any]]:
     """The summary's ``"energy"`` object: model name -> :func:`energy_entry`, for each model
-    of ``comparison`` that keeps energy books (the contact model when its run was stepped
-    with an audit, the finite-roller model when compared)."""
+    that kept energy books.
+
+    Args:
+      contact: The contact model's audit (a run stepped with one), or None.
+      finite_rollers: The finite-roller run's books (when it is compared), or None.
+    """
     out: dict[str, dict[str, Any]] = {}
-    if comparison.contact_run.energy is not None:
-        out[CONTACT] = contact_energy(comparison.contact_run.energy)
-    if comparison.finite_rollers is not None:
-        out[FINITE_ROLLERS] = finite_roller_energy(comparison.finite_rollers.energy)
+    if contact is not None:
+        out[CONTACT] = contact_energy(contact)
+    if finite_rollers is not None:
+        out[FINITE_ROLLERS] = finite_roller_energy(finite_rollers)
     return out
