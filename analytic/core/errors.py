@@ -76,11 +76,17 @@ def is_integer(value: Any) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, bool | np.bool_)
 
 
-def check_integer(name: str, value: Any, low: int) -> int:
-    """``value`` as an ``int`` (numpy integers accepted); ParameterError unless it is an
-    integer >= ``low``."""
-    if not is_integer(value) or int(value) < low:
-        raise ParameterError(name, value, f"must be an integer >= {low}")
+def check_integer(name: str, value: Any, low: int, high: int | None = None, *,
+                  unit: str = "") -> int:
+    """``value`` as an ``int`` (numpy integers accepted, bools refused); ParameterError
+    unless it is an integer >= ``low`` (and <= ``high``, given; ``unit`` names what it
+    counts in the message)."""
+    if high is None:
+        if not is_integer(value) or int(value) < low:
+            raise ParameterError(name, value, f"must be an integer >= {low}")
+    elif not is_integer(value) or not low <= int(value) <= high:
+        suffix = f" {unit}" if unit else ""
+        raise ParameterError(name, value, f"must be an integer in [{low}, {high}]{suffix}")
     return int(value)
 
 

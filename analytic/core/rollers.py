@@ -25,7 +25,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from analytic.core.errors import ParameterError, is_integer
+from analytic.core.errors import ParameterError, check_integer
 from analytic.core.params import VehicleParams
 
 _PSI_SLACK = 1e-12
@@ -164,8 +164,7 @@ def roller_mass_properties(params: VehicleParams, *, nodes: int = 64) -> RollerM
         ``m_roller``).
       nodes: Number of Gauss-Legendre nodes (>= 2).
     """
-    if not is_integer(nodes) or nodes < 2:
-        raise ParameterError("nodes", nodes, "must be an integer >= 2")
+    check_integer("nodes", nodes, 2)
     h = roller_half_angle(params)
     x, wq = np.polynomial.legendre.leggauss(nodes)
     psi = h * x

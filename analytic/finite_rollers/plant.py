@@ -9,7 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from analytic.core.bounds import check_steps
-from analytic.core.errors import ParameterError, is_integer
+from analytic.core.errors import ParameterError, check_integer
 from analytic.core.forcing import Forcing
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.finite_rollers.contact import check_roller_phases
@@ -60,8 +60,7 @@ class FiniteRollerPlant:
 
     def advance(self, tau: npt.ArrayLike, steps: int) -> None:
         """Hold wheel torques ``tau`` (4,) [N m] for ``steps`` steps of ``dt``."""
-        if not is_integer(steps) or steps < 0:
-            raise ParameterError("steps", steps, "must be an integer >= 0")
+        check_integer("steps", steps, 0)
         check_steps("steps", steps, steps * self.dt, self.dt)
         held = np.asarray(tau, dtype=float)
         if held.shape != (NUM_WHEELS,) or not np.all(np.isfinite(held)):

@@ -39,8 +39,8 @@ from analytic.core.coefficients import Row, column, nonzero_terms
 from analytic.core.errors import (
     ParameterError,
     SimulationError,
+    check_integer,
     float_array,
-    is_integer,
     keywords_checked,
 )
 from analytic.core.forcing import Forcing, TorqueInput
@@ -107,8 +107,7 @@ def broadcast_batch(sizes: dict[str, int | None], batch: int | None) -> int:
     """
     lengths = {k: v for k, v in sizes.items() if v is not None and v != 1}
     if batch is not None:
-        if not is_integer(batch) or batch < 1:
-            raise ParameterError("batch", batch, "must be an integer >= 1")
+        check_integer("batch", batch, 1)
         lengths["batch"] = batch
     values = set(lengths.values())
     if len(values) > 1:
@@ -129,8 +128,7 @@ def step_count(t_end: float, dt: float, decimation: int) -> int:
         raise ParameterError("dt", dt, "must be a finite number > 0 [s]")
     if not (isinstance(t_end, (int, float)) and math.isfinite(t_end) and t_end > 0):
         raise ParameterError("t_end", t_end, "must be a finite number > 0 [s]")
-    if not is_integer(decimation) or decimation < 1:
-        raise ParameterError("decimation", decimation, "must be an integer >= 1")
+    check_integer("decimation", decimation, 1)
     check_steps("t_end", t_end, t_end, dt)
     n = round(t_end / dt)
     if n < 1 or abs(n * dt - t_end) > 1e-9 * max(t_end, dt):

@@ -63,7 +63,7 @@ import numpy as np
 import numpy.typing as npt
 
 from analytic.core import params as params_module
-from analytic.core.errors import ParameterError, is_integer
+from analytic.core.errors import check_integer
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.core.rollers import (
     roller_half_angle,
@@ -81,8 +81,7 @@ _SWEEP_NODES = 48
 
 def finite_roller_factor(n_rollers: int) -> float:
     """kappa = sin(pi/n) / (pi/n): the sweep-averaged along-axle kinematic factor."""
-    if not is_integer(n_rollers) or n_rollers < 3:
-        raise ParameterError("n_rollers", n_rollers, "must be an integer >= 3")
+    check_integer("n_rollers", n_rollers, 3)
     h = math.pi / n_rollers
     return math.sin(h) / h
 

@@ -28,7 +28,13 @@ from typing import Any
 
 import mujoco
 
-from analytic.core.errors import ParameterError, check_positive, check_range, keywords_checked
+from analytic.core.errors import (
+    ParameterError,
+    check_integer,
+    check_positive,
+    check_range,
+    keywords_checked,
+)
 
 MAX_TORQUE = 20.0
 """Largest wheel torque [N m]: the motors' ``ctrlrange`` and the most a scenario accepts;
@@ -145,16 +151,6 @@ def _enum(cls: type[enum.StrEnum], name: str, value: object) -> Any:
     except ValueError:
         valid = ", ".join(repr(m.value) for m in cls)
         raise ParameterError(name, value, f"must be one of {valid}") from None
-
-
-def _integer(name: str, value: object, low: int) -> int:
-    """``value`` as an int >= ``low`` (numpy integers included; bools refused)."""
-    if isinstance(value, bool) or not hasattr(value, "__index__"):
-        raise ParameterError(name, value, f"must be an integer >= {low}")
-    number = int(value.__index__())
-    if number < low:
-        raise ParameterError(name, value, f"must be an integer >= {low}")
-    return number
 
 
 def _floats(name: str, value: object, count: int, what: str) -> tuple[float, ...]:
@@ -289,7 +285,7 @@ class SolverParams:
         check_range("timestep", self.timestep, MIN_TIMESTEP, 0.01, unit="s")
         check_positive("tolerance", self.tolerance, "")
         check_positive("impratio", self.impratio, "")
-        object.__setattr__(self, "iterations", _integer("iterations", self.iterations, 1))
+        object.__setattr__(self, "iterations", check_integer("iterations", self.iterations, 1))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -319,7 +315,7 @@ class BuildParams:
     def __post_init__(self) -> None:
         object.__setattr__(self, "roller_phase",
                            _enum(RollerPhase, "roller_phase", self.roller_phase))
-        object.__setattr__(self, "seed", _integer("seed", self.seed, 0))
+        object.__setattr__(self, "seed", check_integer("seed", self.seed, 0))
         for name in ("hub_radius", "hub_width"):
             check_positive(name, getattr(self, name), "m")
         check_range("settle_time", self.settle_time, 0.0, 10.0, unit="s")
@@ -328,9 +324,9 @@ class BuildParams:
             check_positive(f"chassis_size[{i}]", v, "m")
         object.__setattr__(self, "chassis_size", size)
         object.__setattr__(self, "roller_sections",
-                           _integer("roller_sections", self.roller_sections, 8))
+                           check_integer("roller_sections", self.roller_sections, 8))
         object.__setattr__(self, "profile_samples",
-                           _integer("profile_samples", self.profile_samples, 2))
+                           check_integer("profile_samples", self.profile_samples, 2))
         if self.roller_sections % 4:
             raise ParameterError("roller_sections", self.roller_sections,
                                  "must be a multiple of 4 (keeps the mesh inertia symmetric)")

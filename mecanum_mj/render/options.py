@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from analytic.core.errors import ParameterError, check_range, is_integer
+from analytic.core.errors import ParameterError, check_integer, check_range
 from mecanum_mj.model import names
 
 MAX_IMAGE_SIDE = 4096
@@ -41,11 +41,7 @@ class RenderOptions:
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
-            value = getattr(self, name)
-            if not is_integer(value) \
-                    or not 16 <= value <= MAX_IMAGE_SIDE:
-                raise ParameterError(name, value, f"must be an integer in [16, {MAX_IMAGE_SIDE}] "
-                                     "pixels")
+            check_integer(name, getattr(self, name), 16, MAX_IMAGE_SIDE, unit="pixels")
         check_range("fps", self.fps, 0.0, 240.0, low_open=True, unit="frames/s")
         for name in ("camera", "ghost_body", "chassis_body"):
             value = getattr(self, name)

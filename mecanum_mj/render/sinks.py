@@ -18,7 +18,7 @@ import numpy as np
 from PIL import Image
 from PIL.PngImagePlugin import PngInfo
 
-from analytic.core.errors import ParameterError, check_range, is_integer
+from analytic.core.errors import ParameterError, check_integer, check_range
 from mecanum_mj.files import NAME_MAX, PartialFile, atomic_path, temporary_beside
 from mecanum_mj.log.images import ImageFormat
 from mecanum_mj.provenance import provenance_line
@@ -288,8 +288,7 @@ def drain(frames: Iterable[Frame], sinks: Sequence[Sink]) -> int:
 
 def check_quality(quality: int) -> None:
     """Check an imageio video quality, an integer in [1, 10]."""
-    if not is_integer(quality) or not 1 <= quality <= 10:
-        raise ParameterError("quality", quality, "must be an integer in [1, 10]")
+    check_integer("quality", quality, 1, 10)
 
 
 def write_video(frames: Iterable[Frame], path: str | os.PathLike[str], fps: float,

@@ -48,7 +48,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from analytic.core.errors import ParameterError, is_integer
+from analytic.core.errors import ParameterError, check_integer
 from mecanum_mj.comparison import DEFAULT_FORMS, MODEL_NAMES, metric_names
 from mecanum_mj.files import read_input
 from mecanum_mj.sweep.grid import (
@@ -186,8 +186,7 @@ class SweepConfig:
     def __post_init__(self) -> None:
         if not self.axes and self.sample is None:
             raise ParameterError("grid", {}, "a sweep needs a [grid] axis or a [sample]")
-        if not is_integer(self.batch) or self.batch < 1:
-            raise ParameterError("sweep.batch", self.batch, "must be an integer >= 1")
+        check_integer("sweep.batch", self.batch, 1)
         if not self.forms:
             raise ParameterError("sweep.forms", list(self.forms), "name at least one form")
         if not self.metrics:

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from scipy.stats import qmc
 
-from analytic.core.errors import ParameterError, check_work, is_integer
+from analytic.core.errors import ParameterError, check_integer, check_work
 from mecanum_mj.sweep.space import ParamSpec, Value, param_specs
 
 SAMPLE_METHODS = ("sobol", "halton", "lhs")
@@ -66,11 +66,9 @@ class SampleSpec:
         if self.method not in SAMPLE_METHODS:
             raise ParameterError("sample.method", self.method,
                                  f"must be one of {list(SAMPLE_METHODS)}")
-        if not is_integer(self.n) or self.n < 1:
-            raise ParameterError("sample.n", self.n, "must be an integer >= 1")
+        check_integer("sample.n", self.n, 1)
         check_work("sample.n", self.n, self.n, MAX_POINTS, "sample points")
-        if not is_integer(self.seed) or self.seed < 0:
-            raise ParameterError("sample.seed", self.seed, "must be an integer >= 0")
+        check_integer("sample.seed", self.seed, 0)
         if not self.ranges:
             raise ParameterError("sample.ranges", {}, "a sample needs at least one range")
         for key, low, high in self.ranges:
@@ -177,8 +175,7 @@ def parse_axis(key: str, spec: ParamSpec, raw: Any) -> tuple[Value, ...]:
             raise ParameterError(where, raw, "give exactly one of num or step")
         if "num" in raw:
             num = raw["num"]
-            if not is_integer(num) or num < 1:
-                raise ParameterError(f"{where}.num", num, "must be an integer >= 1")
+            check_integer(f"{where}.num", num, 1)
             check_work(f"{where}.num", num, num, MAX_POINTS, "values on one axis")
             if raw.get("log", False):
                 if start <= 0 or stop <= 0:

@@ -6,7 +6,7 @@ import dataclasses
 import enum
 import math
 
-from analytic.core.errors import ParameterError, check_positive, check_range, is_integer
+from analytic.core.errors import ParameterError, check_integer, check_positive, check_range
 
 DEFAULT_CONTROL_RATE = 200.0
 """Control rate [Hz]: 5 ms periods; at the default gains' 10 rad/s loop bandwidth the
@@ -57,8 +57,7 @@ class SensorNoise:
         for name, unit in (("position_std", "m"), ("heading_std", "rad"),
                            ("velocity_std", "m/s"), ("yaw_rate_std", "rad/s")):
             check_range(name, getattr(self, name), 0.0, math.inf, high_open=True, unit=unit)
-        if not is_integer(self.seed) or self.seed < 0:
-            raise ParameterError("seed", self.seed, "must be an integer >= 0")
+        check_integer("seed", self.seed, 0)
 
     @property
     def std(self) -> tuple[float, ...]:

@@ -105,3 +105,23 @@ def test_step_refusal_suggests_only_a_step_an_integrator_takes():
     with pytest.raises(ParameterError) as far:
         check_steps("--duration", long, long, 2.5e-4)
     assert "or a timestep" not in str(far.value)
+
+
+@pytest.mark.parametrize(
+    ("value", "low", "high", "accepted"),
+    [(3, 3, None, True), (np.int64(7), 3, None, True), (2, 3, None, False),
+     (16, 16, 32, True), (32, 16, 32, True), (33, 16, 32, False), (15, 16, 32, False),
+     (True, 0, None, False), (np.bool_(True), 0, None, False), (3.0, 0, None, False),
+     ("3", 0, None, False)],
+)
+def test_the_one_integer_check_takes_integers_in_range_only(value, low, high, accepted):
+    from analytic.core.errors import check_integer
+
+    if accepted:
+        result = check_integer("count", value, low, high)
+        assert result == value and type(result) is int
+        return
+    with pytest.raises(ParameterError) as info:
+        check_integer("count", value, low, high, unit="pixels")
+    bound = f">= {low}" if high is None else f"in [{low}, {high}] pixels"
+    assert info.value.name == "count" and f"must be an integer {bound}" in str(info.value)
