@@ -34,7 +34,6 @@ from mecanum_mj.files import (
     output_set,
     read_input_bytes,
     safe_name,
-    writable_folder,
     write_json,
 )
 from mecanum_mj.log import (
@@ -61,16 +60,6 @@ ENERGY_SCHEMA = SignalSchema.numbers("ContactEnergy", SERIES_FIELDS)
 RUN_ARRAYS = "run.npz"
 SUMMARY = "summary.json"
 MCAP = "run.mcap"
-
-
-def check_out_dir(out: str | os.PathLike[str]) -> Path:
-    """Create ``out`` if needed and make sure files can be written there
-    (:func:`mecanum_mj.files.writable_folder`).
-
-    Raises:
-      ParameterError: the folder cannot be created or written (names it and why).
-    """
-    return writable_folder(out, "--out")
 
 
 @contextlib.contextmanager
@@ -287,21 +276,8 @@ def write_outputs(
 def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video: bool,
                    ghost: str, plots: bool, progress: Callable[[float], None] | None,
                    live: LiveServer | None) -> dict[str, Path]:
-    written: dict[str, Path] = {}
     tracks = comparison.tracks
-    name = safe_name(comparison.scenario.name)
     save_arrays(out / RUN_ARRAYS, comparison)
-    written["arrays"] = out / RUN_ARRAYS
-    images = ImageBuffer()
-    if video:
-        ghost_name = ghost if ghost in tracks else next(n for n in tracks if n != CONTACT)
-        images = render_comparison(tracks, comparison.contact_run.roller_angle,
-                                   comparison.params, comparison.contact, ghost=ghost_name,
-                                   video=out / f"{name}.mp4", gif=out / f"{name}.gif",
-                                   progress=progress,
-                                   phases=comparison.scenario.phase_starts())
-        written["video"] = out / f"{name}.mp4"
-        written["gif"] = out / f"{name}.gif"
     # The writer measures every model's pose against the contact model itself; what it
     # cannot know are the errors against finite_rollers, passed as extra signals.
     errors = {}
@@ -309,23 +285,100 @@ def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video:
         if model.endswith("_vs_finite_rollers"):
             errors[f"{model}_dpos"] = (series["dpos"], "m")
             errors[f"{model}_dtheta"] = (series["dtheta"], "rad")
-    meta = comparison.scenario.metadata() | contact_metadata(comparison.contact)
-    write_run(out / MCAP, list(tracks.values()), params=comparison.params,
-              meshes=vehicle_meshes(comparison.params, comparison.contact), metadata=meta,
-              errors=errors, rate_hz=log_rate, images=images.images,
-              phases=comparison.scenario.phase_starts(), signals=energy_signals(comparison),
-              live=live)
+    scenario = comparison.scenario
+    ordered = list(tracks.values())
+    written = write_run_folder(
+        out, name=safe_name(scenario.name), tracks=ordered, params=comparison.params,
+        contact=comparison.contact, metadata=scenario.metadata(), errors=errors,
+        summary=comparison.summary, title=scenario.description, log_rate=log_rate,
+        video=video, roller_angle=comparison.contact_run.roller_angle,
+        ghost=ghost if ghost in tracks else next(n for n in tracks if n != CONTACT),
+        progress=progress, phases=scenario.phase_starts(),
+        pauses=tour_pauses() if scenario.kind == "tour" else [], plotted=ordered,
+        plots=plots, signals=energy_signals(comparison), live=live)
+    return {"arrays": out / RUN_ARRAYS, **written}
+
+
+def write_run_folder(
+    out: Path,
+    *,
+    name: str,
+    tracks: Sequence[Track],
+    params: VehicleParams,
+    contact: ContactParams,
+    metadata: Mapping[str, str],
+    errors: Mapping[str, tuple[np.ndarray, str]],
+    summary: Callable[[], Mapping[str, Any]],
+    title: str,
+    log_rate: float,
+    video: bool,
+    roller_angle: np.ndarray | None,
+    ghost: str | None,
+    progress: Callable[[float], None] | None,
+    phases: Sequence[tuple[float, str]] = (),
+    pauses: Sequence[tuple[float, float]] = (),
+    plotted: Sequence[Track] = (),
+    plots: bool = True,
+    signals: Sequence[SignalSeries] = (),
+    live: LiveServer | None = None,
+    reference: Track | None = None,
+) -> dict[str, Path]:
+    """The files every run leaves in its folder ``out``, in this order: with ``video``,
+    ``<name>.mp4`` and ``<name>.gif`` of the contact model (its frames also logged to the
+    MCAP); ``run.mcap``; with ``plots``, ``figure6.png``, ``figure7.png`` and
+    ``errors.png``; last ``summary.json``. The caller holds the run's
+    :func:`~mecanum_mj.files.output_set`.
+
+    Args:
+      out: The folder, made.
+      name: File stem of the video and GIF.
+      tracks: One per model, the MCAP's reference (the contact model) first.
+      params: The vehicle.
+      contact: The contact model's settings (its meshes; its ``contact_*`` metadata).
+      metadata: The run's own MCAP ``scenario`` record; the contact settings are added.
+      errors: Extra error signals of the MCAP (:func:`~mecanum_mj.log.write_run`).
+      summary: Makes what ``summary.json`` holds.
+      title: Title of the figures.
+      log_rate: MCAP logging rate [Hz].
+      video: Render the video and GIF (needs ``roller_angle``).
+      roller_angle: The contact run's roller angles, shape (T, rollers) [rad], for the
+        video.
+      ghost: The model drawn as the video's ghost, or None.
+      progress: Called with each rendered frame's time [s].
+      phases: The scenario's phases (start [s], name), for the MCAP, the video and
+        figure 6.
+      pauses: (start, end) [s] of zero-torque pauses shaded in figure 6.
+      plotted: The tracks of figure 7 and ``errors.png``, their reference first.
+      plots: Draw the figures.
+      signals: Further typed MCAP signals.
+      live: Also serve the MCAP's channels live.
+      reference: A desired path, drawn in the MCAP's scene and logged on ``/reference``.
+
+    Returns:
+      Output kind -> path written.
+    """
+    written: dict[str, Path] = {}
+    images = ImageBuffer()
+    if video:
+        if roller_angle is None:
+            raise ParameterError("roller_angle", None, "a video needs the contact run's "
+                                 "roller angles")
+        images = render_comparison({t.name: t for t in tracks}, roller_angle, params, contact,
+                                   ghost=ghost, video=out / f"{name}.mp4",
+                                   gif=out / f"{name}.gif", progress=progress, phases=phases)
+        written["video"] = out / f"{name}.mp4"
+        written["gif"] = out / f"{name}.gif"
+    write_run(out / MCAP, list(tracks), params=params, meshes=vehicle_meshes(params, contact),
+              metadata=dict(metadata) | contact_metadata(contact), errors=errors,
+              rate_hz=log_rate, images=images.images, phases=phases, signals=signals,
+              live=live, reference=reference)
     written["mcap"] = out / MCAP
     if plots:
-        ordered = list(tracks.values())
-        title = comparison.scenario.description
-        pauses = tour_pauses() if comparison.scenario.kind == "tour" else []
-        written["figure6"] = Path(plot_figure6(ordered, out / "figure6.png", title=title,
-                                               phases=comparison.scenario.phase_starts(),
-                                               pauses=pauses))
-        written["figure7"] = Path(plot_figure7(ordered, out / "figure7.png", title=title))
-        written["errors"] = Path(plot_errors(ordered, out / "errors.png", title=title))
-    write_json(out / SUMMARY, comparison.summary())
+        written["figure6"] = Path(plot_figure6(tracks, out / "figure6.png", title=title,
+                                               phases=phases, pauses=pauses))
+        written["figure7"] = Path(plot_figure7(plotted, out / "figure7.png", title=title))
+        written["errors"] = Path(plot_errors(plotted, out / "errors.png", title=title))
+    write_json(out / SUMMARY, summary())
     written["summary"] = out / SUMMARY
     return written
 

@@ -49,7 +49,3 @@ def progress_bar(label: str, total: float, shown: bool) -> Iterator[Callable[[fl
 
         yield advance
 
-
-def run_bar(items: Sequence[object], shown: bool) -> tqdm:
-    """A progress bar over several runs on stderr (``runs``, one tick each)."""
-    return tqdm(items, desc="runs", unit="run", file=sys.stderr, disable=not shown)

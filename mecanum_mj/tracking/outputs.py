@@ -19,17 +19,8 @@ import numpy as np
 
 from analytic.core.errors import ParameterError
 from analytic.tracking.control import ADAPTED, ADAPTED_UNITS
-from mecanum_mj.files import output_set, write_json
-from mecanum_mj.log import ImageBuffer, write_run
-from mecanum_mj.outputs import (
-    MCAP,
-    SUMMARY,
-    check_out_dir,
-    contact_metadata,
-    render_comparison,
-    vehicle_meshes,
-)
-from mecanum_mj.plots import plot_errors, plot_figure6, plot_figure7
+from mecanum_mj.files import made_folder, output_set
+from mecanum_mj.outputs import write_run_folder
 from mecanum_mj.records import Track, pose_errors
 from mecanum_mj.sim import CONTACT, ContactRun
 from mecanum_mj.tracking.runner import TrackResult
@@ -48,7 +39,8 @@ def write_track_outputs(result: TrackResult, out: Path, *, log_rate: float = 100
                         video: bool = False, plots: bool = True,
                         progress: Callable[[float], None] | None = None) -> dict[str, Path]:
     """Write a tracking run's files into ``out`` (module docstring), all or none
-    (:func:`~mecanum_mj.files.output_set`).
+    (:func:`~mecanum_mj.files.output_set`), as every run does
+    (:func:`mecanum_mj.outputs.write_run_folder`).
 
     Raises:
       ParameterError: ``video`` without the contact model among the plants.
@@ -56,31 +48,17 @@ def write_track_outputs(result: TrackResult, out: Path, *, log_rate: float = 100
     Returns:
       Output kind -> path written.
     """
-    with output_set():
-        return _write_track_outputs(result, check_out_dir(out), log_rate=log_rate,
-                                    video=video, plots=plots, progress=progress)
-
-
-def _write_track_outputs(result: TrackResult, out: Path, *, log_rate: float, video: bool,
-                         plots: bool, progress: Callable[[float], None] | None
-                         ) -> dict[str, Path]:
     spec = result.spec
     tracks = ordered_tracks(result)
     contact = result.runs.get(CONTACT)
     if video and contact is None:
         raise ParameterError("--video", True, "renders the contact model: add it to --plants")
-    written: dict[str, Path] = {}
-    images = ImageBuffer()
-    if video and contact is not None:
+    roller_angle = None
+    if contact is not None:
         run = contact.track
         assert isinstance(run, ContactRun)
-        reduced = [t.name for t in tracks if t.name != CONTACT]
-        ghost = reduced[0] if reduced else None
-        images = render_comparison({t.name: t for t in tracks}, run.roller_angle, spec.params,
-                                   spec.contact, ghost=ghost, video=out / f"{spec.name}.mp4",
-                                   gif=out / f"{spec.name}.gif", progress=progress)
-        written["video"] = out / f"{spec.name}.mp4"
-        written["gif"] = out / f"{spec.name}.gif"
+        roller_angle = run.roller_angle
+    reduced = [t.name for t in tracks if t.name != CONTACT]
     errors = {}
     for track in tracks:
         err = pose_errors(result.desired, track)
@@ -91,20 +69,14 @@ def _write_track_outputs(result: TrackResult, out: Path, *, log_rate: float, vid
             # Held from each controller sample to the next; the last sample holds to the end.
             k = np.clip(np.searchsorted(log.t, track.t, side="right") - 1, 0, log.t.size - 1)
             errors[f"{track.name}_estimate_{name}"] = (log.estimates[k, j], ESTIMATE_UNITS[name])
-    meta = spec.metadata() | contact_metadata(spec.contact)
-    write_run(out / MCAP, tracks, params=spec.params,
-              meshes=vehicle_meshes(spec.params, spec.contact), metadata=meta, errors=errors,
-              rate_hz=log_rate, images=images.images, reference=result.desired)
-    written["mcap"] = out / MCAP
-    if plots:
-        title = spec.description
-        with_desired = [result.desired, *tracks]
-        written["figure6"] = Path(plot_figure6(tracks, out / "figure6.png", title=title))
-        written["figure7"] = Path(plot_figure7(with_desired, out / "figure7.png", title=title))
-        written["errors"] = Path(plot_errors(with_desired, out / "errors.png", title=title))
-    write_json(out / SUMMARY, result.summary())
-    written["summary"] = out / SUMMARY
-    return written
+    with output_set(), made_folder(out, "--out") as folder:
+        return write_run_folder(
+            folder, name=spec.name, tracks=tracks, params=spec.params, contact=spec.contact,
+            metadata=spec.metadata(), errors=errors, summary=result.summary,
+            title=spec.description, log_rate=log_rate, video=video,
+            roller_angle=roller_angle, ghost=reduced[0] if reduced else None,
+            progress=progress, plotted=[result.desired, *tracks], plots=plots,
+            reference=result.desired)
 
 
 __all__ = ["ordered_tracks", "write_track_outputs"]
