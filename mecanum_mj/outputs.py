@@ -290,13 +290,14 @@ def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video:
     written = write_run_folder(
         out, name=safe_name(scenario.name), tracks=ordered, params=comparison.params,
         contact=comparison.contact, metadata=scenario.metadata(), errors=errors,
-        summary=comparison.summary, title=scenario.description, log_rate=log_rate,
+        title=scenario.description, log_rate=log_rate,
         video=video, roller_angle=comparison.contact_run.roller_angle,
         ghost=ghost if ghost in tracks else next(n for n in tracks if n != CONTACT),
         progress=progress, phases=scenario.phase_starts(),
         pauses=tour_pauses() if scenario.kind == "tour" else [], plotted=ordered,
         plots=plots, signals=energy_signals(comparison), live=live)
-    return {"arrays": out / RUN_ARRAYS, **written}
+    write_json(out / SUMMARY, comparison.summary())
+    return {"arrays": out / RUN_ARRAYS, **written, "summary": out / SUMMARY}
 
 
 def write_run_folder(
@@ -308,7 +309,6 @@ def write_run_folder(
     contact: ContactParams,
     metadata: Mapping[str, str],
     errors: Mapping[str, tuple[np.ndarray, str]],
-    summary: Callable[[], Mapping[str, Any]],
     title: str,
     log_rate: float,
     video: bool,
@@ -326,8 +326,8 @@ def write_run_folder(
     """The files every run leaves in its folder ``out``, in this order: with ``video``,
     ``<name>.mp4`` and ``<name>.gif`` of the contact model (its frames also logged to the
     MCAP); ``run.mcap``; with ``plots``, ``figure6.png``, ``figure7.png`` and
-    ``errors.png``; last ``summary.json``. The caller holds the run's
-    :func:`~mecanum_mj.files.output_set`.
+    ``errors.png``. The caller holds the run's :func:`~mecanum_mj.files.output_set` and
+    writes the run's own ``summary.json`` after them, the last file of the folder.
 
     Args:
       out: The folder, made.
@@ -337,7 +337,6 @@ def write_run_folder(
       contact: The contact model's settings (its meshes; its ``contact_*`` metadata).
       metadata: The run's own MCAP ``scenario`` record; the contact settings are added.
       errors: Extra error signals of the MCAP (:func:`~mecanum_mj.log.write_run`).
-      summary: Makes what ``summary.json`` holds.
       title: Title of the figures.
       log_rate: MCAP logging rate [Hz].
       video: Render the video and GIF (needs ``roller_angle``).
@@ -378,8 +377,6 @@ def write_run_folder(
                                                phases=phases, pauses=pauses))
         written["figure7"] = Path(plot_figure7(plotted, out / "figure7.png", title=title))
         written["errors"] = Path(plot_errors(plotted, out / "errors.png", title=title))
-    write_json(out / SUMMARY, summary())
-    written["summary"] = out / SUMMARY
     return written
 
 

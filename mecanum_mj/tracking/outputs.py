@@ -19,8 +19,8 @@ import numpy as np
 
 from analytic.core.errors import ParameterError
 from analytic.tracking.control import ADAPTED, ADAPTED_UNITS
-from mecanum_mj.files import made_folder, output_set
-from mecanum_mj.outputs import write_run_folder
+from mecanum_mj.files import made_folder, output_set, write_json
+from mecanum_mj.outputs import SUMMARY, write_run_folder
 from mecanum_mj.records import Track, pose_errors
 from mecanum_mj.sim import CONTACT, ContactRun
 from mecanum_mj.tracking.runner import TrackResult
@@ -70,13 +70,14 @@ def write_track_outputs(result: TrackResult, out: Path, *, log_rate: float = 100
             k = np.clip(np.searchsorted(log.t, track.t, side="right") - 1, 0, log.t.size - 1)
             errors[f"{track.name}_estimate_{name}"] = (log.estimates[k, j], ESTIMATE_UNITS[name])
     with output_set(), made_folder(out, "--out") as folder:
-        return write_run_folder(
+        written = write_run_folder(
             folder, name=spec.name, tracks=tracks, params=spec.params, contact=spec.contact,
-            metadata=spec.metadata(), errors=errors, summary=result.summary,
-            title=spec.description, log_rate=log_rate, video=video,
-            roller_angle=roller_angle, ghost=reduced[0] if reduced else None,
-            progress=progress, plotted=[result.desired, *tracks], plots=plots,
-            reference=result.desired)
+            metadata=spec.metadata(), errors=errors, title=spec.description,
+            log_rate=log_rate, video=video, roller_angle=roller_angle,
+            ghost=reduced[0] if reduced else None, progress=progress,
+            plotted=[result.desired, *tracks], plots=plots, reference=result.desired)
+        write_json(folder / SUMMARY, result.summary())
+        return {**written, "summary": folder / SUMMARY}
 
 
 __all__ = ["ordered_tracks", "write_track_outputs"]
