@@ -6,7 +6,7 @@ bound, instead of hanging or dying with a ``MemoryError`` (:func:`check_work`).
 
 from __future__ import annotations
 
-from analytic.core.errors import check_work
+from analytic.core.errors import check_integer, check_work
 
 MAX_STEPS = 10_000_000
 """Most integration steps of one run (reduced or contact model): 1e4 s of the reduced
@@ -48,7 +48,9 @@ def check_samples(name: str, value: object, duration: float, rate: float) -> Non
 
 def check_more_steps(name: str, taken: int, more: int) -> None:
     """Refuse advancing a plant (a stepped model, one call at a time) by ``more`` steps
-    when it has taken ``taken`` since its start: no run passes :data:`MAX_STEPS` in all."""
+    when it has taken ``taken`` since its start: no run passes :data:`MAX_STEPS` in all;
+    ``more`` must be a whole number >= 0."""
+    check_integer(name, more, 0)
     check_work(name, more, taken + more, MAX_STEPS,
                f"steps since the start ({taken} taken, {more} more)",
                valid=f"at most {MAX_STEPS - taken} more steps")
