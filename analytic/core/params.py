@@ -21,9 +21,14 @@ from analytic.core.errors import (
     float_array,
     keywords_checked,
 )
-from analytic.core.layout import RollerLayout, check_handedness, get_layout, layout_of
+from analytic.core.layout import (
+    NUM_WHEELS,
+    RollerLayout,
+    check_handedness,
+    get_layout,
+    layout_of,
+)
 
-NUM_WHEELS = 4
 WHEEL_NAMES = ("front_right", "front_left", "rear_left", "rear_right")
 """Wheel names in the seed's numbering 1..4."""
 AXLE_SIGN = (1.0, -1.0, -1.0, 1.0)

@@ -17,7 +17,6 @@ Typical use::
     write_video(frames, "runs/tour.mp4", fps=options.fps)
 """
 
-from mecanum_mj.log.images import ImageFormat
 from mecanum_mj.render.frames import (
     Frame,
     FrameRenderer,
@@ -46,7 +45,6 @@ __all__ = [
     "Frame",
     "FrameRenderer",
     "GLBackendError",
-    "ImageFormat",
     "RenderOptions",
     "RenderOutputs",
     "add_ghost",

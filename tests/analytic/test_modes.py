@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from analytic import MODE_NAMES, MODES, VehicleParams, run_modes
+from analytic import MODE_NAMES, MODES, VehicleParams
 from analytic.finite_rollers import simulate_finite_rollers
-from analytic.modes import run_finite_roller_modes
+from analytic.modes import run_finite_roller_modes, run_modes
 from analytic.reduced.kinematics import body_jacobian
 
 PARAMS = VehicleParams()

@@ -6,19 +6,10 @@ from collections.abc import Callable
 import numpy as np
 import pytest
 
-from analytic import (
-    ModelForm,
-    ParameterError,
-    TorqueProfile,
-    VehicleParams,
-    get_form,
-    get_mode,
-    inverse_kinematics,
-    roller_mass_properties,
-    roller_profile,
-    run_modes,
-    simulate,
-)
+from analytic import ModelForm, ParameterError, TorqueProfile, VehicleParams, simulate
+from analytic.core import roller_mass_properties, roller_profile
+from analytic.modes import get_mode, run_modes
+from analytic.reduced import get_form, inverse_kinematics
 
 P = VehicleParams()
 

@@ -4,8 +4,10 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize
 
-from analytic import VehicleParams, energy_balance, get_mode, simulate
+from analytic import VehicleParams, simulate
 from analytic.core.friction import FrictionSystem, friction_update
+from analytic.modes import get_mode
+from analytic.reduced import energy_balance
 from analytic.reduced.dynamics import body_model
 from analytic.reduced.kinematics import internal_mode
 

@@ -15,16 +15,10 @@ from analytic import (
     RollerLayout,
     TorqueProfile,
     VehicleParams,
-    energy_balance,
-    forward_kinematics,
-    jacobian,
-    jacobian_rank,
-    mode_effect,
-    mode_effects,
-    run_modes,
     simulate,
-    wheel_angles,
 )
+from analytic.modes import mode_effect, mode_effects, run_modes
+from analytic.reduced import energy_balance, forward_kinematics, jacobian, wheel_angles
 from analytic.reduced.dynamics import body_model
 from analytic.reduced.kinematics import (
     WheelAngles,
@@ -32,6 +26,7 @@ from analytic.reduced.kinematics import (
     body_jacobian,
     internal_mode,
     jacobian_gram,
+    jacobian_rank,
     lin_shih_rows,
 )
 from analytic.reduced.roller_terms import (

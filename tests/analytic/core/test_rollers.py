@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from analytic import VehicleParams, roller_mass_properties, roller_profile
+from analytic import VehicleParams
+from analytic.core import roller_mass_properties, roller_profile
 from analytic.core.rollers import roller_half_angle
 from analytic.reduced.kinematics import body_jacobian
 from analytic.reduced.roller_terms import (

@@ -6,7 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from analytic import FORMS, ModelForm, ParameterError, VehicleParams, get_form, jacobian
+from analytic import FORMS, ModelForm, ParameterError, VehicleParams
+from analytic.reduced import get_form, jacobian
 from analytic.reduced.dynamics import (
     body_model,
     inertial_acceleration,

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from analytic import FORMS, VehicleParams, energy_balance, kinetic_energy, simulate
+from analytic import FORMS, VehicleParams, simulate
+from analytic.reduced import energy_balance, kinetic_energy
 
 OFFSET = VehicleParams(com_x=0.03, com_y=-0.04)
 

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from analytic import FORMS, SimulationError, TorqueProfile, VehicleParams, get_mode, simulate
+from analytic import FORMS, SimulationError, TorqueProfile, VehicleParams, simulate
+from analytic.modes import get_mode
 from analytic.reduced.dynamics import body_model, inertial_acceleration
 
 PARAMS = VehicleParams()

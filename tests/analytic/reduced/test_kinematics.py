@@ -4,7 +4,8 @@ import math
 
 import numpy as np
 
-from analytic import VehicleParams, forward_kinematics, inverse_kinematics, jacobian
+from analytic import VehicleParams
+from analytic.reduced import forward_kinematics, inverse_kinematics, jacobian
 from analytic.reduced.kinematics import (
     b_matrix,
     body_jacobian,

@@ -6,7 +6,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from analytic import ParameterError, VehicleParams, get_mode, simulate
+from analytic import ParameterError, VehicleParams, simulate
+from analytic.modes import get_mode
 from analytic.tracking.paths import (
     TOUR_DISTANCE,
     TOUR_LEGS,

@@ -10,8 +10,10 @@ import pytest
 from contact_presets import FAST, FAST_FLAGS
 from tool_modules import load_tool
 
-from analytic import MODE_NAMES, RollerLayout, VehicleParams, mode_effect, wheel_angles
+from analytic import MODE_NAMES, RollerLayout, VehicleParams
 from analytic.core.params import WHEEL_NAMES
+from analytic.modes import mode_effect
+from analytic.reduced import wheel_angles
 from mecanum_mj import scenarios
 from mecanum_mj.comparison import compare
 from mecanum_mj.model import names
