@@ -50,12 +50,14 @@ def test_mcap_ghosts_and_video_ghost_take_the_model_colour(tmp_path: Path) -> No
     with open(path, "rb") as fh:
         (scene,) = [m for _, ch, m in make_reader(fh).iter_messages() if ch.topic == "/scene"]
     colors = style.model_colors(models)
-    for entity in SceneUpdate.FromString(scene.data).entities:
-        model = entity.frame_id.split("/")[0]
+    ghosts = [e for e in SceneUpdate.FromString(scene.data).entities
+              if e.frame_id.split("/")[0] != "contact"]
+    # Every model other than the reference is drawn as a ghost, none left out.
+    assert {e.frame_id.split("/")[0] for e in ghosts} == {"lin_shih", "my_form"}
+    for entity in ghosts:
         color = entity.triangles[0].color
-        if model != "contact":
-            np.testing.assert_allclose((color.r, color.g, color.b, color.a),
-                                       (*colors[model], style.GHOST_ALPHA))
+        np.testing.assert_allclose((color.r, color.g, color.b, color.a),
+                                   (*colors[entity.frame_id.split("/")[0]], style.GHOST_ALPHA))
     contact = ContactParams()
     spec = add_ghost(build_spec(params, contact), params, contact, form="lin_shih")
     compiled = spec.compile()

@@ -161,6 +161,12 @@ def test_forward_mode_contact_close_to_reduced(north):
     assert m.final_position_error_rel < 0.04
     # And the contact model is slower, not faster: it only loses energy.
     assert m.distance_ratio > 0
+    # Both vehicles drive straight along y from the origin (the contact model by symmetry,
+    # to 1e-15 m sideways), so each path length is the final distance, and the path-length
+    # ratio minus 1 is the final position error over the contact path: (L_r - L_c) / L_c.
+    # rel 1e-6 of the 0.4 % error (5 nm of 1.2 m) allows about 0.1 mm of sideways wobble,
+    # which lengthens a path by about wobble^2 / (2 L).
+    assert math.isclose(m.distance_ratio, m.final_position_error_rel, rel_tol=1e-6)
 
 
 def test_coasting_contact_model_turns_its_velocity_like_the_gyroscopic_term():

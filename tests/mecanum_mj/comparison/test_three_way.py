@@ -71,15 +71,23 @@ def test_three_way_pairs_are_the_direct_metrics_of_their_tracks(east):
             east.metrics_vs_finite_rollers[preset].headline
 
 
-def test_three_way_final_positions_obey_the_triangle_inequality(east):
-    # Absolute final position gaps are distances between three points of the plane: each
-    # is at most the sum of the other two (to rounding of the three subtractions).
-    c_f = east.metrics_vs_finite_rollers[CONTACT].final_position_error
+def test_three_way_final_position_errors_are_the_final_distances(east):
+    # Every pair's final position error is the distance between its two tracks' final
+    # positions (all tracks share the contact model's times, so resampling reproduces the
+    # samples; rel 1e-12 covers the rounding of the interpolation weights). Strafing makes
+    # the three points distinct: each distance is a real gap, not 0 = 0.
+    final = {name: track.q[-1, :2] for name, track in east.tracks.items()}
+
+    def gap(a: str, b: str) -> float:
+        return float(np.hypot(*(final[a] - final[b])))
+
+    pairs = [(east.metrics_vs_finite_rollers[CONTACT], CONTACT, FINITE_ROLLERS)]
     for form in ("lin_shih", "corrected", "corrected_rollers"):
-        r_f = east.metrics_vs_finite_rollers[form].final_position_error
-        r_c = east.metrics[form].final_position_error
-        for a, b, c in ((r_c, r_f, c_f), (r_f, r_c, c_f), (c_f, r_c, r_f)):
-            assert a <= b + c + 1e-15
+        pairs += [(east.metrics_vs_finite_rollers[form], form, FINITE_ROLLERS),
+                  (east.metrics[form], form, CONTACT)]
+    for metrics, a, b in pairs:
+        assert gap(a, b) > 1e-6, (a, b)  # a micrometre: far above rounding
+        assert math.isclose(metrics.final_position_error, gap(a, b), rel_tol=1e-12), (a, b)
 
 
 def test_summary_records_the_three_way_metrics_and_closed_energy_books(east):
@@ -196,14 +204,18 @@ def test_cli_forms_finite_rollers(capsys):
     rows = [line.split() for line in out.splitlines() if line.startswith("mode_north")]
     assert [r[1] for r in rows] == ["finite_rollers", "contact"]
     assert "vs finite_rollers %" in out
-    # the contact row: its headline against finite_rollers (a percentage), then its own
-    # dissipation (short runs from rest may book slightly negative: stored contact energy)
-    assert float(rows[1][-2]) > 0
     code = main(["modes", "--mode", "north", "--duration", "0.3", "--timestep", "0.002",
                  "--forms", "finite_rollers", "--json"])
     summary = json.loads(capsys.readouterr().out)[0]
     assert code == 0
     assert set(summary["metrics_vs_finite_rollers"]) == {CONTACT}
+    # The table's last two columns of the contact row are its headline against
+    # finite_rollers, then its own dissipation (short runs from rest may book slightly
+    # negative: stored contact energy); the same run in one process gives the same
+    # headline, printed in percent to two decimals (half a unit: 0.005).
+    headline = summary["metrics_vs_finite_rollers"][CONTACT]["headline"]
+    assert headline > 0
+    assert abs(float(rows[1][-2]) - 100 * headline) <= 0.005 + 1e-12
     assert FINITE_ROLLERS in summary["energy"]
     code = main(["modes", "--reduced-only", "--forms", "finite_rollers", "--mode", "north",
                  "--duration", "0.3", "--json"])

@@ -80,6 +80,8 @@ def test_contact_model_moves_as_eq1_predicts(layout: str, mode: str) -> None:
     c = compare(params, FAST, scenarios.mode_scenario(mode, torque=0.5, duration=0.5),
                 budget=False)
     effect = mode_effect(params, mode)
+    # A mode scenario checks every model's direction: the contact model and each form.
+    assert set(c.directions) == set(c.tracks) and len(c.tracks) > 1
     for track, check in c.directions.items():
         assert check.expected == effect.direction and check.expected_yaw == effect.yaw
         assert check.passed, (layout, mode, track, check)
