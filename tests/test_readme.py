@@ -27,4 +27,4 @@ def test_python_api_example_runs(tmp_path: Path) -> None:
                           capture_output=True, text=True, timeout=600, check=False)
     assert proc.returncode == 0, proc.stderr
     assert "corrected_rollers: headline error" in proc.stdout
-    assert (tmp_path / "north_east.png").stat().st_size > 0
+    assert (tmp_path / "north_east.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # a PNG

@@ -161,7 +161,7 @@ def test_render_a_saved_run_to_frames_and_gif(capsys, tmp_path):
     assert code == 0, err
     # 0.5 s at 10 frames/s, both ends included.
     assert len(list(frames.glob("*.png"))) == 6
-    assert (tmp_path / "coast.gif").stat().st_size > 0
+    assert (tmp_path / "coast.gif").read_bytes()[:6] == b"GIF89a"  # a GIF, animated
     code, _, err = _run(capsys, "render", str(run_dir), "--ghost", "nowhere")
     assert code == 2 and "--ghost" in err
 
@@ -217,4 +217,4 @@ def test_live_coast_prints_the_app_link_and_writes_the_mcap(capsys, tmp_path):
     assert code == 0
     err = capsys.readouterr().err
     assert "https://app.foxglove.dev?ds=foxglove-websocket&ds.url=ws%3A%2F%2F127.0.0.1" in err
-    assert (out / "run.mcap").stat().st_size > 0
+    assert (out / "run.mcap").read_bytes()[:8] == b"\x89MCAP0\r\n"  # an MCAP, version 0

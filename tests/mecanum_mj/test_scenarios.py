@@ -93,8 +93,11 @@ def test_missing_csv(tmp_path):
 
 
 def test_named_scenarios_and_errors():
-    for name in scenarios.scenario_names():
-        assert scenarios.named(name).duration > 0
+    names = scenarios.scenario_names()
+    assert {"tour", "coast", "mode_north"} <= set(names)
+    for name in names:
+        scenario = scenarios.named(name)
+        assert scenario.name == name and scenario.duration > 0
     with pytest.raises(ParameterError, match=r"scenario='nowhere'.*tour"):
         scenarios.named("nowhere")
     with pytest.raises(ParameterError, match="torque"):

@@ -120,6 +120,7 @@ def test_comparison_on_one_grid_and_budget_passes_through_the_presets(north):
     for step, preset in ((0, "lin_shih"), (3, "corrected"), (4, "corrected_rollers")):
         assert north.budget[step][1].final_position_error == \
             north.metrics[preset].final_position_error
+    assert set(north.directions) == set(north.tracks)  # a mode run checks every model
     assert all(d.passed for d in north.directions.values())
 
 
@@ -133,6 +134,7 @@ def test_summary_is_json_ready(north):
     assert back["scenario"]["name"] == "mode_north"
     assert len(back["budget"]) == len(BUDGET_STEPS)
     flat = north.metrics_dict()
+    assert flat
     assert all(isinstance(v, float) and math.isfinite(v) for v in flat.values())
 
 

@@ -476,6 +476,7 @@ def test_combined_layout_is_valid_and_holds_the_per_model_signals(
     _, separate, _ = read_all(run_file)
     assert summary is not None and summary.statistics is not None
     assert summary.statistics.message_count == len(combined)
+    assert summary.chunk_indexes  # chunked at all, then every chunk lz4
     assert all(index.compression == "lz4" for index in summary.chunk_indexes)
     topics = {ch.topic for _, ch, _ in combined}
     assert topics == {"/tf", "/scene", "/state", "/contact/pose", "/lin_shih/pose",

@@ -67,7 +67,7 @@ def test_layouts_tool_runs(tmp_path: pathlib.Path, capsys: pytest.CaptureFixture
     assert tool.main(["--t-end", "0.3", "--fit", "0.3", "--no-sensitivity",
                       "--out", str(out), *FAST_FLAGS]) == 0
     text = capsys.readouterr().out
-    assert out.stat().st_size > 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # a PNG
     assert "| x | east (E) | W |" in text and "lever ratio" in text
 
 

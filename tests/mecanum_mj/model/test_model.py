@@ -179,7 +179,10 @@ def test_models_are_extensible_a_user_body_rests_on_the_floor() -> None:
     box.add_freejoint()
     box.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius, 0.0, 0.0])
     m = spec.compile()
-    assert m.body("user_ball").mass[0] > 0  # from the geom's default density
+    # From the geom's default density, MuJoCo's 1000 kg/m^3 (the vehicle's own defaults
+    # are classes the user's geom does not take); rel 1e-12: float rounding of r^3.
+    assert math.isclose(m.body("user_ball").mass[0], 1000.0 * 4.0 / 3.0 * math.pi * radius**3,
+                        rel_tol=1e-12)
     assert np.all(m.actuator_ctrllimited == 1)
     np.testing.assert_array_equal(m.actuator_ctrlrange, [[-MAX_TORQUE, MAX_TORQUE]] * 4)
     d = mujoco.MjData(m)

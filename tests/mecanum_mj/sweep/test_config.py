@@ -10,6 +10,7 @@ import pytest
 
 from analytic.core.errors import ParameterError
 from analytic.modes import MODE_NAMES
+from mecanum_mj.scenarios import TOUR_FRICTION
 from mecanum_mj.sweep.config import config_from_dict, load_config, point_hash
 from mecanum_mj.sweep.space import resolve, resolve_point
 
@@ -146,7 +147,7 @@ def test_missing_or_broken_file(tmp_path):
 
 def test_scenario_friction_applies_unless_the_sweep_sets_it():
     tour = resolve({"scenario.kind": "tour"})
-    assert tour.vehicle.f[0] > 0
+    assert tour.vehicle.f == (TOUR_FRICTION,) * 4
     mine = resolve({"scenario.kind": "tour", "vehicle.f": 0.5})
     assert mine.vehicle.f == (0.5,) * 4
 

@@ -112,7 +112,9 @@ def test_failing_points_are_recorded_and_do_not_stop_the_sweep(tmp_path, monkeyp
     monkeypatch.setattr(sim.checks, "MAX_SPEED", 1e-3)
     diverged = run_sweep(_config(), tmp_path / "div", workers=1, progress=False)
     assert diverged.counts["failed"] == 6
-    assert all("diverged at t=" in r["error"] for r in read_results(tmp_path / "div").rows)
+    diverged_rows = read_results(tmp_path / "div").rows
+    assert len(diverged_rows) == 6
+    assert all("diverged at t=" in r["error"] for r in diverged_rows)
 
 
 def test_summary_and_plots_describe_the_table(serial):
@@ -130,7 +132,7 @@ def test_summary_and_plots_describe_the_table(serial):
         assert stats["worst"]["point_id"] == worst["point_id"]
     metrics = [c for c in read_results(out).columns if "." in c and c in metric_names(
         DEFAULT_FORMS)]
-    assert len(result.plots) == len(metrics)
+    assert len(result.plots) == len(metrics) > 0
     # a drawn plot: 1000 bytes is well above a PNG header with an empty or truncated image
     assert all(p.stat().st_size > 1000 and p.read_bytes()[:4] == b"\x89PNG" for p in result.plots)
 
