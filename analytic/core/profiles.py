@@ -11,9 +11,6 @@ import numpy.typing as npt
 from analytic.core.errors import ParameterError, float_array
 from analytic.core.params import NUM_WHEELS
 
-TorqueFunction = Callable[[float], np.ndarray]
-"""A callable torque input: t [s] -> tau [N m] of shape (4,) or (batch, 4)."""
-
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class TorqueProfile:

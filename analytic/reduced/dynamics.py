@@ -264,25 +264,6 @@ def printed_matrices(params: VehicleParams, q: npt.ArrayLike, qdot: npt.ArrayLik
     return M, C, B
 
 
-def printed_acceleration(params: VehicleParams, q: npt.ArrayLike, qdot: npt.ArrayLike,
-                         tau: npt.ArrayLike, *, com_convention: str = "printed",
-                         ) -> np.ndarray:
-    """Eq. (3) evaluated directly: qddot = M^-1 ((1/r) B^T tau - C qdot - B^T S f).
-
-    S = diag(sgn(phidot)) with phidot = (1/r) B qdot (erratum 4). Shape (..., 3).
-    """
-    M, C, B = printed_matrices(params, q, qdot, com_convention=com_convention)
-    qd = np.asarray(qdot, dtype=float)
-    t = np.asarray(tau, dtype=float)
-    f = np.asarray(params.f, dtype=float)
-    phidot = np.einsum("...ij,...j->...i", B, qd) / params.r
-    Bt = np.swapaxes(B, -1, -2)
-    rhs = (np.einsum("...ij,...j->...i", Bt, t) / params.r
-           - np.einsum("...ij,...j->...i", C, qd)
-           - np.einsum("...ij,...j->...i", Bt, np.sign(phidot) * f))
-    return np.linalg.solve(M, rhs[..., None])[..., 0]
-
-
 def inertial_acceleration(model: BodyModel, q: npt.ArrayLike, qdot: npt.ArrayLike,
                           tau: npt.ArrayLike, *, friction: bool = False) -> np.ndarray:
     """qddot in {I} for any form, from Lagrange's equations written out directly.

@@ -43,14 +43,6 @@ def friction_power(params: VehicleParams, form: str | ModelForm,
     return np.sum(m.friction * np.abs(m.wheel_speeds(nu)), axis=-1)
 
 
-def coriolis_power(params: VehicleParams, form: str | ModelForm,
-                   nu: npt.ArrayLike) -> np.ndarray:
-    """nu . c(nu), the power of the rotating-frame (and gyroscopic) term: 0 to rounding."""
-    m = body_model(params, form)
-    n = np.asarray(nu, dtype=float)
-    return np.sum(n * m.coriolis(n), axis=-1)
-
-
 @dataclasses.dataclass(frozen=True, eq=False)
 class EnergyBalance:
     """Cumulative energy terms of a :class:`Trajectory`, each (B, T) (or (T,) squeezed) [J].

@@ -232,12 +232,6 @@ def jacobian(params: VehicleParams, theta: npt.ArrayLike, *,
     return body_jacobian(params, lateral_scale=lateral_scale) @ rotation(theta)
 
 
-def jacobian_rate(params: VehicleParams, theta: npt.ArrayLike, thetadot: npt.ArrayLike, *,
-                  lateral_scale: float = 1.0) -> np.ndarray:
-    """dJ/dt = J_R dR/dt: shape (..., 4, 3) [1/(m s), 1/s]."""
-    return body_jacobian(params, lateral_scale=lateral_scale) @ rotation_rate(theta, thetadot)
-
-
 def b_matrix(params: VehicleParams, theta: npt.ArrayLike) -> np.ndarray:
     """B(theta) of Eq. (2) from Table 1's angles: r J_R R(theta) with J_R by (1a), (..., 4, 3).
 

@@ -58,6 +58,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
@@ -199,19 +200,6 @@ def roller_spin_rows(params: VehicleParams, psi: npt.ArrayLike) -> np.ndarray:
     return _rows(params, psi)[1]
 
 
-def contact_roller_spin(params: VehicleParams, nu: npt.ArrayLike,
-                        psi: npt.ArrayLike = 0.0) -> np.ndarray:
-    """Spin rate of each wheel's floor roller relative to its hub, shape (..., 4) [rad/s].
-
-    Args:
-      params: Vehicle parameters.
-      nu: Robot-frame velocity (u, v, w), shape (..., 3).
-      psi: Wheel angles from the contact rollers' middles, broadcastable to (..., 4).
-    """
-    W = roller_spin_rows(params, psi)
-    return np.einsum("...ij,...j->...i", W, np.asarray(nu, dtype=float))
-
-
 def roller_spin_mass(params: VehicleParams, psi: npt.ArrayLike = 0.0) -> np.ndarray:
     """Generalized mass of the four contact rollers' extra spin energy at psi, (..., 3, 3).
 
@@ -228,14 +216,6 @@ def roller_spin_mass(params: VehicleParams, psi: npt.ArrayLike = 0.0) -> np.ndar
     return I_ax * (np.einsum("...ij,...ik->...jk", W, W) + WG + np.swapaxes(WG, -1, -2))
 
 
-def roller_spin_energy(params: VehicleParams, nu: npt.ArrayLike,
-                       psi: npt.ArrayLike = 0.0) -> np.ndarray:
-    """The contact rollers' extra kinetic energy 1/2 nu^T M_r(psi) nu, shape (...) [J]."""
-    n = np.asarray(nu, dtype=float)
-    M = roller_spin_mass(params, psi)
-    return 0.5 * np.einsum("...i,...ij,...j->...", n, M, n)
-
-
 def sweep_nodes(params: VehicleParams) -> tuple[np.ndarray, np.ndarray]:
     """Nodes psi (K,) and weights (K,) of the sweep average int f w dpsi, w = cos / (2 sin h).
 
@@ -248,12 +228,18 @@ def sweep_nodes(params: VehicleParams) -> tuple[np.ndarray, np.ndarray]:
     return psi, weights
 
 
-def averaged_constraint_rows(params: VehicleParams) -> np.ndarray:
-    """Sweep average of J_i(psi) by quadrature, shape (4, 3); equals the closed form
-    :func:`analytic.reduced.kinematics.body_jacobian` with ``lateral_scale(params)``."""
+def sweep_average(params: VehicleParams,
+                  term: Callable[[VehicleParams, np.ndarray], np.ndarray]) -> np.ndarray:
+    """Sweep average int term(psi) w(psi) dpsi of a term of the four contact rollers, by
+    quadrature at :func:`sweep_nodes`.
+
+    ``term(params, psi)`` takes psi of shape (K, 1) (the same angle on every wheel) and
+    returns (K, ...); the average has shape (...). The average of
+    :func:`contact_constraint_rows` is the closed form
+    :func:`analytic.reduced.kinematics.body_jacobian` with ``lateral_scale(params)``.
+    """
     psi, wts = sweep_nodes(params)
-    rows = contact_constraint_rows(params, psi[:, None])
-    return np.einsum("k,kij->ij", wts, rows)
+    return np.einsum("k,k...->...", wts, term(params, psi[:, None]))
 
 
 def averaged_roller_spin_mass(params: VehicleParams) -> np.ndarray:
@@ -264,9 +250,7 @@ def averaged_roller_spin_mass(params: VehicleParams) -> np.ndarray:
     quadrature as rounding residue (~1e-21 against ~0.05); they are set to exactly 0 so the
     model keeps its exact structure.
     """
-    psi, wts = sweep_nodes(params)
-    masses = roller_spin_mass(params, psi[:, None])
-    M = np.einsum("k,kij->ij", wts, masses)
+    M = sweep_average(params, roller_spin_mass)
     M = 0.5 * (M + M.T)
     M[np.abs(M) < 1e-12 * np.abs(M).max()] = 0.0
     return M

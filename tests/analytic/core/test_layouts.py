@@ -29,11 +29,7 @@ from analytic.reduced.kinematics import (
     jacobian_rank,
     lin_shih_rows,
 )
-from analytic.reduced.roller_terms import (
-    averaged_constraint_rows,
-    contact_constraint_rows,
-    lateral_scale,
-)
+from analytic.reduced.roller_terms import contact_constraint_rows, lateral_scale, sweep_average
 
 DIAMOND = VehicleParams()
 X = VehicleParams(roller_layout=RollerLayout.X)
@@ -173,7 +169,7 @@ def test_roller_contact_rows_follow_the_handedness(params: VehicleParams) -> Non
     # Quadrature and a 3x3 solve per node: rounding of O(15) entries.
     np.testing.assert_allclose(contact_constraint_rows(params, 0.0), body_jacobian(params),
                                rtol=0, atol=ATOL)
-    np.testing.assert_allclose(averaged_constraint_rows(params),
+    np.testing.assert_allclose(sweep_average(params, contact_constraint_rows),
                                body_jacobian(params, lateral_scale=lateral_scale(params)),
                                rtol=0, atol=ATOL)
 

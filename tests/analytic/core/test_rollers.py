@@ -11,16 +11,14 @@ from analytic.core.rollers import roller_half_angle
 from analytic.reduced.kinematics import body_jacobian
 from analytic.reduced.roller_terms import (
     AXLE_SIGN,
-    averaged_constraint_rows,
     averaged_roller_spin_mass,
     contact_constraint_rows,
-    contact_roller_spin,
     finite_roller_factor,
     lateral_scale,
     roller_contact,
-    roller_spin_energy,
     roller_spin_mass,
     roller_spin_rows,
+    sweep_average,
 )
 
 RNG = np.random.default_rng(2)
@@ -141,7 +139,7 @@ def test_sweep_average_is_closed_form(n: int) -> None:
     # the same closed form evaluated twice: rounding only (measured 0)
     assert kappa == pytest.approx(math.sin(math.pi / n) / (math.pi / n), rel=1e-15)
     # 48-node Gauss-Legendre of an analytic integrand: exact to rounding (O(15) entries).
-    np.testing.assert_allclose(averaged_constraint_rows(p),
+    np.testing.assert_allclose(sweep_average(p, contact_constraint_rows),
                                body_jacobian(p, lateral_scale=lateral_scale(p)),
                                rtol=0, atol=1e-12)
 
@@ -155,7 +153,7 @@ def test_roller_spin_satisfies_no_slip(n: int) -> None:
     c = roller_contact(p, psi)
     J = contact_constraint_rows(p, psi)
     phidot = np.einsum("kij,kj->ki", J, nu)
-    omega_r = contact_roller_spin(p, nu, psi)
+    omega_r = np.einsum("kij,kj->ki", roller_spin_rows(p, psi), nu)
     v_centre = np.zeros((30, 4, 3))
     for i, (x, y) in enumerate(p.wheel_positions):
         v_centre[:, i, 0] = nu[:, 0] - nu[:, 2] * y
@@ -195,13 +193,14 @@ def test_roller_spin_mass_is_energy(n: int) -> None:
     ulps = 4 * np.finfo(float).eps * np.abs(M).max()
     np.testing.assert_allclose(M, np.swapaxes(M, -1, -2), rtol=0, atol=ulps)
     I_ax = roller_mass_properties(p).I_axial
-    omega_r = contact_roller_spin(p, nu, psi)
+    omega_r = np.einsum("kij,kj->ki", roller_spin_rows(p, psi), nu)
     phidot = np.einsum("kij,kj->ki", contact_constraint_rows(p, psi), nu)
     c = roller_contact(p, psi)
     hub_dot_a = phidot * c.axis[..., 0] * AXLE_SIGN + nu[:, 2:3] * c.axis[..., 2]
     direct = 0.5 * I_ax * np.sum((omega_r + hub_dot_a) ** 2 - hub_dot_a**2, axis=-1)
     # Energies of O(1e-2) J: 1e-16 absolute is rounding.
-    np.testing.assert_allclose(roller_spin_energy(p, nu, psi), direct, rtol=1e-12, atol=1e-16)
+    np.testing.assert_allclose(0.5 * np.einsum("ki,kij,kj->k", nu, M, nu), direct, rtol=1e-12,
+                               atol=1e-16)
     avg = averaged_roller_spin_mass(p)
     assert np.all(np.linalg.eigvalsh(avg[[0, 2]][:, [0, 2]]) > 0)
     # Only lateral motion and yaw spin the contact rollers (v moves no wheel centre along

@@ -5,16 +5,15 @@ import math
 
 import numpy as np
 import pytest
+from printed_equations import printed_acceleration
 
 from analytic import FORMS, ModelForm, ParameterError, VehicleParams
 from analytic.reduced import get_form, jacobian
 from analytic.reduced.dynamics import (
     body_model,
     inertial_acceleration,
-    printed_acceleration,
     printed_matrices,
 )
-from analytic.reduced.energy import coriolis_power
 from analytic.reduced.kinematics import body_velocity, rotation, rotation_rate
 
 RNG = np.random.default_rng(3)
@@ -163,7 +162,7 @@ def test_rotating_frame_term_does_no_work(name: str) -> None:
     m = body_model(OFFSET, name)
     scale = np.abs(nu).max() ** 2 * np.abs(m.M).max()
     # nu . c(nu) cancels exactly in exact arithmetic; rounding of O(scale) products.
-    np.testing.assert_allclose(coriolis_power(OFFSET, name, nu), 0.0, rtol=0,
+    np.testing.assert_allclose(np.sum(nu * m.coriolis(nu), axis=-1), 0.0, rtol=0,
                                atol=1e-14 * scale)
 
 

@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from printed_equations import printed_acceleration
 from scipy.integrate import solve_ivp
 
 from analytic import FORMS, SimulationError, TorqueProfile, VehicleParams, simulate
@@ -196,8 +197,6 @@ def test_fast_path_coefficients_equal_the_body_model() -> None:
 
 
 def test_integrated_lin_shih_is_the_printed_equation() -> None:
-    from analytic.reduced.dynamics import printed_acceleration
-
     p = VehicleParams(com_x=0.03, com_y=0.05)
 
     def rhs(t: float, y: np.ndarray) -> np.ndarray:

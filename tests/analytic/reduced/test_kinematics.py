@@ -13,8 +13,8 @@ from analytic.reduced.kinematics import (
     inertial_velocity,
     internal_mode,
     jacobian_gram,
-    jacobian_rate,
     rotation,
+    rotation_rate,
 )
 
 PARAMS = VehicleParams()
@@ -90,13 +90,16 @@ def test_rotation_and_velocity_maps_are_inverse() -> None:
     np.testing.assert_allclose(np.einsum("bij,bj->bi", R, qdot), nu, rtol=0, atol=1e-14)
 
 
-def test_jacobian_rate_by_finite_differences() -> None:
+def test_jacobian_rate_is_j_r_times_the_rotation_rate() -> None:
+    # dJ/dt = J_R dR/dt (the Jdot of inertial_acceleration), checked against central
+    # differences of J(theta).
     eps = 1e-6
     thd = RNG.normal(size=THETAS.shape)
     fd = (jacobian(PARAMS, THETAS + eps) - jacobian(PARAMS, THETAS - eps)) / (2 * eps)
     # Central differences: truncation eps^2 |J'''| ~ 1e-12 * 15, rounding 1e-16 * 15 / eps
     # ~ 2e-9: 1e-8 covers both.
-    np.testing.assert_allclose(jacobian_rate(PARAMS, THETAS, thd), fd * thd[:, None, None],
+    np.testing.assert_allclose(body_jacobian(PARAMS) @ rotation_rate(THETAS, thd),
+                               fd * thd[:, None, None],
                                rtol=0, atol=1e-8 * 15)
 
 
