@@ -47,11 +47,9 @@ from analytic.core.forcing import Forcing, TorqueInput
 from analytic.core.friction import FrictionSystem, friction_update
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.reduced.dynamics import BodyModel, body_model
-from analytic.reduced.forms import FORMS, ModelForm, get_form
+from analytic.reduced.forms import ModelForm, get_form
 from analytic.reduced.rk4 import make_stepper
 from analytic.reduced.trajectory import Trajectory
-
-__all__ = ["FORMS", "TorqueInput", "simulate"]
 
 _MAX_SPEED = 1e6
 """|u|, |v| [m/s] or |w| [rad/s] beyond which a run counts as diverged."""
@@ -164,7 +162,8 @@ def simulate(
 
     Args:
       params: One :class:`VehicleParams`, or one per vehicle.
-      form: A form name of :data:`FORMS` or a :class:`ModelForm`, or one per vehicle.
+      form: A form name of :data:`~analytic.reduced.forms.FORMS` or a :class:`ModelForm`, or
+        one per vehicle.
       torque: Wheel torques: a :class:`TorqueProfile` (shared, or batch B), a callable
         t [s] -> (4,) or (B, 4) [N m], a constant (4,) or (B, 4), or None for none.
       t_end: Duration, a whole number of steps [s].
