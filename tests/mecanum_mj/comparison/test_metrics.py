@@ -80,6 +80,7 @@ def test_direction_check_on_the_reduced_model(mode):
     sc = scenarios.mode_scenario(mode, torque=0.5, duration=1.0)
     grid = np.linspace(0.0, 1.0, 101)
     tracks = reduced_tracks(VehicleParams(), sc, ["lin_shih", "corrected"], grid)
+    assert set(tracks) == {"lin_shih", "corrected"}
     for tr in tracks.values():
         check = direction_check(tr, sc)
         assert check is not None and check.passed, (mode, tr.name, check)

@@ -92,7 +92,7 @@ def test_client_receives_the_advertised_channels_and_messages(tmp_path: os.PathL
     assert {ch["topic"] for ch in channels} == {ch.topic for ch in summary.channels.values()}
     topics = {ch["id"]: ch["topic"] for ch in channels}
     got = {topics[sub]: data for sub, data in received.items()}
-    assert set(got) == set(in_file)
+    assert got and set(got) == set(in_file)  # some channels came, and all of them
     for topic, data in got.items():
         assert data == in_file[topic], topic
 
