@@ -110,7 +110,7 @@ def test_python_block_runs(block: Block, tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     if block == _api_example():
         assert "corrected_rollers: headline error" in proc.stdout
-        assert (tmp_path / "north_east.png").stat().st_size > 0
+        assert (tmp_path / "north_east.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # a PNG
 
 
 def _commands(words: list[str]) -> list[list[str]]:

@@ -41,11 +41,11 @@ from analytic.core.errors import ParameterError, check_integer, float_array, key
 from analytic.core.forcing import Forcing, TorqueInput
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.reduced.dynamics import body_model
-from analytic.reduced.forms import FORMS, ModelForm, get_form
+from analytic.reduced.forms import ModelForm, get_form
 from analytic.reduced.stepper import RECORD_ROWS, ReducedStepper
 from analytic.reduced.trajectory import Trajectory
 
-__all__ = ["FORMS", "TorqueInput", "batch_inputs", "simulate"]
+__all__ = ["batch_inputs", "simulate"]
 
 def _as_list(name: str, value: Any, kind: type, convert: Callable[[Any], Any]) -> list[Any]:
     if isinstance(value, (kind, str)):
@@ -166,7 +166,8 @@ def simulate(
 
     Args:
       params: One :class:`VehicleParams`, or one per vehicle.
-      form: A form name of :data:`FORMS` or a :class:`ModelForm`, or one per vehicle.
+      form: A form name of :data:`~analytic.reduced.forms.FORMS` or a :class:`ModelForm`, or
+        one per vehicle.
       torque: Wheel torques: a :class:`TorqueProfile` (shared, or batch B), a callable
         t [s] -> (4,) or (B, 4) [N m], a constant (4,) or (B, 4), or None for none.
       t_end: Duration, a whole number of steps [s].

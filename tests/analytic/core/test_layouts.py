@@ -15,16 +15,10 @@ from analytic import (
     RollerLayout,
     TorqueProfile,
     VehicleParams,
-    energy_balance,
-    forward_kinematics,
-    jacobian,
-    jacobian_rank,
-    mode_effect,
-    mode_effects,
-    run_modes,
     simulate,
-    wheel_angles,
 )
+from analytic.modes import mode_effect, mode_effects, run_modes
+from analytic.reduced import energy_balance, forward_kinematics, jacobian, wheel_angles
 from analytic.reduced.dynamics import body_model
 from analytic.reduced.kinematics import (
     WheelAngles,
@@ -32,13 +26,10 @@ from analytic.reduced.kinematics import (
     body_jacobian,
     internal_mode,
     jacobian_gram,
+    jacobian_rank,
     lin_shih_rows,
 )
-from analytic.reduced.roller_terms import (
-    averaged_constraint_rows,
-    contact_constraint_rows,
-    lateral_scale,
-)
+from analytic.reduced.roller_terms import contact_constraint_rows, lateral_scale, sweep_average
 
 DIAMOND = VehicleParams()
 X = VehicleParams(roller_layout=RollerLayout.X)
@@ -178,7 +169,7 @@ def test_roller_contact_rows_follow_the_handedness(params: VehicleParams) -> Non
     # Quadrature and a 3x3 solve per node: rounding of O(15) entries.
     np.testing.assert_allclose(contact_constraint_rows(params, 0.0), body_jacobian(params),
                                rtol=0, atol=ATOL)
-    np.testing.assert_allclose(averaged_constraint_rows(params),
+    np.testing.assert_allclose(sweep_average(params, contact_constraint_rows),
                                body_jacobian(params, lateral_scale=lateral_scale(params)),
                                rtol=0, atol=ATOL)
 

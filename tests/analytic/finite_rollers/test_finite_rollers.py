@@ -15,7 +15,6 @@ from analytic import (
     TorqueProfile,
     Trajectory,
     VehicleParams,
-    energy_balance,
     simulate,
 )
 from analytic.core.forcing import Forcing
@@ -29,6 +28,7 @@ from analytic.finite_rollers import (
 from analytic.finite_rollers.contact import contact_terms
 from analytic.finite_rollers.dynamics import Rollers, State, Torques, kinematics, rhs
 from analytic.finite_rollers.integrator import Integrator
+from analytic.reduced import energy_balance
 from analytic.reduced.dynamics import rigid_mass_matrix
 from analytic.reduced.forms import FORMS
 from analytic.reduced.roller_terms import (

@@ -80,6 +80,7 @@ def test_direction_check_on_the_reduced_model(mode):
     sc = scenarios.mode_scenario(mode, torque=0.5, duration=1.0)
     grid = np.linspace(0.0, 1.0, 101)
     tracks = reduced_tracks(VehicleParams(), sc, ["lin_shih", "corrected"], grid)
+    assert set(tracks) == {"lin_shih", "corrected"}
     for tr in tracks.values():
         check = direction_check(tr, sc)
         assert check is not None and check.passed, (mode, tr.name, check)
@@ -120,6 +121,7 @@ def test_comparison_on_one_grid_and_budget_passes_through_the_presets(north):
     for step, preset in ((0, "lin_shih"), (3, "corrected"), (4, "corrected_rollers")):
         assert north.budget[step][1].final_position_error == \
             north.metrics[preset].final_position_error
+    assert set(north.directions) == set(north.tracks)  # a mode run checks every model
     assert all(d.passed for d in north.directions.values())
 
 
@@ -133,6 +135,7 @@ def test_summary_is_json_ready(north):
     assert back["scenario"]["name"] == "mode_north"
     assert len(back["budget"]) == len(BUDGET_STEPS)
     flat = north.metrics_dict()
+    assert flat
     assert all(isinstance(v, float) and math.isfinite(v) for v in flat.values())
 
 
@@ -161,6 +164,12 @@ def test_forward_mode_contact_close_to_reduced(north):
     assert m.final_position_error_rel < 0.04
     # And the contact model is slower, not faster: it only loses energy.
     assert m.distance_ratio > 0
+    # Both vehicles drive straight along y from the origin (the contact model by symmetry,
+    # to 1e-15 m sideways), so each path length is the final distance, and the path-length
+    # ratio minus 1 is the final position error over the contact path: (L_r - L_c) / L_c.
+    # rel 1e-6 of the 0.4 % error (5 nm of 1.2 m) allows about 0.1 mm of sideways wobble,
+    # which lengthens a path by about wobble^2 / (2 L).
+    assert math.isclose(m.distance_ratio, m.final_position_error_rel, rel_tol=1e-6)
 
 
 def test_coasting_contact_model_turns_its_velocity_like_the_gyroscopic_term():

@@ -10,8 +10,10 @@ import pytest
 from contact_presets import FAST, FAST_FLAGS
 from tool_modules import load_tool
 
-from analytic import MODE_NAMES, RollerLayout, VehicleParams, mode_effect, wheel_angles
+from analytic import MODE_NAMES, RollerLayout, VehicleParams
 from analytic.core.params import WHEEL_NAMES
+from analytic.modes import mode_effect
+from analytic.reduced import wheel_angles
 from mecanum_mj import scenarios
 from mecanum_mj.comparison import compare
 from mecanum_mj.model import names
@@ -65,7 +67,7 @@ def test_layouts_tool_runs(tmp_path: pathlib.Path, capsys: pytest.CaptureFixture
     assert tool.main(["--t-end", "0.3", "--fit", "0.3", "--no-sensitivity",
                       "--out", str(out), *FAST_FLAGS]) == 0
     text = capsys.readouterr().out
-    assert out.stat().st_size > 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # a PNG
     assert "| x | east (E) | W |" in text and "lever ratio" in text
 
 
@@ -78,6 +80,8 @@ def test_contact_model_moves_as_eq1_predicts(layout: str, mode: str) -> None:
     c = compare(params, FAST, scenarios.mode_scenario(mode, torque=0.5, duration=0.5),
                 budget=False)
     effect = mode_effect(params, mode)
+    # A mode scenario checks every model's direction: the contact model and each form.
+    assert set(c.directions) == set(c.tracks) and len(c.tracks) > 1
     for track, check in c.directions.items():
         assert check.expected == effect.direction and check.expected_yaw == effect.yaw
         assert check.passed, (layout, mode, track, check)
