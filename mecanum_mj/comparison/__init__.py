@@ -2,7 +2,7 @@
 reduced model's forms and the rigid finite-roller model. The models run by name
 (:mod:`~mecanum_mj.comparison.models`), the comparison (:mod:`~mecanum_mj.comparison.comparison`),
 its metrics (:mod:`~mecanum_mj.comparison.metrics`), the energy books of its summary
-(:mod:`~mecanum_mj.comparison.energy`) and the Table 2 direction check
+(:mod:`~mecanum_mj.comparison.energy_summary`) and the Table 2 direction check
 (:mod:`~mecanum_mj.comparison.directions`)."""
 
 from mecanum_mj.comparison.comparison import (
@@ -16,7 +16,7 @@ from mecanum_mj.comparison.comparison import (
     score_tracks,
 )
 from mecanum_mj.comparison.directions import DirectionCheck, direction_check
-from mecanum_mj.comparison.energy import (
+from mecanum_mj.comparison.energy_summary import (
     contact_energy,
     energy_entry,
     energy_summary,

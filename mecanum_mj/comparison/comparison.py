@@ -28,7 +28,7 @@ from analytic.core.params import VehicleParams
 from analytic.finite_rollers import FiniteRollerRun
 from analytic.reduced.forms import ModelForm, get_form
 from mecanum_mj.comparison.directions import DirectionCheck, direction_check
-from mecanum_mj.comparison.energy import energy_summary
+from mecanum_mj.comparison.energy_summary import energy_summary
 from mecanum_mj.comparison.metrics import (
     METRIC_FIELDS,
     FormMetrics,
@@ -120,7 +120,7 @@ class Comparison:
 
     def energy(self) -> dict[str, dict[str, Any]]:
         """The energy books of the models that keep them (the summary's ``"energy"``,
-        :func:`~mecanum_mj.comparison.energy.energy_summary`)."""
+        :func:`~mecanum_mj.comparison.energy_summary.energy_summary`)."""
         exact = self.finite_rollers
         return energy_summary(self.contact_run.energy, None if exact is None else exact.energy)
 

@@ -95,7 +95,7 @@ def body_kinetic_energy(data: mujoco.MjData) -> np.ndarray:
 
 
 @dataclasses.dataclass
-class EnergyBooks:
+class ContactBooks:
     """Accumulated energy terms of one audited run [J].
 
     Attributes:
@@ -191,7 +191,7 @@ class StepPower:
 
 
 class EnergyAudit:
-    """Accumulates :class:`EnergyBooks` over the steps of one model.
+    """Accumulates :class:`ContactBooks` over the steps of one model.
 
     Use :meth:`step` in place of ``mujoco.mj_step`` (Euler or implicit integrators: it
     runs ``mj_step1`` and ``mj_step2``), or :meth:`replay` on states recorded by
@@ -201,7 +201,7 @@ class EnergyAudit:
       model: The compiled model.
       on_step: Optional callback given each step's :class:`StepPower`.
       by_geom: Also book the contact dissipation by geom
-        (:attr:`EnergyBooks.normal_by_geom`); without it those stay empty and an elliptic
+        (:attr:`ContactBooks.normal_by_geom`); without it those stay empty and an elliptic
         cone's split costs two dot products per step.
     """
 
@@ -210,7 +210,7 @@ class EnergyAudit:
                  by_geom: bool = True) -> None:
         self.model = model
         size = model.ngeom if by_geom else 0
-        self.books = EnergyBooks(normal_by_geom=np.zeros(size),
+        self.books = ContactBooks(normal_by_geom=np.zeros(size),
                                  tangential_by_geom=np.zeros(size))
         self.on_step = on_step
         self._by_geom = by_geom
@@ -450,7 +450,7 @@ class EnergyAudit:
         return (b.motor_work, kinetic, kinetic - kinetic0, b.contact_normal,
                 b.contact_tangential, b.wheel_friction, residual)
 
-    def finish(self, data: mujoco.MjData) -> EnergyBooks:
+    def finish(self, data: mujoco.MjData) -> ContactBooks:
         """Record the final state's energies (position and velocity kinematics only: the
         state, warm start and forces in ``data`` are left as they are) and return the books."""
         m = self.model

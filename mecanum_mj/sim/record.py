@@ -10,7 +10,7 @@ import numpy as np
 from analytic.core.errors import ParameterError
 from analytic.core.params import NUM_WHEELS
 from mecanum_mj.records import Track, quat_yaw
-from mecanum_mj.sim.audit import EnergyBooks
+from mecanum_mj.sim.audit import ContactBooks
 from mecanum_mj.sim.index import ModelIndex
 
 CONTACT = "contact"
@@ -30,7 +30,7 @@ class ContactRun(Track):
       contacts: Number of floor contacts of each wheel (T, 4), when the run was stepped
         here (:func:`mecanum_mj.sim.simulate_contact`); None from a rollout.
       max_roller_contacts: Most contacts on any one roller at each sample (T,), or None.
-      energy: The run's energy books (:class:`~mecanum_mj.sim.audit.EnergyBooks`), when
+      energy: The run's energy books (:class:`~mecanum_mj.sim.audit.ContactBooks`), when
         it was stepped here; None from a rollout.
       energy_series: The books at every sample, cumulative from t = 0 (T, F) [J], columns
         :data:`~mecanum_mj.sim.audit.SERIES_FIELDS`; None from a rollout.
@@ -40,7 +40,7 @@ class ContactRun(Track):
     timestep: float
     contacts: np.ndarray | None = None
     max_roller_contacts: np.ndarray | None = None
-    energy: EnergyBooks | None = None
+    energy: ContactBooks | None = None
     energy_series: np.ndarray | None = None
 
     def airborne_fraction(self) -> float:

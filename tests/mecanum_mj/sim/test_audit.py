@@ -8,7 +8,7 @@ import pytest
 
 from analytic import VehicleParams
 from analytic.modes import MODES
-from mecanum_mj.comparison.energy import contact_energy
+from mecanum_mj.comparison.energy_summary import contact_energy
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
 from mecanum_mj.sim import initial_data, initial_state, model_index

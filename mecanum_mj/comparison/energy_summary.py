@@ -22,7 +22,7 @@ from typing import Any
 from analytic.finite_rollers import EnergyBooks as FiniteRollerBooks
 from mecanum_mj.comparison.models import FINITE_ROLLERS
 from mecanum_mj.sim import CONTACT
-from mecanum_mj.sim.audit import EnergyBooks as ContactBooks
+from mecanum_mj.sim.audit import ContactBooks
 
 WHEEL_FRICTION = "wheel_friction"
 """Key of the wheels' Coulomb friction in ``dissipated_J``."""
