@@ -6,7 +6,8 @@
 - The module graph, parsed from the sources (every import, under ``TYPE_CHECKING`` and
   inside functions included), has no cycle; ``analytic`` imports nothing of ``mecanum_mj``;
   within ``analytic`` the layers core <- reduced <- finite_rollers <- (modes, tracking)
-  import only downward.
+  import only downward, and so do the parts of ``mecanum_mj``, from the MuJoCo model up to
+  the command line.
 - Each public name has one home: ``mecanum_mj`` re-exports nothing of ``analytic``, and no
   two packages side by side export the same object.
 """
@@ -80,6 +81,22 @@ ANALYTIC_LAYERS = {
 }
 """Layer of each part of ``analytic``: a module imports only from its own layer or lower
 ones. The ``analytic`` namespace itself sits above every layer."""
+
+MECANUM_MJ_LAYERS = {
+    "mecanum_mj.lifecycle": 0, "mecanum_mj.files": 0, "mecanum_mj.style": 0,
+    "mecanum_mj.model": 1,
+    "mecanum_mj.scenarios": 2, "mecanum_mj.provenance": 2,
+    "mecanum_mj.sim": 3, "mecanum_mj.records": 3,
+    "mecanum_mj.comparison": 4, "mecanum_mj.log": 4, "mecanum_mj.plots": 4,
+    "mecanum_mj.render": 5,
+    "mecanum_mj.outputs": 6,
+    "mecanum_mj.tracking": 7,
+    "mecanum_mj.sweep": 8,
+    "mecanum_mj.cli": 9,
+}
+"""Layer of each part of ``mecanum_mj``, the way data flows: the model, the runs of it and
+their records, what compares and logs them, the outputs, tracking and sweeps built on all of
+that, and the command line on top. The ``mecanum_mj`` namespace sits above every layer."""
 
 
 def _module_files(root: Path, packages: Sequence[str]) -> dict[str, Path]:
@@ -159,6 +176,14 @@ def _layer(name: str) -> int:
     return ANALYTIC_LAYERS[part]
 
 
+def _mecanum_mj_layer(name: str) -> int:
+    """Layer of a ``mecanum_mj`` module (:data:`MECANUM_MJ_LAYERS`)."""
+    if name == "mecanum_mj":
+        return max(MECANUM_MJ_LAYERS.values()) + 1
+    part = next(p for p in MECANUM_MJ_LAYERS if name == p or name.startswith(p + "."))
+    return MECANUM_MJ_LAYERS[part]
+
+
 @pytest.fixture(scope="module")
 def graph() -> dict[str, set[str]]:
     return _import_graph()
@@ -215,6 +240,16 @@ def test_analytic_layers_import_only_downward(graph: dict[str, set[str]]) -> Non
     assert len(analytic) > len(ANALYTIC_LAYERS)
     upward = sorted(f"{a} -> {b}" for a in analytic for b in graph[a]
                     if b.split(".")[0] == "analytic" and _layer(b) > _layer(a))
+    assert not upward, upward
+
+
+def test_mecanum_mj_layers_import_only_downward(graph: dict[str, set[str]]) -> None:
+    modules = [a for a in graph if a.split(".")[0] == "mecanum_mj"]
+    # every module belongs to a listed part (a new part must be placed in the order)
+    assert {_mecanum_mj_layer(a) for a in modules} == {*MECANUM_MJ_LAYERS.values(), 10}
+    upward = sorted(f"{a} -> {b}" for a in modules for b in graph[a]
+                    if b.split(".")[0] == "mecanum_mj"
+                    and _mecanum_mj_layer(b) > _mecanum_mj_layer(a))
     assert not upward, upward
 
 

@@ -59,9 +59,13 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Stand-alone entry point: ``python -m mecanum_mj.sweep.cli FILE --out DIR``."""
+    """Stand-alone entry point: ``python -m mecanum_mj.cli.sweep FILE --out DIR``."""
     parser = argparse.ArgumentParser(prog="mecanum-mj sweep", description=run_sweep.__doc__
                                      and run_sweep.__doc__.splitlines()[0])
     add_arguments(parser)
     args = parser.parse_args(argv)
     return run_command("sweep", lambda: run(args))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

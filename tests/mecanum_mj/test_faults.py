@@ -56,7 +56,7 @@ DRIVER = textwrap.dedent("""
 
     setattr(owner, name, hooked)
     if argv[0] == "sweep-api":
-        from mecanum_mj.sweep.cli import main
+        from mecanum_mj.cli.sweep import main
         sys.exit(main(argv[1:]))
     from mecanum_mj.cli import main
     sys.exit(main(argv))

@@ -165,7 +165,7 @@ def test_rollout_threads_give_the_same_rows_as_one_thread(tmp_path):
 
 
 def test_the_command_line_runs_and_resumes(tmp_path, capsys):
-    from mecanum_mj.sweep import cli as sweep_cli
+    from mecanum_mj.cli import sweep as sweep_cli
 
     path = tmp_path / "tiny.toml"
     path.write_text(f'[sweep]\nmetrics = ["*.headline"]\n'
@@ -246,7 +246,7 @@ def test_the_common_contact_is_none_when_a_contact_key_is_swept():
 
 
 def _cli_sweep(tmp_path, grid, capsys, *extra):
-    from mecanum_mj.sweep import cli as sweep_cli
+    from mecanum_mj.cli import sweep as sweep_cli
 
     path = tmp_path / "small.toml"
     path.write_text(f'[sweep]\nmetrics = ["*.headline"]\n'
