@@ -1,4 +1,5 @@
-"""Exceptions shared by the reduced model and the contact model."""
+"""The errors every model raises, and the checks that refuse a bad parameter naming it, its
+value and the valid range."""
 
 from __future__ import annotations
 

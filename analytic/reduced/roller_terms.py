@@ -1,4 +1,5 @@
-"""Finite-roller contact kinematics: the two optional roller terms of the reduced model.
+"""The two optional roller terms of the reduced model, from the contact kinematics of the
+exact-profile roller touching the floor.
 
 Geometry (exact profile of :mod:`analytic.core.rollers`). Wheel i has its centre at (x_i, y_i)
 in {R}, outward axle e_a = eps_i X_R (eps = +1 for wheels 1 and 4, -1 for 2 and 3) and the
