@@ -1,72 +1,533 @@
-"""The finite-roller equations of motion between hand-overs: state, roller set, contact
-kinematics, right-hand side and one RK4 step."""
+"""The finite-roller equations of motion between hand-overs, compiled per vehicle: model
+constants, state, roller set, contact kinematics, right-hand side and one RK4 step
+(derivation: ``docs/finite_rollers.md``).
+
+The hot path is compiled with numba (``@njit(cache=True)``: machine code cached in
+``__pycache__`` beside this file; where that is read-only numba falls back to its user
+cache directory, or compiles again each process). Every compiled function works on one
+vehicle; the batch drivers loop over vehicles, so a vehicle's result does not depend on
+the batch it is in. The per-vehicle state is one vector y of :data:`STATE_SIZE` floats,
+laid out as the slices :data:`NU`, :data:`POSE`, :data:`PHI` and the index :data:`WORK`.
+"""
 
 from __future__ import annotations
 
 import dataclasses
 import math
+from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from analytic.core.forcing import Forcing
-from analytic.core.friction import FrictionSystem
 from analytic.core.params import NUM_WHEELS
-from analytic.finite_rollers.contact import contact_terms
+from analytic.core.rollers import roller_offset
 from analytic.finite_rollers.model import FiniteRollerModel
-from analytic.reduced.dynamics import coadjoint
+
+NU = slice(0, 3)
+"""Body twist (u, v, w) in {R} [m/s, m/s, rad/s] within a state vector y."""
+POSE = slice(3, 6)
+"""Pose (x, y, theta) in {I} [m, m, rad] within y."""
+PHI = slice(6, 6 + NUM_WHEELS)
+"""Wheel angles phi_i [rad] within y."""
+WORK = 6 + NUM_WHEELS
+"""Motor work int tau . phidot dt [J] within y."""
+STATE_SIZE = WORK + 1
+"""Length of y."""
+
+compiled = numba.njit(cache=True, error_model="numpy", nogil=True)
+"""The compilation of every kernel: cached on disk; floating-point errors follow numpy
+(a division by zero gives inf or nan instead of raising, as the numpy model did)."""
 
 
-@dataclasses.dataclass
+class KernelModel(NamedTuple):
+    """The constants of :class:`FiniteRollerModel` as the compiled functions take them.
+
+    Attributes:
+      handedness: s_i, (4,).
+      axle: eps_i, (4,).
+      positions: Wheel centres (x_i, y_i) in {R}, (4, 2) [m].
+      M_c: Carrier generalized mass, (3, 3).
+      M_chassis: The chassis alone, (3, 3).
+      I_s: Carrier spin inertia of one wheel [kg m^2].
+      A: One roller's own-axis inertia [kg m^2].
+      half: pi / n [rad].
+      pitch: 2 pi / n [rad].
+      reach: Largest |psi| of a trial step [rad].
+      friction: Axle friction torques r f_i, (4,) [N m].
+      R: Wheel radius r [m].
+      sin_g, cos_g: sin and cos of the roller angle gamma.
+      e: Roller offset e of the exact profile [m].
+      delta_cos, delta_sin: cos and sin of k 2 pi / n, k = 0..n-1, (n,).
+    """
+
+    handedness: np.ndarray
+    axle: np.ndarray
+    positions: np.ndarray
+    M_c: np.ndarray
+    M_chassis: np.ndarray
+    I_s: float
+    A: float
+    half: float
+    pitch: float
+    reach: float
+    friction: np.ndarray
+    R: float
+    sin_g: float
+    cos_g: float
+    e: float
+    delta_cos: np.ndarray
+    delta_sin: np.ndarray
+
+
+def kernel_model(model: FiniteRollerModel) -> KernelModel:
+    """The :class:`KernelModel` of a model (contiguous float64 arrays)."""
+    p = model.params
+    k = np.arange(p.n_rollers)
+    return KernelModel(
+        handedness=np.ascontiguousarray(model.handedness, dtype=float),
+        axle=np.ascontiguousarray(model.axle, dtype=float),
+        positions=np.ascontiguousarray(model.positions, dtype=float),
+        M_c=np.ascontiguousarray(model.M_c, dtype=float),
+        M_chassis=np.ascontiguousarray(model.M_chassis, dtype=float), I_s=float(model.I_s),
+        A=float(model.A), half=float(model.half), pitch=float(model.pitch),
+        reach=float(model.reach),
+        friction=np.ascontiguousarray(model.friction, dtype=float), R=float(p.r),
+        sin_g=math.sin(p.gamma), cos_g=math.cos(p.gamma), e=float(roller_offset(p)),
+        delta_cos=np.cos(model.pitch * k), delta_sin=np.sin(model.pitch * k))
+
+
+# ------------------------------------------------------------------ contact and kinematics
+
+
+@compiled
+def nanmin(a: float, b: float) -> float:
+    """min(a, b), nan if either is (as numpy's minimum)."""
+    if a != a or b != b:
+        return np.nan
+    return min(a, b)
+
+
+@compiled
+def nanmax(a: float, b: float) -> float:
+    """max(a, b), nan if either is (as numpy's maximum)."""
+    if a != a or b != b:
+        return np.nan
+    return max(a, b)
+
+
+@compiled
+def clip(x: float, lo: float, hi: float) -> float:
+    """x clipped to [lo, hi], nan staying nan (as numpy's clip)."""
+    if x < lo:
+        return lo
+    if x > hi:
+        return hi
+    return x
+
+
+@compiled
+def contact_scalars(R: float, sg: float, cg: float, e: float, s: float, psi: float
+                    ) -> tuple[float, float, float, float, float, float, float, float]:
+    """(x_c, lat, spin, a_z, d_x_c, d_lat, d_spin, d_a_z) of (C) at one psi
+    (:func:`analytic.finite_rollers.contact.contact_terms` has the equations)."""
+    sn, c = np.sin(psi), np.cos(psi)
+    t = sn / c
+    sigma = R * sn * sg + e * t * cg * cg / sg
+    d_sigma = R * c * sg + e * cg * cg / (sg * c * c)
+    f1 = R * c - e
+    f2 = R * sn - e * t
+    rho = np.sqrt(f1 * f1 + cg * cg * f2 * f2)
+    d_rho = (-f1 * R * sn + cg * cg * f2 * (R * c - e / (c * c))) / rho
+    ap = np.sqrt(cg * cg + sg * sg * c * c)
+    d_ap = -sg * sg * c * sn / ap
+    q = rho * sn / ap
+    d_q = (d_rho * sn + rho * c) / ap - q * d_ap / ap
+    x_c = s * cg * (sg * q - sigma)
+    d_x_c = s * cg * (sg * d_q - d_sigma)
+    lat = s * cg / (sg * c)
+    d_lat = lat * t
+    spin = s * ap / (sg * c * rho)
+    d_spin = spin * (d_ap / ap + t - d_rho / rho)
+    a_z = s * sg * sn
+    d_a_z = s * sg * c
+    return x_c, lat, spin, a_z, d_x_c, d_lat, d_spin, d_a_z
+
+
+@compiled
+def contact_table(R: float, sg: float, cg: float, e: float, s: np.ndarray, psi: np.ndarray
+                  ) -> np.ndarray:
+    """:func:`contact_scalars` of flat arrays s, psi (N,): shape (8, N)."""
+    out = np.empty((8, psi.size))
+    for j in range(psi.size):
+        terms = contact_scalars(R, sg, cg, e, s[j], psi[j])
+        for k in range(8):
+            out[k, j] = terms[k]
+    return out
+
+
+@compiled
+def rows(m: KernelModel, psi: np.ndarray, nu: np.ndarray, J: np.ndarray, Kr: np.ndarray,
+         phidot: np.ndarray, omega_c: np.ndarray, M_e: np.ndarray, dJ: np.ndarray,
+         dK: np.ndarray) -> None:
+    """Fill the rows of (C) of one vehicle at wheel angles psi (4,) for twist nu (3,).
+
+    J (4, 3): phidot = J nu; Kr (4, 3): contact-roller spins omega_c = Kr nu; phidot,
+    omega_c (4,); M_e = M_c + I_s J^T J + A Kr^T Kr (3, 3); the rates dJ = (J' nu) and
+    dK = (Kr' nu) per unit psi-rate, (4,).
+    """
+    R, cg = m.R, m.cos_g
+    u, w = nu[0], nu[2]
+    for i in range(NUM_WHEELS):
+        eps = m.axle[i]
+        xw, yw = m.positions[i, 0], m.positions[i, 1]
+        x_c, lat, spin, a_z, d_x_c, d_lat, d_spin, d_a_z = contact_scalars(
+            R, m.sin_g, cg, m.e, m.handedness[i], psi[i])
+        J[i, 0] = -eps * lat / R
+        J[i, 1] = -eps / R
+        J[i, 2] = (eps * (lat * yw - xw) - x_c) / R
+        se = spin * eps
+        Kr[i, 0] = cg * J[i, 0] + se
+        Kr[i, 1] = cg * J[i, 1]
+        Kr[i, 2] = cg * J[i, 2] + (a_z - se * yw)
+        phidot[i] = J[i, 0] * nu[0] + J[i, 1] * nu[1] + J[i, 2] * nu[2]
+        omega_c[i] = Kr[i, 0] * nu[0] + Kr[i, 1] * nu[1] + Kr[i, 2] * nu[2]
+        VX = eps * (u - w * yw)
+        dJ[i] = (-d_lat * VX - d_x_c * w) / R
+        dK[i] = d_spin * VX + cg * dJ[i] + d_a_z * w
+    for a in range(3):
+        for b in range(3):
+            jj = 0.0
+            kk = 0.0
+            for i in range(NUM_WHEELS):
+                jj += J[i, a] * J[i, b]
+                kk += Kr[i, a] * Kr[i, b]
+            M_e[a, b] = m.M_c[a, b] + m.I_s * jj + m.A * kk
+
+
+@compiled
+def solve3(M: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
+    """x = M^-1 b for a 3 x 3 M by Gaussian elimination with partial pivoting (LAPACK's
+    getrf/getrs order); a singular M gives non-finite x."""
+    a = M.copy()
+    r = b.copy()
+    for k in range(3):
+        p = k
+        for i in range(k + 1, 3):
+            if abs(a[i, k]) > abs(a[p, k]):
+                p = i
+        if p != k:
+            for j in range(3):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            r[k], r[p] = r[p], r[k]
+        for i in range(k + 1, 3):
+            f = a[i, k] / a[k, k]
+            for j in range(k + 1, 3):
+                a[i, j] -= f * a[k, j]
+            r[i] -= f * r[k]
+    for k in range(2, -1, -1):
+        acc = r[k]
+        for j in range(k + 1, 3):
+            acc -= a[k, j] * x[j]
+        x[k] = acc / a[k, k]
+
+
+@compiled
+def carrier_energy_of(m: KernelModel, nu: np.ndarray, phidot: np.ndarray,
+                      omega_c: np.ndarray) -> float:
+    """1/2 nu^T M_c nu + 1/2 I_s |phidot|^2 + 1/2 A |omega_c|^2 of one vehicle [J]."""
+    body = 0.0
+    for a in range(3):
+        for b in range(3):
+            body += nu[a] * m.M_c[a, b] * nu[b]
+    wheels = 0.0
+    rollers = 0.0
+    for i in range(NUM_WHEELS):
+        wheels += phidot[i] * phidot[i]
+        rollers += omega_c[i] * omega_c[i]
+    return 0.5 * body + 0.5 * m.I_s * wheels + 0.5 * m.A * rollers
+
+
+@compiled
+def refresh_vehicle(m: KernelModel, contact: np.ndarray, spin: np.ndarray,
+                    free_cos: np.ndarray, free_sin: np.ndarray) -> float:
+    """Recompute the free-roller sums of one vehicle from its absolute spins (4, n):
+    free_cos_i = sum_k omega_ik cos(k' 2 pi / n), free_sin likewise, over its rollers off
+    the floor (k' = k - contact_i mod n != 0). Returns their energy 1/2 A sum omega^2 [J]."""
+    n = spin.shape[1]
+    energy = 0.0
+    for i in range(NUM_WHEELS):
+        c_sum = 0.0
+        s_sum = 0.0
+        for k in range(n):
+            rel = (k - contact[i]) % n
+            if rel != 0:
+                w = spin[i, k]
+                c_sum += w * m.delta_cos[rel]
+                s_sum += w * m.delta_sin[rel]
+                energy += w * w
+        free_cos[i] = c_sum
+        free_sin[i] = s_sum
+    return 0.5 * m.A * energy
+
+
+# ------------------------------------------------------------------ torques
+
+
+class TorqueSource(NamedTuple):
+    """Torques as the compiled step reads them: knots (T,) and values (T, 4, Bt).
+
+    With ``exact`` False the knots are a :class:`TorqueProfile`'s and the torque is linear
+    between them, held at the ends (as :class:`Forcing` interpolates). With ``exact`` True
+    they are the sorted times at which a callable has been evaluated so far: a time not
+    among them is requested from the driver, which evaluates it and repeats the step.
+    """
+
+    exact: bool
+    knots: np.ndarray
+    values: np.ndarray
+
+
+@compiled
+def torque_at(src: TorqueSource, col: int, t: float, out: np.ndarray) -> bool:
+    """Torques (4,) of column ``col`` at time t into ``out``; False if ``src`` is exact and
+    lacks t."""
+    knots, values = src.knots, src.values
+    k = np.searchsorted(knots, t, side="right") - 1
+    if src.exact:
+        if k < 0 or knots[k] != t:
+            return False
+        for i in range(NUM_WHEELS):
+            out[i] = values[k, i, col]
+        return True
+    if k < 0:
+        k, w = 0, -1.0
+    elif k >= knots.size - 1:
+        k, w = knots.size - 1, -1.0
+    else:
+        w = (t - knots[k]) / (knots[k + 1] - knots[k])
+    for i in range(NUM_WHEELS):
+        out[i] = values[k, i, col] if w < 0.0 else values[k, i, col] + w * (
+            values[k + 1, i, col] - values[k, i, col])
+    return True
+
+
+class Torques:
+    """Torques of a :class:`Forcing` per vehicle, as a :class:`TorqueSource`."""
+
+    def __init__(self, forcing: Forcing, B: int) -> None:
+        self.forcing = forcing
+        self.B = B
+        profile = forcing._profile
+        if profile is not None:
+            self.source = TorqueSource(False, np.ascontiguousarray(profile.t, dtype=float),
+                                       forcing._table)
+        else:
+            self.source = TorqueSource(True, np.empty(0),
+                                       np.empty((0, NUM_WHEELS, forcing.batch or 1)))
+
+    def column(self, vehicle: int) -> int:
+        """The torque column of a vehicle."""
+        return vehicle if self.source.values.shape[2] > 1 else 0
+
+    def seed(self, times: np.ndarray, values: np.ndarray) -> None:
+        """Give an exact source the torques (T, 4, Bt) already evaluated at increasing
+        ``times`` (T,) (a profile's source needs none)."""
+        if self.source.exact:
+            self.source = TorqueSource(True, np.ascontiguousarray(times, dtype=float),
+                                       np.ascontiguousarray(values, dtype=float))
+
+    def provide(self, times: np.ndarray) -> None:
+        """Evaluate the forcing at ``times`` (a callable's, requested by the step) and add
+        them to an exact source."""
+        src = self.source
+        new = np.setdiff1d(times, src.knots)
+        if new.size == 0:
+            return
+        knots = np.concatenate([src.knots, new])
+        values = np.concatenate([src.values, self.forcing.torques(new)])
+        order = np.argsort(knots, kind="stable")
+        self.source = TorqueSource(True, knots[order], np.ascontiguousarray(values[order]))
+
+
+# ------------------------------------------------------------------ state and rollers
+
+
 class State:
-    """Per-vehicle integration state, batch K first (mutable scratch of the integrator)."""
+    """Per-vehicle integration state, batch B first: views of one (B, STATE_SIZE) array y
+    (twists nu (B, 3), poses (B, 3), wheel angles phi (B, 4), work (B,))."""
 
-    nu: np.ndarray      # (K, 3)
-    pose: np.ndarray    # (K, 3)  x, y, theta
-    phi: np.ndarray     # (K, 4)
-    work: np.ndarray    # (K,)
+    def __init__(self, nu: np.ndarray, pose: np.ndarray, phi: np.ndarray,
+                 work: np.ndarray) -> None:
+        self.y = np.empty((np.shape(nu)[0], STATE_SIZE))
+        self.y[:, NU], self.y[:, POSE], self.y[:, PHI], self.y[:, WORK] = nu, pose, phi, work
 
-    def take(self, idx: np.ndarray) -> State:
-        return State(self.nu[idx], self.pose[idx], self.phi[idx], self.work[idx])
+    @classmethod
+    def wrap(cls, y: np.ndarray) -> State:
+        """The state whose vectors are the rows of y (B, STATE_SIZE), not copied."""
+        st = cls.__new__(cls)
+        st.y = y
+        return st
 
-    def put(self, idx: np.ndarray, other: State) -> None:
-        self.nu[idx] = other.nu
-        self.pose[idx] = other.pose
-        self.phi[idx] = other.phi
-        self.work[idx] = other.work
+    @property
+    def nu(self) -> np.ndarray:
+        """(B, 3) view."""
+        return self.y[:, NU]
+
+    @property
+    def pose(self) -> np.ndarray:
+        """(B, 3) view: x, y, theta."""
+        return self.y[:, POSE]
+
+    @property
+    def phi(self) -> np.ndarray:
+        """(B, 4) view."""
+        return self.y[:, PHI]
+
+    @property
+    def work(self) -> np.ndarray:
+        """(B,) view."""
+        return self.y[:, WORK]
 
 
 class Rollers:
-    """Contact bookkeeping per vehicle: which roller touches, and the free rollers' spins."""
+    """Contact bookkeeping per vehicle: which roller touches, and the free rollers' spins.
+
+    Attributes:
+      offset: psi = phi + offset of each wheel's contact roller, (B, 4) [rad].
+      contact: Index of each wheel's floor roller, (B, 4).
+      spin: Absolute roller spins, (B, 4, n) [rad/s]; the contact entries are stale.
+      free_cos, free_sin: The free-roller sums of :func:`refresh_vehicle`, (B, 4) [rad/s].
+      free_energy: The free rollers' spin energy, (B,) [J].
+      handovers: Hand-overs per wheel so far, (B, 4).
+    """
 
     def __init__(self, model: FiniteRollerModel, phases: np.ndarray, phi0: np.ndarray) -> None:
         n = model.params.n_rollers
         B = phases.shape[0]
         angle0 = phi0 + phases  # wheel angle of roller 0 from the bottom
-        k = np.mod(np.round(-angle0 / model.pitch), n).astype(int)
+        k = np.mod(np.round(-angle0 / model.pitch), n).astype(np.int64)
         offset = phases + model.pitch * k
         psi = phi0 + offset
         wrap = np.round(psi / (2.0 * math.pi))
+        self.kernel = kernel_model(model)
         self.offset = offset - 2.0 * math.pi * wrap  # psi = phi + offset, |psi| <= pi/n
         self.contact = k  # (B, 4)
         self.spin = np.zeros((B, NUM_WHEELS, n))  # absolute spins; contact entries stale
-        self.delta_cos = np.cos(model.pitch * np.arange(n))
-        self.delta_sin = np.sin(model.pitch * np.arange(n))
         self.n = n
         self.free_cos = np.zeros((B, NUM_WHEELS))
         self.free_sin = np.zeros((B, NUM_WHEELS))
         self.free_energy = np.zeros(B)
-        self.handovers = np.zeros((B, NUM_WHEELS), dtype=int)
+        self.handovers = np.zeros((B, NUM_WHEELS), dtype=np.int64)
 
     def refresh(self, idx: np.ndarray, A: float) -> None:
-        """Recompute the free-roller sums of vehicles ``idx`` from ``spin``."""
-        n = self.n
-        rel = np.mod(np.arange(n)[None, None, :] - self.contact[idx][:, :, None], n)
-        spin = self.spin[idx]
-        free = rel != 0
-        w = np.where(free, spin, 0.0)
-        self.free_cos[idx] = np.sum(w * self.delta_cos[rel], axis=-1)
-        self.free_sin[idx] = np.sum(w * self.delta_sin[rel], axis=-1)
-        self.free_energy[idx] = 0.5 * A * np.sum(w * w, axis=(-2, -1))
+        """Recompute the free-roller sums of vehicles ``idx`` from ``spin`` (A is the model's
+        roller inertia, kept in :attr:`kernel`)."""
+        del A
+        for b in np.asarray(idx, dtype=np.int64):
+            self.free_energy[b] = refresh_vehicle(self.kernel, self.contact[b], self.spin[b],
+                                                  self.free_cos[b], self.free_sin[b])
+
+
+# ------------------------------------------------------------------ right-hand side, RK4
+
+
+@compiled
+def rhs_vehicle(m: KernelModel, offset: np.ndarray, free_cos: np.ndarray,
+                free_sin: np.ndarray, y: np.ndarray, tau: np.ndarray, dy: np.ndarray) -> None:
+    """dy/dt of one vehicle's state y under torques tau (4,): (E) of the model doc.
+
+    nudot = M_e^-1 (J^T (tau + gyro w - I_s phidot dJ) - Kr^T (A phidot dK) - c(M_c nu, nu)
+    - e_w sum gyro phidot), gyro_i = A sin g s_i ((omega_c + C_i) cos psi - S_i sin psi)
+    with the free-roller sums C_i, S_i; posedot = R(theta) nu; phidot; tau . phidot.
+    """
+    J = np.empty((NUM_WHEELS, 3))
+    Kr = np.empty((NUM_WHEELS, 3))
+    phidot = np.empty(NUM_WHEELS)
+    omega_c = np.empty(NUM_WHEELS)
+    M_e = np.empty((3, 3))
+    dJ = np.empty(NUM_WHEELS)
+    dK = np.empty(NUM_WHEELS)
+    psi = np.empty(NUM_WHEELS)
+    for i in range(NUM_WHEELS):
+        psi[i] = y[6 + i] + offset[i]
+    nu = y[0:3]
+    rows(m, psi, nu, J, Kr, phidot, omega_c, M_e, dJ, dK)
+    u, v, w = nu[0], nu[1], nu[2]
+    Asg = m.A * m.sin_g
+    force = np.zeros(3)
+    yaw = 0.0
+    work = 0.0
+    for i in range(NUM_WHEELS):
+        gamma = (omega_c[i] + free_cos[i]) * np.cos(psi[i]) - free_sin[i] * np.sin(psi[i])
+        gyro = Asg * m.handedness[i] * gamma
+        gen = tau[i] + gyro * w - phidot[i] * (m.I_s * dJ[i])
+        cen_k = phidot[i] * (m.A * dK[i])
+        for a in range(3):
+            force[a] += gen * J[i, a] - cen_k * Kr[i, a]
+        yaw += gyro * phidot[i]
+        work += tau[i] * phidot[i]
+    p = np.empty(3)
+    for a in range(3):
+        p[a] = m.M_c[a, 0] * u + m.M_c[a, 1] * v + m.M_c[a, 2] * w
+    force[0] -= -w * p[1]
+    force[1] -= w * p[0]
+    force[2] -= u * p[1] - v * p[0]
+    force[2] -= yaw
+    solve3(M_e, force, dy[0:3])
+    th = y[5]
+    c, s = np.cos(th), np.sin(th)
+    dy[3] = c * u - s * v
+    dy[4] = s * u + c * v
+    dy[5] = w
+    for i in range(NUM_WHEELS):
+        dy[6 + i] = phidot[i]
+    dy[WORK] = work
+
+
+@compiled
+def rk4_vehicle(m: KernelModel, offset: np.ndarray, free_cos: np.ndarray,
+                free_sin: np.ndarray, y: np.ndarray, h: float, tau0: np.ndarray,
+                tau_mid: np.ndarray, tau1: np.ndarray, end: np.ndarray) -> float:
+    """One classic RK4 step of size h from y into ``end``; returns the largest |psi| of its
+    stage points and end (nan if any is not finite) [rad]."""
+    n_y = y.size
+    k1 = np.empty(n_y)
+    k2 = np.empty(n_y)
+    k3 = np.empty(n_y)
+    k4 = np.empty(n_y)
+    s = np.empty(n_y)
+    span = 0.0
+    rhs_vehicle(m, offset, free_cos, free_sin, y, tau0, k1)
+    for j in range(n_y):
+        s[j] = y[j] + 0.5 * h * k1[j]
+    span = _span(s, offset, span)
+    rhs_vehicle(m, offset, free_cos, free_sin, s, tau_mid, k2)
+    for j in range(n_y):
+        s[j] = y[j] + 0.5 * h * k2[j]
+    span = _span(s, offset, span)
+    rhs_vehicle(m, offset, free_cos, free_sin, s, tau_mid, k3)
+    for j in range(n_y):
+        s[j] = y[j] + h * k3[j]
+    span = _span(s, offset, span)
+    rhs_vehicle(m, offset, free_cos, free_sin, s, tau1, k4)
+    h6 = h / 6.0
+    for j in range(n_y):
+        end[j] = y[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+    return _span(end, offset, span)
+
+
+@compiled
+def _span(y: np.ndarray, offset: np.ndarray, span: float) -> float:
+    """max(span, |psi_i| of y), nan-propagating."""
+    for i in range(NUM_WHEELS):
+        a = abs(y[6 + i] + offset[i])
+        if not a <= span:
+            span = a
+    return span
+
+
+# ------------------------------------------------------------------ batched views
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -81,125 +542,41 @@ class Kinematics:
     psi: np.ndarray      # (K, 4)
 
 
-def kinematics(model: FiniteRollerModel, psi: np.ndarray, nu: np.ndarray, *,
-                rates: bool = False) -> tuple[Kinematics, tuple[np.ndarray, ...]]:
+@compiled
+def _rows_batch(m: KernelModel, psi: np.ndarray, nu: np.ndarray, J: np.ndarray,
+                Kr: np.ndarray, phidot: np.ndarray, omega_c: np.ndarray, M_e: np.ndarray,
+                dJ: np.ndarray, dK: np.ndarray) -> None:
+    for k in range(psi.shape[0]):
+        rows(m, psi[k], nu[k], J[k], Kr[k], phidot[k], omega_c[k], M_e[k], dJ[k], dK[k])
+
+
+def kinematics(model: FiniteRollerModel | KernelModel, psi: np.ndarray, nu: np.ndarray, *,
+               rates: bool = False) -> tuple[Kinematics, tuple[np.ndarray, ...]]:
     """The rows of (C) at psi (K, 4) and the speeds for nu (K, 3); with ``rates`` also
-    (J' nu, K' nu, cos psi, sin psi) for the right-hand side."""
-    p = model.params
-    T = contact_terms(p, psi, model.handedness)
-    eps = model.axle
-    xw, yw = model.positions[:, 0], model.positions[:, 1]
-    cg = math.cos(p.gamma)
-    R = p.r
-    J = np.empty((*psi.shape, 3))
-    J[..., 0] = -eps * T.lat / R
-    J[..., 1] = -eps / R
-    J[..., 2] = (eps * (T.lat * yw - xw) - T.x_c) / R
-    Kr = cg * J
-    se = T.spin * eps
-    Kr[..., 0] += se
-    Kr[..., 2] += T.a_z - se * yw
-    phidot = (J @ nu[:, :, None])[..., 0]
-    omega_c = (Kr @ nu[:, :, None])[..., 0]
-    Jt, Kt = np.swapaxes(J, 1, 2), np.swapaxes(Kr, 1, 2)
-    M_e = model.M_c + model.I_s * (Jt @ J) + model.A * (Kt @ Kr)
+    (J' nu, K' nu, cos psi, sin psi) (each (K, 4)) of the right-hand side."""
+    m = model if isinstance(model, KernelModel) else kernel_model(model)
+    psi = np.ascontiguousarray(psi, dtype=float)
+    nu = np.ascontiguousarray(nu, dtype=float)
+    K = psi.shape[0]
+    J, Kr = np.empty((K, NUM_WHEELS, 3)), np.empty((K, NUM_WHEELS, 3))
+    phidot, omega_c = np.empty((K, NUM_WHEELS)), np.empty((K, NUM_WHEELS))
+    M_e = np.empty((K, 3, 3))
+    dJ, dK = np.empty((K, NUM_WHEELS)), np.empty((K, NUM_WHEELS))
+    _rows_batch(m, psi, nu, J, Kr, phidot, omega_c, M_e, dJ, dK)
     kin = Kinematics(J=J, Krow=Kr, phidot=phidot, omega_c=omega_c, M_e=M_e, psi=psi)
     if not rates:
         return kin, ()
-    w = nu[:, 2:3]
-    VX = eps * (nu[:, 0:1] - w * yw)
-    dJ = (-T.d_lat * VX - T.d_x_c * w) / R
-    dK = T.d_spin * VX + cg * dJ + T.d_a_z * w
     return kin, (dJ, dK, np.cos(psi), np.sin(psi))
 
 
 def rhs(model: FiniteRollerModel, rollers: Rollers, idx: np.ndarray, st: State,
-         tau: np.ndarray) -> State:
-    """Time derivatives of the state of vehicles ``idx`` under torques tau (K, 4)."""
-    psi = st.phi + rollers.offset[idx]
-    kin, (dJ, dK, cpsi, spsi) = kinematics(model, psi, st.nu, rates=True)
-    nu = st.nu
-    A, sg = model.A, math.sin(model.params.gamma)
-    gamma = (kin.omega_c + rollers.free_cos[idx]) * cpsi - rollers.free_sin[idx] * spsi
-    gyro = A * sg * model.handedness * gamma  # (K, 4)
-    w = nu[:, 2:3]
-    cen = kin.phidot * (model.I_s * dJ)
-    cen_k = kin.phidot * (model.A * dK)
-    force = ((tau + gyro * w - cen)[:, None, :] @ kin.J)[:, 0] \
-        - (cen_k[:, None, :] @ kin.Krow)[:, 0] - coadjoint(nu @ model.M_c.T, nu)
-    force[:, 2] -= np.sum(gyro * kin.phidot, axis=1)
-    nudot = np.linalg.solve(kin.M_e, force[..., None])[..., 0]
-    th = st.pose[:, 2]
-    c, s = np.cos(th), np.sin(th)
-    posedot = np.stack([c * nu[:, 0] - s * nu[:, 1], s * nu[:, 0] + c * nu[:, 1], nu[:, 2]],
-                       axis=-1)
-    return State(nudot, posedot, kin.phidot, np.sum(tau * kin.phidot, axis=1))
-
-
-def axpy(st: State, h: np.ndarray, d: State) -> State:
-    hc = h[:, None]
-    return State(st.nu + hc * d.nu, st.pose + hc * d.pose, st.phi + hc * d.phi,
-                  st.work + h * d.work)
-
-
-def rk4_step(model: FiniteRollerModel, rollers: Rollers, idx: np.ndarray, st: State,
-         h: np.ndarray, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray
-         ) -> tuple[State, np.ndarray]:
-    """One classic RK4 step of size h (K,) for vehicles ``idx``: the state at its end and
-    the largest |psi| (K,) of its stage points and end [rad]."""
-    k1 = rhs(model, rollers, idx, st, tau0)
-    s2 = axpy(st, 0.5 * h, k1)
-    k2 = rhs(model, rollers, idx, s2, tau_mid)
-    s3 = axpy(st, 0.5 * h, k2)
-    k3 = rhs(model, rollers, idx, s3, tau_mid)
-    s4 = axpy(st, h, k3)
-    k4 = rhs(model, rollers, idx, s4, tau1)
-    h6 = h / 6.0
-    hc = h6[:, None]
-    end = State(
-        st.nu + hc * (k1.nu + 2.0 * (k2.nu + k3.nu) + k4.nu),
-        st.pose + hc * (k1.pose + 2.0 * (k2.pose + k3.pose) + k4.pose),
-        st.phi + hc * (k1.phi + 2.0 * (k2.phi + k3.phi) + k4.phi),
-        st.work + h6 * (k1.work + 2.0 * (k2.work + k3.work) + k4.work))
-    offset = rollers.offset[idx]
-    with np.errstate(invalid="ignore"):
-        span = np.max(np.abs(np.stack([s.phi + offset for s in (s2, s3, s4, end)])),
-                      axis=(0, 2))
-    return end, span
-
-
-def carrier_energy(model: FiniteRollerModel, nu: np.ndarray, phidot: np.ndarray,
-                    omega_c: np.ndarray) -> np.ndarray:
-    """1/2 nu^T M_c nu + 1/2 I_s |phidot|^2 + 1/2 A |omega_c|^2, shape (K,) [J]."""
-    return (0.5 * np.einsum("ki,ij,kj->k", nu, model.M_c, nu)
-            + 0.5 * model.I_s * np.sum(phidot * phidot, axis=1)
-            + 0.5 * model.A * np.sum(omega_c * omega_c, axis=1))
-
-
-class Torques:
-    """Torques of a :class:`Forcing` per vehicle at per-vehicle times."""
-
-    def __init__(self, forcing: Forcing, B: int) -> None:
-        self.forcing = forcing
-        self.B = B
-
-    def at(self, times: np.ndarray, idx: np.ndarray) -> np.ndarray:
-        """Torques (K, 4) of vehicles ``idx`` at their times (K,)."""
-        uniq, inv = np.unique(times, return_inverse=True)
-        table = self.forcing.torques(uniq)  # (U, 4, Bt)
-        col = idx if table.shape[2] > 1 else np.zeros_like(idx)
-        return table[inv, :, col]
-
-
-def friction_system(model: FiniteRollerModel, kin: Kinematics) -> FrictionSystem:
-    J, M = kin.J, kin.M_e
-    G = np.linalg.solve(M, np.swapaxes(J, 1, 2))
-    gram = np.einsum("kia,kib->kab", J, J)
-    P = np.swapaxes(np.linalg.solve(gram, np.swapaxes(J, 1, 2)), 1, 2)
-    null = np.stack([(-1.0) ** j * np.linalg.det(np.delete(J, j, axis=1))
-                     for j in range(NUM_WHEELS)], axis=-1)
-    null /= np.linalg.norm(null, axis=1, keepdims=True)
-    K = J.shape[0]
-    A = np.einsum("kia,kaj->kij", J, G)
-    return FrictionSystem(J=J, M=M, G=G, A=0.5 * (A + np.swapaxes(A, 1, 2)), P=P, null=null,
-                          limit=np.broadcast_to(model.friction, (K, NUM_WHEELS)).copy())
+        tau: np.ndarray) -> State:
+    """Time derivatives of the states ``st`` (K vehicles) of vehicles ``idx`` under
+    torques tau (K, 4) (:func:`rhs_vehicle`)."""
+    del model
+    out = np.empty_like(st.y)
+    tau = np.ascontiguousarray(tau, dtype=float)
+    for row, b in enumerate(np.asarray(idx, dtype=np.int64)):
+        rhs_vehicle(rollers.kernel, rollers.offset[b], rollers.free_cos[b],
+                    rollers.free_sin[b], np.ascontiguousarray(st.y[row]), tau[row], out[row])
+    return State.wrap(out)

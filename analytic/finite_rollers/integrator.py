@@ -1,27 +1,38 @@
-"""One grid step of the finite-roller model for a batch of vehicles: trial RK4, hand-over
-events located in wheel angle, impulses, boundary projections and axle friction."""
+"""One grid step of the finite-roller model per vehicle, compiled: trial RK4, hand-over
+events located in wheel angle, impulses, boundary projections and axle friction; the
+run loop over grid steps and samples; and :class:`Integrator`, its batch driver."""
 
 from __future__ import annotations
 
-import dataclasses
+import enum
+from typing import NamedTuple
 
 import numpy as np
 
 from analytic.core.errors import SimulationError
-from analytic.core.friction import FrictionSystem, friction_update
 from analytic.core.params import NUM_WHEELS
 from analytic.finite_rollers.dynamics import (
-    Kinematics,
+    NU,
+    PHI,
+    STATE_SIZE,
+    WORK,
+    KernelModel,
     Rollers,
     State,
+    TorqueSource,
     Torques,
-    axpy,
-    carrier_energy,
-    friction_system,
-    kinematics,
-    rhs,
-    rk4_step,
+    carrier_energy_of,
+    clip,
+    compiled,
+    nanmax,
+    refresh_vehicle,
+    rhs_vehicle,
+    rk4_vehicle,
+    rows,
+    solve3,
+    torque_at,
 )
+from analytic.finite_rollers.friction import ACTIVE_SETS, FRICTION_OK, friction_vehicle
 from analytic.finite_rollers.model import FiniteRollerModel
 
 EVENT_TOLERANCE = 1e-9
@@ -61,8 +72,611 @@ MAX_EVENTS_PER_STEP = 64
 MAX_SPEED = 1e6
 """|u|, |v| [m/s] or |w| [rad/s] beyond which a run counts as diverged."""
 
+
+
+class Status(enum.IntEnum):
+    """Outcomes of a compiled step."""
+
+    OK = 0
+    NEED_TORQUE = 1
+    """An exact torque source lacks a time; it is in ``info``; the step is to be repeated."""
+    CHATTER = 2
+    NO_TRIAL = 3
+    UNORDERED = 4
+    DIVERGED = 5
+    FRICTION = 6
+    """No consistent stick/slip state; the KKT violation is in ``info``."""
+
+
+class VehicleArrays(NamedTuple):
+    """The mutable per-vehicle arrays of a batch of B vehicles, as the compiled step takes
+    them (:class:`State`, :class:`Rollers` and the integrator's books).
+
+    Attributes:
+      y: States (B, STATE_SIZE).
+      offset, contact, spin, free_cos, free_sin, free_energy, handovers: As
+        :class:`Rollers`.
+      friction: Axle friction dissipation so far, (B,) [J].
+      impact: Hand-over losses so far, (B,) [J].
+      boundary: Boundary impulses so far, (B,).
+      info: The time an exact torque source lacks [s], or a failed friction update's KKT
+        violation, (B,).
+    """
+
+    y: np.ndarray
+    offset: np.ndarray
+    contact: np.ndarray
+    spin: np.ndarray
+    free_cos: np.ndarray
+    free_sin: np.ndarray
+    free_energy: np.ndarray
+    handovers: np.ndarray
+    friction: np.ndarray
+    impact: np.ndarray
+    boundary: np.ndarray
+    info: np.ndarray
+
+
+class Samples(NamedTuple):
+    """Recorded samples of B vehicles at T times, as the compiled recorder fills them.
+
+    Attributes:
+      q, nu: (B, T, 3). phi, phidot, tau: (B, T, 4). The books (B, T) each
+      (:class:`analytic.finite_rollers.run.EnergyBooks`).
+    """
+
+    q: np.ndarray
+    nu: np.ndarray
+    phi: np.ndarray
+    phidot: np.ndarray
+    tau: np.ndarray
+    work: np.ndarray
+    kinetic_chassis: np.ndarray
+    kinetic_wheels: np.ndarray
+    kinetic_rollers: np.ndarray
+    friction: np.ndarray
+    impact: np.ndarray
+
+
+# ------------------------------------------------------------------ compiled pieces
+
+
+@compiled
+def _psi(V: VehicleArrays, b: int, y: np.ndarray, psi: np.ndarray) -> None:
+    for i in range(NUM_WHEELS):
+        psi[i] = y[6 + i] + V.offset[b, i]
+
+
+@compiled
+def _phidot(m: KernelModel, V: VehicleArrays, b: int, y: np.ndarray, out: np.ndarray
+            ) -> float:
+    """Wheel speeds (4,) of state y into ``out``; returns its carrier energy [J]."""
+    psi = np.empty(NUM_WHEELS)
+    _psi(V, b, y, psi)
+    J, Kr = np.empty((NUM_WHEELS, 3)), np.empty((NUM_WHEELS, 3))
+    omega_c, M_e = np.empty(NUM_WHEELS), np.empty((3, 3))
+    dJ, dK = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
+    rows(m, psi, y[NU], J, Kr, out, omega_c, M_e, dJ, dK)
+    return carrier_energy_of(m, y[NU], out, omega_c)
+
+
+@compiled
+def _step_to(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: int,
+             y: np.ndarray, t0: float, h: float, end: np.ndarray) -> tuple[bool, float]:
+    """RK4 from y at t0 over h into ``end`` with the source's torques: (found the
+    torques, span of :func:`rk4_vehicle`)."""
+    tau0, tau_mid, tau1 = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
+    for t, out in ((t0, tau0), (t0 + 0.5 * h, tau_mid), (t0 + h, tau1)):
+        if not torque_at(src, col, t, out):
+            V.info[b] = t
+            return False, 0.0
+    span = rk4_vehicle(m, V.offset[b], V.free_cos[b], V.free_sin[b], y, h, tau0, tau_mid,
+                       tau1, end)
+    return True, span
+
+
+@compiled
+def _crossed(half: float, psi0: np.ndarray, psi1: np.ndarray, out: np.ndarray) -> bool:
+    """Which wheels crossed a roller end outward from psi0 to psi1 (into ``out``), any."""
+    anyone = False
+    for i in range(NUM_WHEELS):
+        out[i] = (psi1[i] > half and psi1[i] > psi0[i]) or (
+            psi1[i] < -half and psi1[i] < psi0[i])
+        anyone = anyone or out[i]
+    return anyone
+
+
+@compiled
+def _accurate(m: KernelModel, V: VehicleArrays, b: int, st: np.ndarray, end: np.ndarray
+              ) -> bool:
+    """Whether the RK4 step from st to end keeps the work-energy balance within
+    :data:`STEP_ENERGY_TOLERANCE` (False where not finite). Between events the free
+    rollers' energy is constant, so the balance is the motor work minus the change of the
+    carrier's energy."""
+    scratch = np.empty(NUM_WHEELS)
+    e0 = _phidot(m, V, b, st, scratch)
+    e1 = _phidot(m, V, b, end, scratch)
+    work = end[WORK] - st[WORK]
+    scale = e0 + V.free_energy[b] + abs(work) + ENERGY_FLOOR
+    return abs(work - (e1 - e0)) <= STEP_ENERGY_TOLERANCE * scale
+
+
+@compiled
+def _within_reach(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: int,
+                  st: np.ndarray, t0: float, h: float, trial: np.ndarray, span: float,
+                  psi0: np.ndarray) -> tuple[int, float]:
+    """The trial step, where it looked past :attr:`KernelModel.reach` at a stage point,
+    missed the work-energy balance (:func:`_accurate`) or became non-finite, replaced by a
+    shorter one that does neither: (status, h), ``trial`` updated in place.
+
+    The shorter trial is found by bisection in h: the first within reach that crosses a
+    boundary (the event is then located from the same start state, so the run goes on as
+    with the full trial); if none does, the longest acceptable one found, taken as a
+    partial step.
+    """
+    if span <= m.reach and _accurate(m, V, b, st, trial):
+        return Status.OK, h
+    lo, hi = 0.0, h
+    safe_lo = np.empty(STATE_SIZE)
+    have_safe = False
+    sub = np.empty(STATE_SIZE)
+    p1 = np.empty(NUM_WHEELS)
+    crossed = np.empty(NUM_WHEELS, dtype=np.bool_)
+    for _ in range(TRIAL_HALVINGS):
+        tau = 0.5 * (lo + hi)
+        found, sub_span = _step_to(m, src, col, V, b, st, t0, tau, sub)
+        if not found:
+            return Status.NEED_TORQUE, h
+        _psi(V, b, sub, p1)
+        anyone = _crossed(m.half, psi0, p1, crossed)
+        safe = sub_span <= m.reach and _accurate(m, V, b, st, sub)
+        if safe and anyone:
+            trial[:] = sub
+            return Status.OK, tau
+        if safe:
+            lo = tau
+            safe_lo[:] = sub
+            have_safe = True
+        else:
+            hi = tau
+    if not have_safe:
+        return Status.NO_TRIAL, h
+    trial[:] = safe_lo
+    return Status.OK, lo
+
+
+@compiled
+def hermite_root(p0: float, p1: float, d0: float, d1: float, target: float,
+                 guess: float) -> float:
+    """Root in [0, 1] of the cubic Hermite interpolant of (p0, d0), (p1, d1) = target, by
+    Newton's method from ``guess`` (a non-finite guess gives inf)."""
+    if not np.isfinite(guess):
+        return np.inf
+    x = clip(guess, 0.0, 1.0)
+    for _ in range(4):
+        x2, x3 = x * x, x * x * x
+        val = ((2 * x3 - 3 * x2 + 1) * p0 + (x3 - 2 * x2 + x) * d0
+               + (-2 * x3 + 3 * x2) * p1 + (x3 - x2) * d1 - target)
+        der = ((6 * x2 - 6 * x) * (p0 - p1) + (3 * x2 - 4 * x + 1) * d0
+               + (3 * x2 - 2 * x) * d1)
+        if der != 0:
+            x = x - val / der
+        x = clip(x, 0.0, 1.0)
+    return x
+
+
+@compiled
+def _locate(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: int,
+            st: np.ndarray, end: np.ndarray, t0: float, h_max: float, psi0: np.ndarray,
+            psi1: np.ndarray, crossed: np.ndarray, out: np.ndarray) -> tuple[int, float]:
+    """Cut the step at its first hand-over: (status, h), the state at h into ``out``.
+
+    The first wheel to cross is guessed from a linear interpolation of psi over the trial
+    step; a cubic Hermite interpolation of psi (with the wheel speeds at both ends) refines
+    the guess, and Newton's method in h then puts it on its boundary (bisecting where a
+    Newton step leaves the bracket, closing the last miss below :data:`TAYLOR_RANGE` with
+    one Taylor step). If another wheel is found past its boundary at that h, it crossed
+    first: aim at it and repeat.
+    """
+    half = m.half
+    sign, frac = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
+    d0, d1 = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
+    _phidot(m, V, b, st, d0)
+    _phidot(m, V, b, end, d1)
+    for i in range(NUM_WHEELS):
+        sign[i] = 1.0 if psi1[i] > 0 else -1.0
+        lin = (sign[i] * half - psi0[i]) / (psi1[i] - psi0[i]) if crossed[i] else np.inf
+        frac[i] = hermite_root(psi0[i], psi1[i], d0[i] * h_max, d1[i] * h_max,
+                               sign[i] * half, lin)
+    trial = np.empty(STATE_SIZE)
+    slope = np.empty(STATE_SIZE)
+    psi_a = np.empty(NUM_WHEELS)
+    rate = np.empty(NUM_WHEELS)
+    tau = np.empty(NUM_WHEELS)
+    for _retarget in range(NUM_WHEELS):
+        wheel = np.argmin(frac)
+        bound = sign[wheel] * half
+        h = clip(frac[wheel], 0.0, 1.0) * h_max
+        out[:] = st
+        lo, hi = 0.0, h_max  # the target wheel inside at lo, past at hi
+        for _ in range(NEWTON_ITERATIONS):
+            found, _span = _step_to(m, src, col, V, b, st, t0, h, trial)
+            if not found:
+                return Status.NEED_TORQUE, h
+            out[:] = trial
+            _psi(V, b, trial, psi_a)
+            g = psi_a[wheel] - bound
+            _phidot(m, V, b, trial, rate)
+            conv = abs(g) <= EVENT_TOLERANCE
+            past_end = np.sign(bound) * g > 0
+            if not conv and not past_end:
+                lo = nanmax(lo, h)
+            if not conv and past_end:
+                hi = -nanmax(-hi, -h)
+            h_new = clip(h - g / rate[wheel], 0.0, h_max)
+            # A Newton step out of the bracket (a wheel moving away from the end it will
+            # turn back to, or a non-finite one) bisects instead.
+            wild = not conv and (not np.isfinite(h_new) or h_new <= lo or h_new >= hi)
+            if wild:
+                h_new = 0.5 * (lo + hi)
+            if conv:
+                h_new = h
+            stalled = h_new == h
+            if not conv and not stalled and not wild and abs(g) <= TAYLOR_RANGE:
+                # Close enough for one Taylor step from the RK4 result (module doc).
+                if not torque_at(src, col, t0 + h, tau):
+                    V.info[b] = t0 + h
+                    return Status.NEED_TORQUE, h
+                rhs_vehicle(m, V.offset[b], V.free_cos[b], V.free_sin[b], trial, tau, slope)
+                dh = h_new - h
+                for j in range(STATE_SIZE):
+                    out[j] = trial[j] + dh * slope[j]
+                conv = True
+            h = h_new
+            if conv or stalled:
+                break
+        _psi(V, b, out, psi_a)
+        late = -np.inf
+        for i in range(NUM_WHEELS):
+            if i != wheel:
+                late = nanmax(late, abs(psi_a[i]) - half)
+        if not late > SIMULTANEOUS:
+            return Status.OK, h
+        for i in range(NUM_WHEELS):
+            past = i != wheel and abs(psi_a[i]) - half > SIMULTANEOUS
+            if past:
+                sign[i] = 1.0 if psi_a[i] > 0 else -1.0
+                frac[i] = (h / h_max) * (sign[i] * half - psi0[i]) / (psi_a[i] - psi0[i])
+            else:
+                frac[i] = np.inf
+    return Status.UNORDERED, 0.0
+
+
+@compiled
+def _commit(m: KernelModel, V: VehicleArrays, b: int, new: np.ndarray, old: np.ndarray,
+            h: float, has_friction: bool, active_sets: np.ndarray) -> int:
+    """Store a finished (sub-)step, with the friction update when there is friction."""
+    if has_friction:
+        psi = np.empty(NUM_WHEELS)
+        _psi(V, b, new, psi)
+        J, Kr = np.empty((NUM_WHEELS, 3)), np.empty((NUM_WHEELS, 3))
+        phidot, omega_c, M_e = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS), np.empty((3, 3))
+        dJ, dK = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
+        rows(m, psi, new[NU], J, Kr, phidot, omega_c, M_e, dJ, dK)
+        nu_plus = np.empty(3)
+        status, violation = friction_vehicle(J, M_e, m.friction * h, new[NU].copy(), nu_plus,
+                                             active_sets)
+        if status != FRICTION_OK:
+            V.info[b] = violation
+            return Status.FRICTION
+        nu_f = new[NU]
+        before = 0.0
+        after = 0.0
+        for a in range(3):
+            for c in range(3):
+                before += nu_f[a] * M_e[a, c] * nu_f[c]
+                after += nu_plus[a] * M_e[a, c] * nu_plus[c]
+        V.friction[b] += 0.5 * before - 0.5 * after
+        rest = True
+        for a in range(3):
+            rest = rest and old[a] == 0.0 and nu_plus[a] == 0.0
+        new[NU] = nu_plus
+        if rest:
+            new[3:WORK] = old[3:WORK]
+    for a in range(3):
+        if not abs(new[a]) <= MAX_SPEED:
+            V.y[b] = new
+            return Status.DIVERGED
+    V.y[b] = new
+    return Status.OK
+
+
+@compiled
+def handover_vehicle(m: KernelModel, V: VehicleArrays, b: int, turned: np.ndarray) -> None:
+    """The inelastic hand-over impulse of one vehicle (``docs/finite_rollers.md``); where
+    it would drive a wheel back across the boundary it came over, the boundary impulse
+    (:func:`_boundary`) instead. ``turned`` (4,) marks wheels on a roller end whose motion
+    turns back over it at once (they hand over although moving inward)."""
+    half, n = m.half, V.spin.shape[2]
+    y = V.y[b]
+    nu = y[NU].copy()
+    psi = np.empty(NUM_WHEELS)
+    _psi(V, b, y, psi)
+    J_o, K_o = np.empty((NUM_WHEELS, 3)), np.empty((NUM_WHEELS, 3))
+    phidot_o, omega_o, M_o = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS), np.empty((3, 3))
+    dJ, dK = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
+    rows(m, psi, nu, J_o, K_o, phidot_o, omega_o, M_o, dJ, dK)
+    # A wheel on its boundary hands over when it moves outward; one that has just come
+    # back from a boundary impulse moves inward and keeps its roller.
+    going = np.empty(NUM_WHEELS, dtype=np.bool_)
+    direction = np.zeros(NUM_WHEELS, dtype=np.int64)
+    omega_minus = omega_o.copy()
+    for i in range(NUM_WHEELS):
+        on_end = abs(psi[i]) >= half - SIMULTANEOUS
+        going[i] = on_end and (psi[i] * phidot_o[i] >= 0 or turned[i])
+        if going[i]:
+            direction[i] = 1 if psi[i] > 0 else -1
+            departing = V.contact[b, i]
+            V.spin[b, i, departing] = omega_o[i]
+            V.contact[b, i] = (departing - direction[i]) % n
+            V.offset[b, i] -= direction[i] * m.pitch
+            V.handovers[b, i] += 1
+            omega_minus[i] = V.spin[b, i, V.contact[b, i]]
+    before = carrier_energy_of(m, nu, phidot_o, omega_o) + V.free_energy[b]
+    psi_new = np.empty(NUM_WHEELS)
+    _psi(V, b, y, psi_new)
+    J_n, K_n = np.empty((NUM_WHEELS, 3)), np.empty((NUM_WHEELS, 3))
+    phidot_n, omega_n, M_n = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS), np.empty((3, 3))
+    rows(m, psi_new, nu, J_n, K_n, phidot_n, omega_n, M_n, dJ, dK)
+    momentum = np.empty(3)
+    for a in range(3):
+        acc = m.M_c[a, 0] * nu[0] + m.M_c[a, 1] * nu[1] + m.M_c[a, 2] * nu[2]
+        jj = 0.0
+        kk = 0.0
+        for i in range(NUM_WHEELS):
+            jj += J_n[i, a] * phidot_o[i]
+            kk += K_n[i, a] * omega_minus[i]
+        momentum[a] = acc + m.I_s * jj + m.A * kk
+    nu_plus = np.empty(3)
+    solve3(M_n, momentum, nu_plus)
+    back = np.zeros(NUM_WHEELS, dtype=np.bool_)
+    any_back = False
+    for i in range(NUM_WHEELS):
+        if going[i]:
+            phidot_plus = J_n[i, 0] * nu_plus[0] + J_n[i, 1] * nu_plus[1] + J_n[i, 2] * nu_plus[2]
+            back[i] = phidot_plus * direction[i] < 0
+            any_back = any_back or back[i]
+    if any_back:
+        _boundary(m, V, b, back, psi, J_n, K_n, K_o, omega_o, M_n, momentum, nu_plus)
+    psi_end = np.empty(NUM_WHEELS)
+    _psi(V, b, y, psi_end)
+    rows(m, psi_end, nu_plus, J_n, K_n, phidot_n, omega_n, M_n, dJ, dK)
+    V.free_energy[b] = refresh_vehicle(m, V.contact[b], V.spin[b], V.free_cos[b],
+                                       V.free_sin[b])
+    after = carrier_energy_of(m, nu_plus, phidot_n, omega_n) + V.free_energy[b]
+    V.impact[b] += before - after
+    y[NU] = nu_plus
+
+
+@compiled
+def _boundary(m: KernelModel, V: VehicleArrays, b: int, back: np.ndarray,
+              psi_old: np.ndarray, J_n: np.ndarray, K_n: np.ndarray, K_o: np.ndarray,
+              omega_o: np.ndarray, M_n: np.ndarray, momentum: np.ndarray,
+              nu_plus: np.ndarray) -> None:
+    """The boundary impulse of one vehicle whose wheels ``back`` (4,) would be driven back
+    over the boundary by the hand-over impulse: nu+ (3,) into ``nu_plus``.
+
+    Both rollers of such a wheel touch the floor; the perfectly inelastic impulse makes
+    the velocity satisfy the no-slip conditions of both (``docs/finite_rollers.md``): with
+    the contact shifted by -+x_c along the axle they agree only at w = 0, so the impulse is
+    the metric projection onto w = 0 with both rollers' spins constrained, the limit of the
+    alternating single-roller hand-overs. The wheel then rolls on the roller its wheel
+    speed J nu+ leads into: the new one, or the old one again (whose contact is restored;
+    the new roller leaves with the spin it was given). ``momentum`` is the hand-over's
+    generalized momentum (3,) with the new rows J_n, K_n; K_o, omega_o the old rows.
+    """
+    A, n = m.A, V.spin.shape[2]
+    M = M_n.copy()
+    total = momentum.copy()
+    for i in range(NUM_WHEELS):
+        if back[i]:
+            for a in range(3):
+                for c in range(3):
+                    M[a, c] += A * K_o[i, a] * K_o[i, c]
+                total[a] += A * K_o[i, a] * omega_o[i]
+    det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+    nu_plus[0] = (M[1, 1] * total[0] - M[0, 1] * total[1]) / det
+    nu_plus[1] = (M[0, 0] * total[1] - M[1, 0] * total[0]) / det
+    nu_plus[2] = 0.0
+    for i in range(NUM_WHEELS):
+        if not back[i]:
+            continue
+        direction = 1 if psi_old[i] > 0 else -1
+        phidot = J_n[i, 0] * nu_plus[0] + J_n[i, 1] * nu_plus[1] + J_n[i, 2] * nu_plus[2]
+        arrived = V.contact[b, i]
+        departed = (arrived + direction) % n
+        if phidot * direction >= 0:  # on over the boundary onto the new roller
+            V.spin[b, i, departed] = (K_o[i, 0] * nu_plus[0] + K_o[i, 1] * nu_plus[1]
+                                      + K_o[i, 2] * nu_plus[2])
+        else:  # back onto the old roller
+            V.spin[b, i, arrived] = (K_n[i, 0] * nu_plus[0] + K_n[i, 1] * nu_plus[1]
+                                     + K_n[i, 2] * nu_plus[2])
+            V.contact[b, i] = departed
+            V.offset[b, i] += direction * m.pitch
+            V.handovers[b, i] -= 1
+        V.boundary[b] += 1
+
+
+@compiled
+def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool,
+                 active_sets: np.ndarray, V: VehicleArrays, b: int, t_start: float,
+                 dt: float, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray) -> int:
+    """Advance vehicle b from t_start to t_start + dt (the first trial under the grid
+    torques tau0, tau_mid, tau1 (4,) each); returns a :class:`Status`."""
+    half = m.half
+    remaining, now = dt, t_start
+    st, trial, new = np.empty(STATE_SIZE), np.empty(STATE_SIZE), np.empty(STATE_SIZE)
+    psi0, psi1 = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
+    crossed = np.empty(NUM_WHEELS, dtype=np.bool_)
+    turned = np.empty(NUM_WHEELS, dtype=np.bool_)
+    for step in range(MAX_EVENTS_PER_STEP):
+        st[:] = V.y[b]
+        h = remaining
+        if step == 0:
+            span = rk4_vehicle(m, V.offset[b], V.free_cos[b], V.free_sin[b], st, h, tau0,
+                               tau_mid, tau1, trial)
+        else:
+            found, span = _step_to(m, src, col, V, b, st, now, h, trial)
+            if not found:
+                return Status.NEED_TORQUE
+        _psi(V, b, st, psi0)
+        status, h = _within_reach(m, src, col, V, b, st, now, h, trial, span, psi0)
+        if status != Status.OK:
+            return status
+        _psi(V, b, trial, psi1)
+        if not _crossed(half, psi0, psi1, crossed):
+            status = _commit(m, V, b, trial, st, h, has_friction, active_sets)
+            if status != Status.OK:
+                return status
+        else:
+            status, h = _locate(m, src, col, V, b, st, trial, now, h, psi0, psi1, crossed,
+                                new)
+            if status != Status.OK:
+                return status
+            status = _commit(m, V, b, new, st, h, has_friction, active_sets)
+            if status != Status.OK:
+                return status
+            # A wheel that starts the step on a roller end it has just arrived at and
+            # crosses it outward within the step turned back over it at once (the locator
+            # finds it on the end, where it started): it hands back.
+            for i in range(NUM_WHEELS):
+                turned[i] = crossed[i] and abs(psi0[i]) >= half - SIMULTANEOUS
+            handover_vehicle(m, V, b, turned)
+        now += h
+        remaining -= h
+        if remaining <= 1e-12 * dt:
+            return Status.OK
+    return Status.CHATTER
+
+
+@compiled
+def record_vehicle(m: KernelModel, V: VehicleArrays, b: int, k: int, tau: np.ndarray,
+                   out: Samples) -> None:
+    """Sample k of vehicle b under torques tau (4,): pose, twist, wheels and the books."""
+    y = V.y[b]
+    nu = y[NU]
+    phidot = np.empty(NUM_WHEELS)
+    psi = np.empty(NUM_WHEELS)
+    _psi(V, b, y, psi)
+    J, Kr = np.empty((NUM_WHEELS, 3)), np.empty((NUM_WHEELS, 3))
+    omega_c, M_e = np.empty(NUM_WHEELS), np.empty((3, 3))
+    dJ, dK = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
+    rows(m, psi, nu, J, Kr, phidot, omega_c, M_e, dJ, dK)
+    out.q[b, k] = y[3:6]
+    out.nu[b, k] = nu
+    out.phi[b, k] = y[PHI]
+    out.phidot[b, k] = phidot
+    out.tau[b, k] = tau
+    chassis = 0.0
+    body = 0.0
+    for a in range(3):
+        for c in range(3):
+            chassis += nu[a] * m.M_chassis[a, c] * nu[c]
+            body += nu[a] * m.M_c[a, c] * nu[c]
+    wheels = 0.0
+    rollers = 0.0
+    for i in range(NUM_WHEELS):
+        wheels += phidot[i] * phidot[i]
+        rollers += omega_c[i] * omega_c[i]
+    out.work[b, k] = y[WORK]
+    out.kinetic_chassis[b, k] = 0.5 * chassis
+    out.kinetic_wheels[b, k] = 0.5 * body + 0.5 * m.I_s * wheels - 0.5 * chassis
+    out.kinetic_rollers[b, k] = 0.5 * m.A * rollers + V.free_energy[b]
+    out.friction[b, k] = V.friction[b]
+    out.impact[b, k] = V.impact[b]
+
+
+@compiled
+def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
+                  active_sets: np.ndarray, V: VehicleArrays, vehicles: np.ndarray,
+                  first: np.ndarray, origin: int, last: int, dt: float, grid: np.ndarray,
+                  decimation: int, out: Samples, status: np.ndarray) -> None:
+    """Advance each vehicle b of ``vehicles`` over grid steps first[b] .. last - 1 (step s
+    from s dt), recording every ``decimation``-th end into ``out`` (sample (s + 1) /
+    decimation; decimation 0 records nothing).
+
+    grid (2 (last - origin) + 1, Bt, 4) holds the torques at the grid times and midpoints
+    from origin dt (Bt = 1 or B).
+    A vehicle stops at the first step that does not end OK: its status is left in
+    ``status[b]`` and ``first[b]`` is that step; a step that lacks a torque of an exact
+    source is undone, to be repeated once the driver has provided it.
+    """
+    exact = src.exact
+    multi = src.values.shape[2] > 1
+    grid_multi = grid.shape[1] > 1
+    for b in vehicles:
+        col = b if multi else 0
+        g = b if grid_multi else 0
+        status[b] = Status.OK
+        for s in range(first[b], last):
+            if exact:
+                saved = (V.y[b].copy(), V.offset[b].copy(), V.contact[b].copy(),
+                         V.spin[b].copy(), V.free_cos[b].copy(), V.free_sin[b].copy(),
+                         V.free_energy[b], V.handovers[b].copy(), V.friction[b],
+                         V.impact[b], V.boundary[b])
+            r = 2 * (s - origin)
+            result = step_vehicle(m, src, col, has_friction, active_sets, V, b, s * dt, dt,
+                                  grid[r, g], grid[r + 1, g], grid[r + 2, g])
+            if result != Status.OK:
+                status[b] = result
+                first[b] = s
+                if exact and result == Status.NEED_TORQUE:
+                    V.y[b], V.offset[b], V.contact[b], V.spin[b] = saved[:4]
+                    V.free_cos[b], V.free_sin[b] = saved[4], saved[5]
+                    V.free_energy[b] = saved[6]
+                    V.handovers[b] = saved[7]
+                    V.friction[b], V.impact[b], V.boundary[b] = saved[8:]
+                break
+            if decimation > 0 and (s + 1) % decimation == 0:
+                record_vehicle(m, V, b, (s + 1) // decimation, grid[r + 2, g], out)
+        else:
+            first[b] = last
+
+
+@compiled
+def record_batch(m: KernelModel, V: VehicleArrays, k: int, tau: np.ndarray,
+                 out: Samples) -> None:
+    """Sample k of every vehicle under torques tau (Bt, 4)."""
+    multi = tau.shape[0] > 1
+    for b in range(V.y.shape[0]):
+        record_vehicle(m, V, b, k, tau[b if multi else 0], out)
+
+
+def samples(B: int, T: int) -> Samples:
+    """Empty :class:`Samples` of B vehicles at T times."""
+    return Samples(*(np.empty((B, T, 3)) for _ in range(2)),
+                   *(np.empty((B, T, NUM_WHEELS)) for _ in range(3)),
+                   *(np.empty((B, T)) for _ in range(6)))
+
+
+def no_samples() -> Samples:
+    """:class:`Samples` of no time, for a run that records nothing."""
+    return samples(0, 0)
+
+
+# ------------------------------------------------------------------ the batch driver
+
+
 class Integrator:
-    """Fixed-grid RK4 with exact hand-over events, friction and the energy books."""
+    """Fixed-grid RK4 with exact hand-over events, friction and the energy books, for a
+    batch of vehicles (each advanced by the compiled :func:`step_vehicle`).
+
+    Attributes:
+      model, torques, rollers, state: The model, its torques, roller bookkeeping and state.
+      friction: Axle friction dissipation so far, (B,) [J].
+      impact: Hand-over losses so far, (B,) [J].
+      boundary_events: Boundary impulses so far, (B,).
+    """
 
     def __init__(self, model: FiniteRollerModel, torques: Torques, rollers: Rollers,
                  state: State) -> None:
@@ -70,338 +684,88 @@ class Integrator:
         self.torques = torques
         self.rollers = rollers
         self.state = state
-        B = state.nu.shape[0]
+        B = state.y.shape[0]
         self.friction = np.zeros(B)
         self.impact = np.zeros(B)
-        self.boundary_events = np.zeros(B, dtype=int)
+        self.boundary_events = np.zeros(B, dtype=np.int64)
         self.has_friction = bool(np.any(model.friction > 0))
+        self._info = np.zeros(B)
 
-    def _psi(self, idx: np.ndarray, st: State) -> np.ndarray:
-        return st.phi + self.rollers.offset[idx]
+    @property
+    def arrays(self) -> VehicleArrays:
+        """The arrays the compiled step mutates (views of the attributes)."""
+        r = self.rollers
+        return VehicleArrays(self.state.y, r.offset, r.contact, r.spin, r.free_cos, r.free_sin,
+                             r.free_energy, r.handovers, self.friction, self.impact,
+                             self.boundary_events, self._info)
 
-    def _step_to(self, idx: np.ndarray, st: State, t0: np.ndarray, h: np.ndarray
-                 ) -> tuple[State, np.ndarray]:
-        tq = self.torques
-        return rk4_step(self.model, self.rollers, idx, st, h, tq.at(t0, idx),
-                    tq.at(t0 + 0.5 * h, idx), tq.at(t0 + h, idx))
+    def advance(self, first_step: int, last_step: int, dt: float, grid: np.ndarray,
+                decimation: int, out: Samples) -> None:
+        """Advance every vehicle over grid steps first_step .. last_step - 1 (step s from
+        s dt), with the torques ``grid`` (2 (last - first) + 1, Bt, 4) at the grid times
+        and midpoints from first_step dt, recording as :func:`advance_batch`.
+
+        Raises:
+          SimulationError: a vehicle diverged, chattered or found no friction state.
+        """
+        B = self.state.y.shape[0]
+        V = self.arrays
+        m = self.rollers.kernel
+        first = np.full(B, first_step, dtype=np.int64)
+        status = np.zeros(B, dtype=np.int64)
+        vehicles = np.arange(B, dtype=np.int64)
+        while vehicles.size:
+            advance_batch(m, self.torques.source, self.has_friction, ACTIVE_SETS, V,
+                          vehicles, first, first_step, last_step, dt, grid, decimation, out,
+                          status)
+            need = vehicles[status[vehicles] == Status.NEED_TORQUE]
+            failed = vehicles[(status[vehicles] != Status.OK)
+                              & (status[vehicles] != Status.NEED_TORQUE)]
+            if failed.size:
+                self._raise(failed, status, first, dt)
+            if need.size:
+                self.torques.provide(np.unique(self._info[need]))
+            vehicles = need
 
     def step(self, t_start: float, dt: float, tau_grid: tuple[np.ndarray, ...]) -> None:
-        """Advance every vehicle from t_start to t_start + dt."""
-        model, rollers, state = self.model, self.rollers, self.state
-        B = state.nu.shape[0]
-        half = model.half
-        all_idx = np.arange(B)
-        remaining = np.full(B, dt)
-        now = np.full(B, t_start)
-        idx = all_idx
-        first = True
-        for _ in range(MAX_EVENTS_PER_STEP):
-            st = state.take(idx)
-            h = remaining[idx]
-            if first:
-                trial, span = rk4_step(model, rollers, idx, st, h, *tau_grid)
-                first = False
-            else:
-                trial, span = self._step_to(idx, st, now[idx], h)
-            psi0 = self._psi(idx, st)
-            h, trial = self._within_reach(idx, st, now[idx], h, trial, span, psi0)
-            psi1 = self._psi(idx, trial)
-            # A crossing moves outward: a wheel left a hair outside its new roller's range
-            # by the event tolerance, and moving inward, is not one.
-            crossed = ((psi1 > half) & (psi1 > psi0)) | ((psi1 < -half) & (psi1 < psi0))
-            event = np.any(crossed, axis=1)
-            quiet = np.flatnonzero(~event)
-            done = idx[quiet]
-            if done.size:
-                self._commit(done, trial.take(quiet), st.take(quiet), h[quiet])
-                remaining[done] -= h[quiet]
-                now[done] += h[quiet]
-            ev = idx[event]
-            if ev.size:
-                sel = np.flatnonzero(event)
-                h_ev, new = self._locate(ev, st.take(sel), trial.take(sel), now[ev],
-                                         h[sel], psi0[sel], psi1[sel], crossed[sel])
-                self._commit(ev, new, st.take(sel), h_ev)
-                # A wheel that starts the step on a roller end it has just arrived at and
-                # crosses it outward within the step turned back over it at once (the
-                # locator finds it on the end, where it started): it hands back.
-                turned = crossed[sel] & (np.abs(psi0[sel]) >= half - SIMULTANEOUS)
-                self._handover(ev, turned)
-                now[ev] += h_ev
-                remaining[ev] -= h_ev
-            finished = remaining[idx] <= 1e-12 * dt
-            remaining[idx[finished]] = 0.0
-            idx = idx[~finished]
-            if idx.size == 0:
-                return
-        raise SimulationError(
-            f"more than {MAX_EVENTS_PER_STEP} roller hand-overs in the step from "
-            f"t = {t_start:.6g} s (vehicles {idx.tolist()}): the contact chatters at a "
-            f"roller boundary; try a smaller dt")
+        """Advance every vehicle from t_start to t_start + dt under the grid torques
+        (t_start, midpoint, end), each (B or 1, 4)."""
+        grid = np.ascontiguousarray(np.stack([np.asarray(t, dtype=float)
+                                              for t in tau_grid]))
+        step = round(t_start / dt)
+        self.advance(step, step + 1, dt, grid, 0, no_samples())
 
-    def _accurate(self, idx: np.ndarray, st: State, end: State) -> np.ndarray:
-        """Whether the RK4 step from ``st`` to ``end`` of vehicles ``idx`` keeps the work-
-        energy balance within :data:`STEP_ENERGY_TOLERANCE`, shape (K,) (False where not
-        finite). Between events the free rollers' energy is constant, so the balance is
-        the motor work minus the change of the carrier's energy."""
-        model = self.model
-        k0, _ = kinematics(model, self._psi(idx, st), st.nu)
-        k1, _ = kinematics(model, self._psi(idx, end), end.nu)
-        e0 = carrier_energy(model, st.nu, k0.phidot, k0.omega_c)
-        e1 = carrier_energy(model, end.nu, k1.phidot, k1.omega_c)
-        work = end.work - st.work
-        scale = e0 + self.rollers.free_energy[idx] + np.abs(work) + ENERGY_FLOOR
-        with np.errstate(invalid="ignore"):
-            ok: np.ndarray = np.abs(work - (e1 - e0)) <= STEP_ENERGY_TOLERANCE * scale
-        return ok
-
-    def _within_reach(self, idx: np.ndarray, st: State, t0: np.ndarray, h: np.ndarray,
-                      trial: State, span: np.ndarray, psi0: np.ndarray
-                      ) -> tuple[np.ndarray, State]:
-        """The trial steps of vehicles ``idx``, where one looked past
-        :attr:`FiniteRollerModel.reach` at a stage point, missed the work-energy balance
-        (:meth:`_accurate`) or became non-finite, replaced by a shorter one that does
-        neither: (h (K,), trial). Other trials are returned as they are.
-
-        The shorter trial is found by bisection in h: the first within reach that crosses
-        a boundary (the event is then located from the same start state, so the run goes
-        on as with the full trial); if none does, the longest acceptable one found, taken
-        as a partial step.
-        """
-        reach, half = self.model.reach, self.model.half
-        far = np.flatnonzero(~((span <= reach) & self._accurate(idx, st, trial)))
-        if far.size == 0:
-            return h, trial
-        h = h.copy()
-        lo, hi = np.zeros(far.size), h[far].copy()
-        safe_lo: list[State | None] = [None] * far.size
-        open_ = np.arange(far.size)
-        for _ in range(TRIAL_HALVINGS):
-            tau = 0.5 * (lo[open_] + hi[open_])
-            rows = far[open_]
-            sub, sub_span = self._step_to(idx[rows], st.take(rows), t0[rows], tau)
-            p0, p1 = psi0[rows], self._psi(idx[rows], sub)
-            crossed = np.any(((p1 > half) & (p1 > p0)) | ((p1 < -half) & (p1 < p0)), axis=1)
-            safe = (sub_span <= reach) & self._accurate(idx[rows], st.take(rows), sub)
-            hit = safe & crossed
-            trial.put(rows[hit], sub.take(np.flatnonzero(hit)))
-            h[rows[hit]] = tau[hit]
-            below = safe & ~crossed
-            lo[open_[below]] = tau[below]
-            for j in np.flatnonzero(below):
-                safe_lo[open_[j]] = sub.take(np.array([j]))
-            hi[open_[~safe]] = tau[~safe]
-            open_ = open_[~hit]
-            if open_.size == 0:
-                return h, trial
-        for j in open_:
-            kept = safe_lo[j]
-            if kept is None:
-                raise SimulationError(
-                    f"finite-roller model: no trial step keeps the wheel angles within "
-                    f"{reach:.6g} rad of a roller middle (vehicles {idx[far[open_]].tolist()});"
-                    f" the state diverged")
-            trial.put(far[j:j + 1], kept)
-            h[far[j]] = lo[j]
-        return h, trial
-
-    def _locate(self, ev: np.ndarray, st: State, end: State, t0: np.ndarray,
-                h_max: np.ndarray, psi0: np.ndarray, psi1: np.ndarray, crossed: np.ndarray
-                ) -> tuple[np.ndarray, State]:
-        """Cut the step of vehicles ``ev`` at their first hand-over: (h (K,), state).
-
-        The first wheel to cross is guessed from a linear interpolation of psi over the
-        trial step; a cubic Hermite interpolation of psi (with the wheel speeds at both
-        ends) refines the guess, and Newton's method in h then puts it on its boundary. If
-        another wheel is found past its boundary at that h, it crossed first: aim at it and
-        repeat.
-        """
-        half = self.model.half
-        K = ev.size
-        rows = np.arange(K)
-        sign = np.where(psi1 > 0, 1.0, -1.0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            frac = np.where(crossed, (sign * half - psi0) / (psi1 - psi0), np.inf)
-        d0 = kinematics(self.model, psi0, st.nu)[0].phidot * h_max[:, None]
-        d1 = kinematics(self.model, psi1, end.nu)[0].phidot * h_max[:, None]
-        frac = hermite_root(psi0, psi1, d0, d1, sign * half, frac)
-        for _retarget in range(NUM_WHEELS):
-            wheel = np.argmin(frac, axis=1)
-            bound = sign[rows, wheel] * half
-            h = np.clip(frac[rows, wheel], 0.0, 1.0) * h_max
-            out = State(st.nu.copy(), st.pose.copy(), st.phi.copy(), st.work.copy())
-            active = np.ones(K, dtype=bool)
-            lo, hi = np.zeros(K), h_max.copy()  # the target wheel inside at lo, past at hi
-            for _ in range(NEWTON_ITERATIONS):
-                a = np.flatnonzero(active)
-                if a.size == 0:
-                    break
-                trial, _ = self._step_to(ev[a], st.take(a), t0[a], h[a])
-                out.put(a, trial)
-                psi_a = self._psi(ev[a], trial)
-                g = psi_a[np.arange(a.size), wheel[a]] - bound[a]
-                kin, _ = kinematics(self.model, psi_a, trial.nu)
-                rate = kin.phidot[np.arange(a.size), wheel[a]]
-                conv = np.abs(g) <= EVENT_TOLERANCE
-                past_end = np.sign(bound[a]) * g > 0
-                lo[a] = np.where(~conv & ~past_end, np.maximum(lo[a], h[a]), lo[a])
-                hi[a] = np.where(~conv & past_end, np.minimum(hi[a], h[a]), hi[a])
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    h_new = np.clip(h[a] - g / rate, 0.0, h_max[a])
-                # A Newton step out of the bracket (a wheel moving away from the end it will
-                # turn back to, or a non-finite one) bisects instead.
-                wild = ~conv & (~np.isfinite(h_new) | (h_new <= lo[a]) | (h_new >= hi[a]))
-                h_new = np.where(wild, 0.5 * (lo[a] + hi[a]), h_new)
-                h_new = np.where(conv, h[a], h_new)
-                stalled = h_new == h[a]
-                near = ~conv & ~stalled & ~wild & (np.abs(g) <= TAYLOR_RANGE)
-                if np.any(near):
-                    # Close enough for one Taylor step from the RK4 result (module doc).
-                    sel = np.flatnonzero(near)
-                    at, dh = a[sel], h_new[sel] - h[a][sel]
-                    here = trial.take(sel)
-                    slope = rhs(self.model, self.rollers, ev[at], here,
-                                 self.torques.at(t0[at] + h[at], ev[at]))
-                    out.put(at, axpy(here, dh, slope))
-                    conv = conv | near
-                h[a] = h_new
-                active[a[conv | stalled]] = False
-            psi_out = self._psi(ev, out)
-            over = np.abs(psi_out) - half
-            over[rows, wheel] = -np.inf
-            late = np.max(over, axis=1) > SIMULTANEOUS
-            if not np.any(late):
-                return h, out
-            past = late[:, None] & (over > SIMULTANEOUS)
-            sign = np.where(past, np.where(psi_out > 0, 1.0, -1.0), sign)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                guess = (h / h_max)[:, None] * (sign * half - psi0) / (psi_out - psi0)
-            frac = np.where(late[:, None], np.where(past, guess, np.inf), frac)
-        raise SimulationError("could not order the roller hand-overs of one step "
-                              f"(vehicles {ev.tolist()})")
-
-    def _commit(self, idx: np.ndarray, new: State, old: State, h: np.ndarray) -> None:
-        """Store a finished (sub-)step, with the friction update when there is friction."""
-        if self.has_friction:
-            psi = self._psi(idx, new)
-            kin, _ = kinematics(self.model, psi, new.nu)
-            system = friction_system(self.model, kin)
-            nu_plus, _ = friction_update(scaled_friction(system, h), new.nu, 1.0)
-            before = 0.5 * np.einsum("ki,kij,kj->k", new.nu, kin.M_e, new.nu)
-            after = 0.5 * np.einsum("ki,kij,kj->k", nu_plus, kin.M_e, nu_plus)
-            self.friction[idx] += before - after
-            rest = np.all(old.nu == 0.0, axis=1) & np.all(nu_plus == 0.0, axis=1)
-            new = State(nu_plus, np.where(rest[:, None], old.pose, new.pose),
-                         np.where(rest[:, None], old.phi, new.phi), new.work)
-        if not np.all(np.abs(new.nu) <= MAX_SPEED):
+    def _raise(self, failed: np.ndarray, status: np.ndarray, first: np.ndarray,
+               dt: float) -> None:
+        b = int(failed[0])
+        code = int(status[b])
+        same = failed[status[failed] == code].tolist()
+        t_start = float(first[b]) * dt
+        if code == Status.CHATTER:
+            raise SimulationError(
+                f"more than {MAX_EVENTS_PER_STEP} roller hand-overs in the step from "
+                f"t = {t_start:.6g} s (vehicles {same}): the contact chatters at a "
+                f"roller boundary; try a smaller dt")
+        if code == Status.NO_TRIAL:
+            raise SimulationError(
+                f"finite-roller model: no trial step keeps the wheel angles within "
+                f"{self.model.reach:.6g} rad of a roller middle (vehicles {same});"
+                f" the state diverged")
+        if code == Status.UNORDERED:
+            raise SimulationError("could not order the roller hand-overs of one step "
+                                  f"(vehicles {same})")
+        if code == Status.DIVERGED:
             raise SimulationError(f"finite-roller model diverged or became non-finite "
-                                  f"(vehicles {idx.tolist()}): nu = {new.nu.tolist()}")
-        self.state.put(idx, new)
+                                  f"(vehicles {same}): nu = {self.state.nu[same].tolist()}")
+        raise SimulationError(
+            f"friction update found no consistent stick/slip state at t = {t_start:.6g} s "
+            f"for vehicle {b} (KKT violation {self._info[b]:.3g})")
 
     def _handover(self, ev: np.ndarray, turned: np.ndarray | None = None) -> None:
-        """The inelastic hand-over impulse of vehicles ``ev`` (module doc); where it would
-        drive a wheel back across the boundary it came over, the boundary impulse
-        (:meth:`_boundary`) instead. ``turned`` (K, 4) marks wheels on a roller end whose
-        motion turns back over it at once (they hand over although moving inward)."""
-        model, rollers = self.model, self.rollers
-        st = self.state.take(ev)
-        half = model.half
-        psi = self._psi(ev, st)
-        kin_old, _ = kinematics(model, psi, st.nu)
-        # A wheel on its boundary hands over when it moves outward; one that has just come
-        # back from a boundary impulse moves inward and keeps its roller.
-        going = (np.abs(psi) >= half - SIMULTANEOUS) & (psi * kin_old.phidot >= 0)  # (K, 4)
-        if turned is not None:
-            going |= turned & (np.abs(psi) >= half - SIMULTANEOUS)
-        n = rollers.n
-        rows, wheels = np.nonzero(going)
-        veh = ev[rows]
-        direction = np.where(psi[rows, wheels] > 0, 1, -1)
-        departing = rollers.contact[veh, wheels].copy()
-        rollers.spin[veh, wheels, departing] = kin_old.omega_c[rows, wheels]
-        rollers.contact[veh, wheels] = np.mod(departing - direction, n)
-        rollers.offset[veh, wheels] -= direction * model.pitch
-        rollers.handovers[veh, wheels] += 1
-        arriving = rollers.spin[veh, wheels, rollers.contact[veh, wheels]]
-        omega_minus = kin_old.omega_c.copy()
-        omega_minus[rows, wheels] = arriving
-        before = carrier_energy(model, st.nu, kin_old.phidot, kin_old.omega_c) \
-            + rollers.free_energy[ev]
-        psi_new = self._psi(ev, st)
-        kin_new, _ = kinematics(model, psi_new, st.nu)
-        rhs = (st.nu @ model.M_c.T
-               + model.I_s * np.einsum("kij,ki->kj", kin_new.J, kin_old.phidot)
-               + model.A * np.einsum("kij,ki->kj", kin_new.Krow, omega_minus))
-        nu_plus = np.linalg.solve(kin_new.M_e, rhs[..., None])[..., 0]
-        kin_plus, _ = kinematics(model, psi_new, nu_plus)
-        back = np.zeros(going.shape, dtype=bool)
-        back[rows, wheels] = kin_plus.phidot[rows, wheels] * direction < 0
-        for k in np.flatnonzero(np.any(back, axis=1)):
-            nu_plus[k] = self._boundary(ev[k], back[k], psi[k], kin_old, kin_new, int(k), rhs[k])
-        psi_end = self._psi(ev, st)
-        kin_plus, _ = kinematics(model, psi_end, nu_plus)
-        rollers.refresh(ev, model.A)
-        after = carrier_energy(model, nu_plus, kin_plus.phidot, kin_plus.omega_c) \
-            + rollers.free_energy[ev]
-        self.impact[ev] += before - after
-        self.state.nu[ev] = nu_plus
-
-    def _boundary(self, vehicle: int, back: np.ndarray, psi_old: np.ndarray,
-                  kin_old: Kinematics, kin_new: Kinematics, row: int, rhs: np.ndarray
-                  ) -> np.ndarray:
-        """The boundary impulse of one vehicle whose wheels ``back`` (4,) would be driven
-        back over the boundary by the hand-over impulse: nu+ (3,).
-
-        Both rollers of such a wheel touch the floor; the perfectly inelastic impulse makes
-        the velocity satisfy the no-slip conditions of both (docs/finite_rollers.md): with
-        the contact shifted by -+x_c along the axle they agree only at w = 0, so the
-        impulse is the metric projection onto w = 0 with both rollers' spins constrained,
-        the limit of the alternating single-roller hand-overs. The wheel then rolls on the
-        roller its wheel speed J nu+ leads into: the new one, or the old one again (whose
-        contact is restored; the new roller leaves with the spin it was given).
-        ``rhs`` is the hand-over's generalized momentum (3,) with the new rows.
-        """
-        model, rollers = self.model, self.rollers
-        A = model.A
-        Kn, Ko = kin_new.Krow[row], kin_old.Krow[row]  # (4, 3)
-        M = kin_new.M_e[row].copy()
-        total = rhs.copy()
-        for i in np.flatnonzero(back):
-            M += A * np.outer(Ko[i], Ko[i])
-            total += A * Ko[i] * kin_old.omega_c[row, i]
-        nu_plus = np.zeros(3)
-        nu_plus[:2] = np.linalg.solve(M[:2, :2], total[:2])
-        for i in np.flatnonzero(back):
-            direction = 1 if psi_old[i] > 0 else -1
-            phidot = float(kin_new.J[row, i] @ nu_plus)
-            arrived = rollers.contact[vehicle, i]
-            departed = (arrived + direction) % rollers.n
-            if phidot * direction >= 0:  # on over the boundary onto the new roller
-                rollers.spin[vehicle, i, departed] = float(Ko[i] @ nu_plus)
-            else:  # back onto the old roller
-                rollers.spin[vehicle, i, arrived] = float(Kn[i] @ nu_plus)
-                rollers.contact[vehicle, i] = departed
-                rollers.offset[vehicle, i] += direction * model.pitch
-                rollers.handovers[vehicle, i] -= 1
-            self.boundary_events[vehicle] += 1
-        return nu_plus
-
-def hermite_root(p0: np.ndarray, p1: np.ndarray, d0: np.ndarray, d1: np.ndarray,
-                  target: np.ndarray, guess: np.ndarray) -> np.ndarray:
-    """Root in [0, 1] of the cubic Hermite interpolant of (p0, d0), (p1, d1) = target, by
-    Newton's method from ``guess`` (inf entries stay inf)."""
-    x = np.where(np.isfinite(guess), np.clip(guess, 0.0, 1.0), 0.5)
-    for _ in range(4):
-        x2, x3 = x * x, x * x * x
-        val = ((2 * x3 - 3 * x2 + 1) * p0 + (x3 - 2 * x2 + x) * d0
-               + (-2 * x3 + 3 * x2) * p1 + (x3 - x2) * d1 - target)
-        der = ((6 * x2 - 6 * x) * (p0 - p1) + (3 * x2 - 4 * x + 1) * d0
-               + (3 * x2 - 2 * x) * d1)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x = np.clip(np.where(der != 0, x - val / der, x), 0.0, 1.0)
-    return np.where(np.isfinite(guess), x, np.inf)
-
-
-def scaled_friction(system: FrictionSystem, h: np.ndarray) -> FrictionSystem:
-    """The friction system with its limits times the per-vehicle step h (K,)."""
-    return dataclasses.replace(system, limit=system.limit * h[:, None])
+        """The hand-over impulse of vehicles ``ev`` (:func:`handover_vehicle`); ``turned``
+        (K, 4) as there (default none)."""
+        V = self.arrays
+        for row, b in enumerate(np.asarray(ev, dtype=np.int64)):
+            t = (np.zeros(NUM_WHEELS, dtype=np.bool_) if turned is None
+                 else np.ascontiguousarray(turned[row], dtype=np.bool_))
+            handover_vehicle(self.rollers.kernel, V, b, t)

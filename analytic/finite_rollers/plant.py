@@ -13,7 +13,8 @@ from analytic.core.errors import ParameterError, is_integer
 from analytic.core.forcing import Forcing
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.finite_rollers.contact import check_roller_phases
-from analytic.finite_rollers.dynamics import kinematics
+from analytic.finite_rollers.dynamics import Torques, kinematics
+from analytic.finite_rollers.integrator import no_samples
 from analytic.finite_rollers.model import RollerSpinStart, finite_roller_model
 from analytic.finite_rollers.run import DEFAULT_DT, MAX_DT, start_integrator
 from analytic.reduced.integrate import batch_vectors
@@ -45,8 +46,6 @@ class FiniteRollerPlant:
         self._phases = check_roller_phases(
             params, np.zeros(NUM_WHEELS) if phases is None else phases).reshape(1, NUM_WHEELS)
         self._roller_spin = roller_spin
-        self._held = np.zeros(NUM_WHEELS)
-        self._forcing = Forcing(lambda t: self._held)
         self.reset(np.zeros(3), np.zeros(3))
 
     def reset(self, q0: npt.ArrayLike, qdot0: npt.ArrayLike) -> None:
@@ -55,7 +54,8 @@ class FiniteRollerPlant:
         q = batch_vectors("q0", q0, 3).reshape(1, 3).astype(float)
         qd = batch_vectors("qdot0", qdot0, 3).reshape(1, 3).astype(float)
         self._integ = start_integrator(self.model, q, qd, np.zeros((1, NUM_WHEELS)), self._phases,
-                             self._roller_spin, self._forcing)
+                             self._roller_spin, Forcing(None))
+        self._steps = 0
         self.t = 0.0
 
     def advance(self, tau: npt.ArrayLike, steps: int) -> None:
@@ -66,12 +66,14 @@ class FiniteRollerPlant:
         held = np.asarray(tau, dtype=float)
         if held.shape != (NUM_WHEELS,) or not np.all(np.isfinite(held)):
             raise ParameterError("tau", held, f"must be {NUM_WHEELS} finite torques [N m]")
-        self._held = held.copy()
-        grid = np.broadcast_to(held, (1, NUM_WHEELS))
-        with np.errstate(over="ignore", invalid="ignore"):
-            for _ in range(int(steps)):
-                self._integ.step(self.t, self.dt, (grid, grid, grid))
-                self.t += self.dt
+        steps = int(steps)
+        integ = self._integ
+        integ.torques = Torques(Forcing(held), 1)  # held over the steps: a constant profile
+        grid = np.ascontiguousarray(np.broadcast_to(held, (2 * steps + 1, 1, NUM_WHEELS)))
+        integ.advance(self._steps, self._steps + steps, self.dt, grid, 0, no_samples())
+        self._steps += steps
+        for _ in range(steps):
+            self.t += self.dt
 
     @property
     def state(self) -> np.ndarray:
@@ -86,5 +88,6 @@ class FiniteRollerPlant:
     def wheels(self) -> tuple[np.ndarray, np.ndarray]:
         """Wheel angles and speeds (4,) each [rad, rad/s]."""
         st = self._integ.state
-        kin, _ = kinematics(self.model, st.phi + self._integ.rollers.offset, st.nu)
+        kin, _ = kinematics(self._integ.rollers.kernel, st.phi + self._integ.rollers.offset,
+                            st.nu)
         return st.phi[0].copy(), kin.phidot[0].copy()

@@ -15,7 +15,7 @@ from analytic.core.forcing import Forcing, TorqueInput
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.finite_rollers.contact import check_roller_phases
 from analytic.finite_rollers.dynamics import Rollers, State, Torques, kinematics
-from analytic.finite_rollers.integrator import Integrator
+from analytic.finite_rollers.integrator import Integrator, record_batch, samples
 from analytic.finite_rollers.model import (
     LIMIT_FORM,
     MODEL_NAME,
@@ -102,43 +102,18 @@ MAX_DT = 0.01
 """Largest accepted step [s]: a roller passage at 1 m/s takes about 35 ms at n = 12."""
 
 class Recorder:
-    """Samples of the run at every ``decimation``-th grid time."""
+    """Samples of the run at every ``decimation``-th grid time (filled by the compiled
+    :func:`analytic.finite_rollers.integrator.record_vehicle`)."""
 
     def __init__(self, B: int, T: int) -> None:
-        self.k = 0
         self.t = np.empty(T)
-        self.q = np.empty((B, T, 3))
-        self.nu = np.empty((B, T, 3))
-        self.phi = np.empty((B, T, NUM_WHEELS))
-        self.phidot = np.empty((B, T, NUM_WHEELS))
-        self.tau = np.empty((B, T, NUM_WHEELS))
-        self.books = {name: np.empty((B, T)) for name in (
-            "work", "kinetic_chassis", "kinetic_wheels", "kinetic_rollers", "friction",
-            "impact")}
+        self.samples = samples(B, T)
 
-    def record(self, time: float, integ: Integrator, tau: np.ndarray) -> None:
-        model, st, rollers = integ.model, integ.state, integ.rollers
-        k = self.k
-        psi = st.phi + rollers.offset
-        kin, _ = kinematics(model, psi, st.nu)
-        self.t[k] = time
-        self.q[:, k] = st.pose
-        self.nu[:, k] = st.nu
-        self.phi[:, k] = st.phi
-        self.phidot[:, k] = kin.phidot
-        self.tau[:, k] = tau
-        chassis = 0.5 * np.einsum("ki,ij,kj->k", st.nu, model.M_chassis, st.nu)
-        carrier = (0.5 * np.einsum("ki,ij,kj->k", st.nu, model.M_c, st.nu)
-                   + 0.5 * model.I_s * np.sum(kin.phidot ** 2, axis=1))
-        b = self.books
-        b["work"][:, k] = st.work
-        b["kinetic_chassis"][:, k] = chassis
-        b["kinetic_wheels"][:, k] = carrier - chassis
-        b["kinetic_rollers"][:, k] = (0.5 * model.A * np.sum(kin.omega_c ** 2, axis=1)
-                                      + rollers.free_energy)
-        b["friction"][:, k] = integ.friction
-        b["impact"][:, k] = integ.impact
-        self.k += 1
+    def record_start(self, integ: Integrator, tau: np.ndarray) -> None:
+        """Sample 0 at t = 0 under torques tau (Bt, 4)."""
+        self.t[0] = 0.0
+        record_batch(integ.rollers.kernel, integ.arrays, 0,
+                     np.ascontiguousarray(tau, dtype=float), self.samples)
 
 def simulate_finite_rollers(
     params: VehicleParams = VehicleParams(),  # noqa: B008
@@ -213,16 +188,12 @@ def simulate_finite_rollers(
     times[0::2] = np.arange(n_steps + 1) * dt
     times[1::2] = (np.arange(n_steps) + 0.5) * dt
     table = forcing.torques(times)  # (2 N + 1, 4, Bt)
-    table = np.ascontiguousarray(np.broadcast_to(np.moveaxis(table, 2, 0),
-                                                 (B, *table.shape[:2])).transpose(1, 0, 2))
+    integ.torques.seed(times, table)
+    grid = np.ascontiguousarray(table.transpose(0, 2, 1))  # (2 N + 1, Bt, 4)
     rec = Recorder(B, n_steps // decimation + 1)
-    rec.record(0.0, integ, table[0])
-    with np.errstate(over="ignore", invalid="ignore"):
-        for step in range(n_steps):
-            integ.step(step * dt, dt, (table[2 * step], table[2 * step + 1],
-                                       table[2 * step + 2]))
-            if (step + 1) % decimation == 0:
-                rec.record((step + 1) * dt, integ, table[2 * step + 2])
+    rec.t[:] = (np.arange(rec.t.size) * decimation) * dt
+    rec.record_start(integ, grid[0])
+    integ.advance(0, n_steps, dt, grid, decimation, rec.samples)
     return finish_run(rec, integ, model, B, float(dt), squeeze)
 
 
@@ -255,13 +226,15 @@ def start_integrator(model: FiniteRollerModel, q0: np.ndarray, qdot0: np.ndarray
 
 def finish_run(rec: Recorder, integ: Integrator, model: FiniteRollerModel, B: int, dt: float,
          squeeze: bool) -> FiniteRollerRun:
-    th = rec.q[..., 2]
+    smp = rec.samples
+    th = smp.q[..., 2]
     c, s = np.cos(th), np.sin(th)
-    u, v = rec.nu[..., 0], rec.nu[..., 1]
-    qdot = np.stack([c * u - s * v, s * u + c * v, rec.nu[..., 2]], axis=-1)
-    arrays: dict[str, Any] = {"q": rec.q, "qdot": qdot, "nu": rec.nu, "phi": rec.phi,
-                              "phidot": rec.phidot, "tau": rec.tau}
-    books = dict(rec.books)
+    u, v = smp.nu[..., 0], smp.nu[..., 1]
+    qdot = np.stack([c * u - s * v, s * u + c * v, smp.nu[..., 2]], axis=-1)
+    arrays: dict[str, Any] = {"q": smp.q, "qdot": qdot, "nu": smp.nu, "phi": smp.phi,
+                              "phidot": smp.phidot, "tau": smp.tau}
+    books = {name: getattr(smp, name) for name in (
+        "work", "kinetic_chassis", "kinetic_wheels", "kinetic_rollers", "friction", "impact")}
     rollers = integ.rollers
     final = kinematics(model, integ.state.phi + rollers.offset, integ.state.nu)[0]
     spin = rollers.spin.copy()
