@@ -85,14 +85,14 @@ def kernel_model(model: FiniteRollerModel) -> KernelModel:
     p = model.params
     k = np.arange(p.n_rollers)
     return KernelModel(
-        handedness=np.ascontiguousarray(model.handedness, dtype=float),
-        axle=np.ascontiguousarray(model.axle, dtype=float),
-        positions=np.ascontiguousarray(model.positions, dtype=float),
-        M_c=np.ascontiguousarray(model.M_c, dtype=float),
-        M_chassis=np.ascontiguousarray(model.M_chassis, dtype=float), I_s=float(model.I_s),
+        handedness=np.array(model.handedness, dtype=float),
+        axle=np.array(model.axle, dtype=float),
+        positions=np.array(model.positions, dtype=float),
+        M_c=np.array(model.M_c, dtype=float),
+        M_chassis=np.array(model.M_chassis, dtype=float), I_s=float(model.I_s),
         A=float(model.A), half=float(model.half), pitch=float(model.pitch),
         reach=float(model.reach),
-        friction=np.ascontiguousarray(model.friction, dtype=float), R=float(p.r),
+        friction=np.array(model.friction, dtype=float), R=float(p.r),
         sin_g=math.sin(p.gamma), cos_g=math.cos(p.gamma), e=float(roller_offset(p)),
         delta_cos=np.cos(model.pitch * k), delta_sin=np.sin(model.pitch * k))
 
@@ -320,8 +320,8 @@ class Torques:
         self.B = B
         profile = forcing._profile
         if profile is not None:
-            self.source = TorqueSource(False, np.ascontiguousarray(profile.t, dtype=float),
-                                       forcing._table)
+            self.source = TorqueSource(False, np.array(profile.t, dtype=float),
+                                       np.array(forcing._table, dtype=float))
         else:
             self.source = TorqueSource(True, np.empty(0),
                                        np.empty((0, NUM_WHEELS, forcing.batch or 1)))
@@ -334,8 +334,8 @@ class Torques:
         """Give an exact source the torques (T, 4, Bt) already evaluated at increasing
         ``times`` (T,) (a profile's source needs none)."""
         if self.source.exact:
-            self.source = TorqueSource(True, np.ascontiguousarray(times, dtype=float),
-                                       np.ascontiguousarray(values, dtype=float))
+            self.source = TorqueSource(True, np.array(times, dtype=float),
+                                       np.array(values, dtype=float))
 
     def provide(self, times: np.ndarray) -> None:
         """Evaluate the forcing at ``times`` (a callable's, requested by the step) and add

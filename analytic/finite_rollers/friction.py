@@ -35,13 +35,51 @@ FRICTION_FAILED = 1
 """Status of :func:`friction_vehicle`: none was (its KKT violation is returned)."""
 
 
+JACOBI_SWEEPS = 12
+"""Cap on the cyclic Jacobi sweeps of :func:`_eigh` (a 3 x 3 converges in 4 to 5)."""
+
+PINV_RCOND = 1e-15
+"""Eigenvalues below this times the largest count as zero in the pseudo-inverse (numpy's
+``pinv`` default)."""
+
+
 @compiled
 def _det3(J: np.ndarray, skip: int) -> float:
     """Determinant of J (4, 3) without row ``skip``."""
-    r = [i for i in range(NUM_WHEELS) if i != skip]
-    a, b, c = J[r[0]], J[r[1]], J[r[2]]
+    a = J[1] if skip == 0 else J[0]
+    b = J[2] if skip <= 1 else J[1]
+    c = J[3] if skip <= 2 else J[2]
     return (a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0])
             + a[2] * (b[0] * c[1] - b[1] * c[0]))
+
+
+@compiled
+def _dot(a: np.ndarray, b: np.ndarray) -> float:
+    """a . b, summed left to right."""
+    acc = 0.0
+    for i in range(a.size):
+        acc += a[i] * b[i]
+    return acc
+
+
+@compiled
+def _mv(mat: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """mat @ x, (m, n) by (n,), each row summed left to right."""
+    out = np.empty(mat.shape[0])
+    for i in range(mat.shape[0]):
+        out[i] = _dot(mat[i], x)
+    return out
+
+
+@compiled
+def _mv_t(J: np.ndarray) -> np.ndarray:
+    """J^T J, (n, n) of J (m, n)."""
+    n = J.shape[1]
+    out = np.empty((n, n))
+    for a in range(n):
+        for b in range(n):
+            out[a, b] = _dot(J[:, a].copy(), J[:, b].copy())
+    return out
 
 
 @compiled
@@ -58,12 +96,12 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
     for i in range(NUM_WHEELS):
         solve3(M, J[i].copy(), col)
         G[:, i] = col
-    omega_f = J @ nu_free
+    omega_f = _mv(J, nu_free)
     lam = np.empty(NUM_WHEELS)
     for i in range(NUM_WHEELS):
         lam[i] = -c[i] * np.sign(omega_f[i])
-    trial = nu_free + G @ lam
-    omega = J @ trial
+    trial = nu_free + _mv(G, lam)
+    omega = _mv(J, trial)
     ok = True
     for i in range(NUM_WHEELS):
         if not (c[i] == 0.0 or np.sign(omega_f[i]) * omega[i] > 0.0):
@@ -72,7 +110,7 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
         nu[:] = trial
         return FRICTION_OK, 0.0
     # All wheels stuck: nu+ = 0 iff lambda_0 + t n fits the box for some t.
-    gram = J.T @ J
+    gram = _mv_t(J)
     P = np.empty((NUM_WHEELS, 3))  # J (J^T J)^-1
     row = np.empty(3)
     for i in range(NUM_WHEELS):
@@ -82,7 +120,7 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
     for j in range(NUM_WHEELS):
         null[j] = (-1.0) ** j * _det3(J, j)
     null /= np.sqrt(np.sum(null * null))
-    lam0 = -(P @ (M @ nu_free))
+    lam0 = -_mv(P, _mv(M, nu_free))
     lo, hi = -np.inf, np.inf
     for i in range(NUM_WHEELS):
         e0 = (-c[i] - lam0[i]) / null[i]
@@ -92,7 +130,10 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
     if lo <= hi:
         nu[:] = 0.0
         return FRICTION_OK, 0.0
-    A = J @ G
+    A = np.empty((NUM_WHEELS, NUM_WHEELS))
+    for i in range(NUM_WHEELS):
+        for j in range(NUM_WHEELS):
+            A[i, j] = _dot(J[i], G[:, j])
     A = 0.5 * (A + A.T)
     c_scale = max(np.max(c), 1e-300)
     w_scale = max(np.max(np.abs(omega_f)) + np.max(np.abs(A)) * c_scale, 1e-300)
@@ -100,7 +141,7 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
     best_lam = np.zeros(NUM_WHEELS)
     # First guess: the wheels whose slip guess changed sign stuck, the others slipping as
     # they turned.
-    slip = omega_f + A @ (-c * np.sign(omega_f))
+    slip = omega_f + _mv(A, -c * np.sign(omega_f))
     code = np.empty(NUM_WHEELS)
     n_stuck = 0
     for i in range(NUM_WHEELS):
@@ -123,8 +164,77 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
                 best_lam[:] = cand
     if best > _ACCEPT:
         return FRICTION_FAILED, best
-    nu[:] = nu_free + G @ best_lam
+    nu[:] = nu_free + _mv(G, best_lam)
     return FRICTION_OK, 0.0
+
+
+@compiled
+def _eigh(S: np.ndarray, lam: np.ndarray, vec: np.ndarray) -> None:
+    """Eigenvalues lam (k,) and orthonormal eigenvectors (columns of vec, (k, k)) of a
+    symmetric S (k, k), k <= 3, by cyclic Jacobi rotations."""
+    k = S.shape[0]
+    a = S.copy()
+    vec[:] = 0.0
+    for i in range(k):
+        vec[i, i] = 1.0
+    for _ in range(JACOBI_SWEEPS):
+        off = 0.0
+        for p in range(k):
+            for q in range(p + 1, k):
+                off += a[p, q] * a[p, q]
+        if off == 0.0:
+            break
+        for p in range(k):
+            for q in range(p + 1, k):
+                if a[p, q] == 0.0:
+                    continue
+                theta = (a[q, q] - a[p, p]) / (2.0 * a[p, q])
+                t = np.sign(theta) / (abs(theta) + np.sqrt(theta * theta + 1.0))
+                if theta == 0.0:
+                    t = 1.0
+                c = 1.0 / np.sqrt(t * t + 1.0)
+                s = t * c
+                for r in range(k):
+                    arp, arq = a[r, p], a[r, q]
+                    a[r, p], a[r, q] = c * arp - s * arq, s * arp + c * arq
+                for r in range(k):
+                    apr, aqr = a[p, r], a[q, r]
+                    a[p, r], a[q, r] = c * apr - s * aqr, s * apr + c * aqr
+                for r in range(k):
+                    vrp, vrq = vec[r, p], vec[r, q]
+                    vec[r, p], vec[r, q] = c * vrp - s * vrq, s * vrp + c * vrq
+    for i in range(k):
+        lam[i] = a[i, i]
+
+
+@compiled
+def _solve_stuck(A_SS: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
+    """lambda_S = A_SS^-1 rhs for the symmetric A_SS (k, k), k <= 3.
+
+    A_SS is singular when the stuck wheels' rows of J are dependent, which a mixed roller
+    layout allows (three wheels whose rows fix only two velocities); the stuck constraints
+    are then redundant and the least-norm lambda_S (pseudo-inverse) is used: the
+    eigenvalues whose ratio to the largest is below 1 / :data:`_SINGULAR` (numpy's
+    condition number test) decide, those below :data:`PINV_RCOND` of it are dropped.
+    """
+    k = A_SS.shape[0]
+    lam, vec = np.empty(k), np.empty((k, k))
+    _eigh(A_SS, lam, vec)
+    big = 0.0
+    small = np.inf
+    for i in range(k):
+        big = max(big, abs(lam[i]))
+        small = min(small, abs(lam[i]))
+    cutoff = PINV_RCOND * big if big > _SINGULAR * small else 0.0
+    out[:] = 0.0
+    for i in range(k):
+        if abs(lam[i]) <= cutoff or lam[i] == 0.0:
+            continue
+        proj = 0.0
+        for r in range(k):
+            proj += vec[r, i] * rhs[r]
+        for r in range(k):
+            out[r] += vec[r, i] * proj / lam[i]
 
 
 @compiled
@@ -132,8 +242,19 @@ def _candidate(A: np.ndarray, omega_f: np.ndarray, c: np.ndarray, code: np.ndarr
                c_scale: float, w_scale: float, lam: np.ndarray) -> float:
     """Impulses lam (4,) and normalised KKT violation of one active set ``code`` (4,)
     (0 stuck, +-1 slipping that way): 0 violation is the optimum."""
-    S = np.array([i for i in range(NUM_WHEELS) if code[i] == 0.0], dtype=np.int64)
-    F = np.array([i for i in range(NUM_WHEELS) if code[i] != 0.0], dtype=np.int64)
+    n_S = 0
+    for i in range(NUM_WHEELS):
+        if code[i] == 0.0:
+            n_S += 1
+    S = np.empty(n_S, dtype=np.int64)
+    F = np.empty(NUM_WHEELS - n_S, dtype=np.int64)
+    i_S = 0
+    for i in range(NUM_WHEELS):
+        if code[i] == 0.0:
+            S[i_S] = i
+            i_S += 1
+        else:
+            F[i - i_S] = i
     lam[:] = 0.0
     for i in F:
         lam[i] = -c[i] * code[i]
@@ -147,14 +268,11 @@ def _candidate(A: np.ndarray, omega_f: np.ndarray, c: np.ndarray, code: np.ndarr
             rhs[a] = -(omega_f[S[a]] + acc)
             for b in range(S.size):
                 A_SS[a, b] = A[S[a], S[b]]
-        # Dependent stuck rows (a mixed layout): redundant constraints, least-norm lambda.
-        if np.linalg.cond(A_SS) > _SINGULAR:
-            lam_S = np.linalg.pinv(A_SS) @ rhs
-        else:
-            lam_S = np.linalg.solve(A_SS, rhs)
+        lam_S = np.empty(S.size)
+        _solve_stuck(A_SS, rhs, lam_S)
         for a in range(S.size):
             lam[S[a]] = lam_S[a]
-    omega = omega_f + A @ lam
+    omega = omega_f + _mv(A, lam)
     viol = 0.0
     for i in S:
         viol = nanmax(viol, (abs(lam[i]) - c[i]) / c_scale)
