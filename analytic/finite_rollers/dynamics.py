@@ -117,6 +117,14 @@ def nanmax(a: float, b: float) -> float:
 
 
 @compiled
+def copy_into(dst: np.ndarray, src: np.ndarray) -> None:
+    """dst[:] = src for 1-D float arrays of one size (an explicit loop: slice assignment
+    makes the compiled code larger)."""
+    for j in range(dst.size):
+        dst[j] = src[j]
+
+
+@compiled
 def clip(x: float, lo: float, hi: float) -> float:
     """x clipped to [lo, hi], nan staying nan (as numpy's clip)."""
     if x < lo:
@@ -411,8 +419,9 @@ class Rollers:
         psi = phi0 + offset
         wrap = np.round(psi / (2.0 * math.pi))
         self.kernel = kernel_model(model)
-        self.offset = offset - 2.0 * math.pi * wrap  # psi = phi + offset, |psi| <= pi/n
-        self.contact = k  # (B, 4)
+        # C order whatever the inputs' layout: one compiled signature.
+        self.offset = np.ascontiguousarray(offset - 2.0 * math.pi * wrap)  # |psi| <= pi/n
+        self.contact = np.ascontiguousarray(k)  # (B, 4)
         self.spin = np.zeros((B, NUM_WHEELS, n))  # absolute spins; contact entries stale
         self.n = n
         self.free_cos = np.zeros((B, NUM_WHEELS))

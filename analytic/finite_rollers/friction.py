@@ -10,7 +10,7 @@ import numpy as np
 
 from analytic.core.friction import _ACCEPT, _SINGULAR, _SUBSETS
 from analytic.core.params import NUM_WHEELS
-from analytic.finite_rollers.dynamics import compiled, nanmax, nanmin, solve3
+from analytic.finite_rollers.dynamics import compiled, copy_into, nanmax, nanmin, solve3
 
 
 def _active_sets() -> np.ndarray:
@@ -78,7 +78,10 @@ def _mv_t(J: np.ndarray) -> np.ndarray:
     out = np.empty((n, n))
     for a in range(n):
         for b in range(n):
-            out[a, b] = _dot(J[:, a].copy(), J[:, b].copy())
+            acc = 0.0
+            for i in range(J.shape[0]):
+                acc += J[i, a] * J[i, b]
+            out[a, b] = acc
     return out
 
 
@@ -100,14 +103,16 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
     lam = np.empty(NUM_WHEELS)
     for i in range(NUM_WHEELS):
         lam[i] = -c[i] * np.sign(omega_f[i])
-    trial = nu_free + _mv(G, lam)
+    trial = _mv(G, lam)
+    for a in range(3):
+        trial[a] += nu_free[a]
     omega = _mv(J, trial)
     ok = True
     for i in range(NUM_WHEELS):
         if not (c[i] == 0.0 or np.sign(omega_f[i]) * omega[i] > 0.0):
             ok = False
     if ok:
-        nu[:] = trial
+        copy_into(nu, trial)
         return FRICTION_OK, 0.0
     # All wheels stuck: nu+ = 0 iff lambda_0 + t n fits the box for some t.
     gram = _mv_t(J)
@@ -119,7 +124,9 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
     null = np.empty(NUM_WHEELS)
     for j in range(NUM_WHEELS):
         null[j] = (-1.0) ** j * _det3(J, j)
-    null /= np.sqrt(np.sum(null * null))
+    norm = np.sqrt(_dot(null, null))
+    for j in range(NUM_WHEELS):
+        null[j] /= norm
     lam0 = -_mv(P, _mv(M, nu_free))
     lo, hi = -np.inf, np.inf
     for i in range(NUM_WHEELS):
@@ -128,20 +135,32 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
         lo = nanmax(lo, nanmin(e0, e1))
         hi = nanmin(hi, nanmax(e0, e1))
     if lo <= hi:
-        nu[:] = 0.0
+        for a in range(3):
+            nu[a] = 0.0
         return FRICTION_OK, 0.0
-    A = np.empty((NUM_WHEELS, NUM_WHEELS))
+    JG = np.empty((NUM_WHEELS, NUM_WHEELS))
     for i in range(NUM_WHEELS):
         for j in range(NUM_WHEELS):
-            A[i, j] = _dot(J[i], G[:, j])
-    A = 0.5 * (A + A.T)
-    c_scale = max(np.max(c), 1e-300)
-    w_scale = max(np.max(np.abs(omega_f)) + np.max(np.abs(A)) * c_scale, 1e-300)
+            JG[i, j] = J[i, 0] * G[0, j] + J[i, 1] * G[1, j] + J[i, 2] * G[2, j]
+    A = np.empty((NUM_WHEELS, NUM_WHEELS))
+    c_max, w_max, a_max = 0.0, 0.0, 0.0
+    for i in range(NUM_WHEELS):
+        for j in range(NUM_WHEELS):
+            A[i, j] = 0.5 * (JG[i, j] + JG[j, i])
+            a_max = max(a_max, abs(A[i, j]))
+        c_max = max(c_max, c[i])
+        w_max = max(w_max, abs(omega_f[i]))
+    c_scale = max(c_max, 1e-300)
+    w_scale = max(w_max + a_max * c_scale, 1e-300)
     best = np.inf
     best_lam = np.zeros(NUM_WHEELS)
     # First guess: the wheels whose slip guess changed sign stuck, the others slipping as
     # they turned.
-    slip = omega_f + _mv(A, -c * np.sign(omega_f))
+    for i in range(NUM_WHEELS):
+        lam[i] = -c[i] * np.sign(omega_f[i])
+    slip = _mv(A, lam)
+    for i in range(NUM_WHEELS):
+        slip[i] += omega_f[i]
     code = np.empty(NUM_WHEELS)
     n_stuck = 0
     for i in range(NUM_WHEELS):
@@ -155,16 +174,18 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
         viol = _candidate(A, omega_f, c, code, c_scale, w_scale, cand)
         if viol <= _ACCEPT:
             best = viol
-            best_lam[:] = cand
+            copy_into(best_lam, cand)
     if best > _ACCEPT:
         for k in range(active_sets.shape[0]):
             viol = _candidate(A, omega_f, c, active_sets[k], c_scale, w_scale, cand)
             if viol < best:
                 best = viol
-                best_lam[:] = cand
+                copy_into(best_lam, cand)
     if best > _ACCEPT:
         return FRICTION_FAILED, best
-    nu[:] = nu_free + _mv(G, best_lam)
+    step = _mv(G, best_lam)
+    for a in range(3):
+        nu[a] = nu_free[a] + step[a]
     return FRICTION_OK, 0.0
 
 
@@ -174,9 +195,9 @@ def _eigh(S: np.ndarray, lam: np.ndarray, vec: np.ndarray) -> None:
     symmetric S (k, k), k <= 3, by cyclic Jacobi rotations."""
     k = S.shape[0]
     a = S.copy()
-    vec[:] = 0.0
     for i in range(k):
-        vec[i, i] = 1.0
+        for j in range(k):
+            vec[i, j] = 1.0 if i == j else 0.0
     for _ in range(JACOBI_SWEEPS):
         off = 0.0
         for p in range(k):
@@ -226,7 +247,8 @@ def _solve_stuck(A_SS: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
         big = max(big, abs(lam[i]))
         small = min(small, abs(lam[i]))
     cutoff = PINV_RCOND * big if big > _SINGULAR * small else 0.0
-    out[:] = 0.0
+    for r in range(k):
+        out[r] = 0.0
     for i in range(k):
         if abs(lam[i]) <= cutoff or lam[i] == 0.0:
             continue
@@ -255,7 +277,8 @@ def _candidate(A: np.ndarray, omega_f: np.ndarray, c: np.ndarray, code: np.ndarr
             i_S += 1
         else:
             F[i - i_S] = i
-    lam[:] = 0.0
+    for i in range(NUM_WHEELS):
+        lam[i] = 0.0
     for i in F:
         lam[i] = -c[i] * code[i]
     if S.size:
@@ -272,7 +295,9 @@ def _candidate(A: np.ndarray, omega_f: np.ndarray, c: np.ndarray, code: np.ndarr
         _solve_stuck(A_SS, rhs, lam_S)
         for a in range(S.size):
             lam[S[a]] = lam_S[a]
-    omega = omega_f + _mv(A, lam)
+    omega = _mv(A, lam)
+    for i in range(NUM_WHEELS):
+        omega[i] += omega_f[i]
     viol = 0.0
     for i in S:
         viol = nanmax(viol, (abs(lam[i]) - c[i]) / c_scale)

@@ -24,6 +24,7 @@ from analytic.finite_rollers.dynamics import (
     carrier_energy_of,
     clip,
     compiled,
+    copy_into,
     nanmax,
     refresh_vehicle,
     rhs_vehicle,
@@ -231,17 +232,17 @@ def _within_reach(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays,
         anyone = _crossed(m.half, psi0, p1, crossed)
         safe = sub_span <= m.reach and _accurate(m, V, b, st, sub)
         if safe and anyone:
-            trial[:] = sub
+            copy_into(trial, sub)
             return Status.OK, tau
         if safe:
             lo = tau
-            safe_lo[:] = sub
+            copy_into(safe_lo, sub)
             have_safe = True
         else:
             hi = tau
     if not have_safe:
         return Status.NO_TRIAL, h
-    trial[:] = safe_lo
+    copy_into(trial, safe_lo)
     return Status.OK, lo
 
 
@@ -297,13 +298,13 @@ def _locate(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: in
         wheel = np.argmin(frac)
         bound = sign[wheel] * half
         h = clip(frac[wheel], 0.0, 1.0) * h_max
-        out[:] = st
+        copy_into(out, st)
         lo, hi = 0.0, h_max  # the target wheel inside at lo, past at hi
         for _ in range(NEWTON_ITERATIONS):
             found, _span = _step_to(m, src, col, V, b, st, t0, h, trial)
             if not found:
                 return Status.NEED_TORQUE, h
-            out[:] = trial
+            copy_into(out, trial)
             _psi(V, b, trial, psi_a)
             g = psi_a[wheel] - bound
             _phidot(m, V, b, trial, rate)
@@ -380,14 +381,15 @@ def _commit(m: KernelModel, V: VehicleArrays, b: int, new: np.ndarray, old: np.n
         rest = True
         for a in range(3):
             rest = rest and old[a] == 0.0 and nu_plus[a] == 0.0
-        new[NU] = nu_plus
+        for a in range(3):
+            new[a] = nu_plus[a]
         if rest:
-            new[3:WORK] = old[3:WORK]
+            for j in range(3, WORK):
+                new[j] = old[j]
+    copy_into(V.y[b], new)
     for a in range(3):
         if not abs(new[a]) <= MAX_SPEED:
-            V.y[b] = new
             return Status.DIVERGED
-    V.y[b] = new
     return Status.OK
 
 
@@ -455,7 +457,8 @@ def handover_vehicle(m: KernelModel, V: VehicleArrays, b: int, turned: np.ndarra
                                        V.free_sin[b])
     after = carrier_energy_of(m, nu_plus, phidot_n, omega_n) + V.free_energy[b]
     V.impact[b] += before - after
-    y[NU] = nu_plus
+    for a in range(3):
+        y[a] = nu_plus[a]
 
 
 @compiled
@@ -520,7 +523,7 @@ def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool
     crossed = np.empty(NUM_WHEELS, dtype=np.bool_)
     turned = np.empty(NUM_WHEELS, dtype=np.bool_)
     for step in range(MAX_EVENTS_PER_STEP):
-        st[:] = V.y[b]
+        copy_into(st, V.y[b])
         h = remaining
         if step == 0:
             span = rk4_vehicle(m, V.offset[b], V.free_cos[b], V.free_sin[b], st, h, tau0,
@@ -572,11 +575,13 @@ def record_vehicle(m: KernelModel, V: VehicleArrays, b: int, k: int, tau: np.nda
     omega_c, M_e = np.empty(NUM_WHEELS), np.empty((3, 3))
     dJ, dK = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
     rows(m, psi, nu, J, Kr, phidot, omega_c, M_e, dJ, dK)
-    out.q[b, k] = y[3:6]
-    out.nu[b, k] = nu
-    out.phi[b, k] = y[PHI]
-    out.phidot[b, k] = phidot
-    out.tau[b, k] = tau
+    for a in range(3):
+        out.q[b, k, a] = y[3 + a]
+        out.nu[b, k, a] = nu[a]
+    for i in range(NUM_WHEELS):
+        out.phi[b, k, i] = y[6 + i]
+        out.phidot[b, k, i] = phidot[i]
+        out.tau[b, k, i] = tau[i]
     chassis = 0.0
     body = 0.0
     for a in range(3):
@@ -614,16 +619,16 @@ def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
     exact = src.exact
     multi = src.values.shape[2] > 1
     grid_multi = grid.shape[1] > 1
+    n = V.spin.shape[2]
+    saved_f = np.empty(STATE_SIZE + 3 * NUM_WHEELS + NUM_WHEELS * n + 3)
+    saved_i = np.empty(2 * NUM_WHEELS + 1, dtype=np.int64)
     for b in vehicles:
         col = b if multi else 0
         g = b if grid_multi else 0
         status[b] = Status.OK
         for s in range(first[b], last):
             if exact:
-                saved = (V.y[b].copy(), V.offset[b].copy(), V.contact[b].copy(),
-                         V.spin[b].copy(), V.free_cos[b].copy(), V.free_sin[b].copy(),
-                         V.free_energy[b], V.handovers[b].copy(), V.friction[b],
-                         V.impact[b], V.boundary[b])
+                _backup(V, b, saved_f, saved_i, False)
             r = 2 * (s - origin)
             result = step_vehicle(m, src, col, has_friction, active_sets, V, b, s * dt, dt,
                                   grid[r, g], grid[r + 1, g], grid[r + 2, g])
@@ -631,16 +636,41 @@ def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
                 status[b] = result
                 first[b] = s
                 if exact and result == Status.NEED_TORQUE:
-                    V.y[b], V.offset[b], V.contact[b], V.spin[b] = saved[:4]
-                    V.free_cos[b], V.free_sin[b] = saved[4], saved[5]
-                    V.free_energy[b] = saved[6]
-                    V.handovers[b] = saved[7]
-                    V.friction[b], V.impact[b], V.boundary[b] = saved[8:]
+                    _backup(V, b, saved_f, saved_i, True)
                 break
             if decimation > 0 and (s + 1) % decimation == 0:
                 record_vehicle(m, V, b, (s + 1) // decimation, grid[r + 2, g], out)
         else:
             first[b] = last
+
+
+@compiled
+def _backup(V: VehicleArrays, b: int, saved_f: np.ndarray, saved_i: np.ndarray,
+            restore: bool) -> None:
+    """Copy vehicle b's mutable entries into saved_f, saved_i, or back (``restore``)."""
+    j = _keep(V.y[b], saved_f, 0, restore)
+    j = _keep(V.offset[b], saved_f, j, restore)
+    j = _keep(V.free_cos[b], saved_f, j, restore)
+    j = _keep(V.free_sin[b], saved_f, j, restore)
+    for i in range(NUM_WHEELS):
+        j = _keep(V.spin[b, i], saved_f, j, restore)
+    j = _keep(V.free_energy[b:b + 1], saved_f, j, restore)
+    j = _keep(V.friction[b:b + 1], saved_f, j, restore)
+    j = _keep(V.impact[b:b + 1], saved_f, j, restore)
+    j = _keep(V.contact[b], saved_i, 0, restore)
+    j = _keep(V.handovers[b], saved_i, j, restore)
+    _keep(V.boundary[b:b + 1], saved_i, j, restore)
+
+
+@compiled
+def _keep(arr: np.ndarray, saved: np.ndarray, j: int, restore: bool) -> int:
+    """Copy arr into saved[j:] or back; returns the next free index."""
+    for k in range(arr.size):
+        if restore:
+            arr[k] = saved[j + k]
+        else:
+            saved[j + k] = arr[k]
+    return j + arr.size
 
 
 @compiled

@@ -411,6 +411,42 @@ def test_batch_equals_loop() -> None:
         np.testing.assert_array_equal(batch.handovers[b], one.handovers)
 
 
+@pytest.mark.parametrize("friction", [(0.0, 0.0, 0.0, 0.0), (1.0, 2.0, 1.5, 0.5)],
+                         ids=["frictionless", "axle-friction"])
+def test_compiled_batch_equals_single_runs_and_closes_its_books(
+        friction: tuple[float, float, float, float]) -> None:
+    """The compiled step advances each vehicle of a batch alone (a loop over vehicles, no
+    batched reduction), so a batch equals its single runs bit for bit in one process; and
+    every vehicle's books close as in the single-vehicle tests above."""
+    params = P.replace(f=friction)
+    tau = np.stack([MODES[m].torque(t) for m, t in (("north_east", 0.5), ("rotate_cw", 0.3),
+                                                    ("west", 0.8), ("south", 0.2))])
+    phases = np.array([[0.0, 0.1, 0.2, 0.3], [0.05, 0.0, 0.4, 0.1], [0.2, 0.2, 0.0, 0.0],
+                       [0.0, 0.0, 0.0, 0.0]])
+    qdot0 = np.array([[0.0, 0.0, 0.0], [0.1, -0.2, 0.3], [0.0, 0.3, 0.0], [0.0, 0.0, -0.5]])
+    kw = {"params": params, "t_end": 0.4, "decimation": 20,
+          "roller_spin": RollerSpinStart.HUB}
+    batch = _run(tau, phases=phases, qdot0=qdot0, **kw)
+    for b in range(tau.shape[0]):
+        one = _run(tau[b], phases=phases[b], qdot0=qdot0[b], squeeze=True, **kw)
+        for name in ("q", "nu", "phi", "phidot", "tau"):
+            np.testing.assert_array_equal(getattr(batch.trajectory, name)[b],
+                                          getattr(one.trajectory, name), err_msg=name)
+        for name in ("work", "kinetic", "friction", "impact"):
+            np.testing.assert_array_equal(getattr(batch.energy, name)[b],
+                                          getattr(one.energy, name), err_msg=name)
+        np.testing.assert_array_equal(batch.roller_spin[b], one.roller_spin)
+        np.testing.assert_array_equal(batch.handovers[b], one.handovers)
+    e = batch.energy
+    assert np.all(e.impact[:, -1] > 0)  # every vehicle hands over
+    if any(friction):
+        assert np.all(e.friction[:, -1] > 0)
+    # As test_work_equals_kinetic_energy_plus_losses (RK4 at 2 ms, here over 0.4 s): the
+    # books close to ~1e-6 of the energy put in; the start energy enters the scale for the
+    # vehicles started moving.
+    assert np.all(np.abs(e.residual[:, -1]) < 1e-6 * (e.work[:, -1] + e.kinetic[:, 0]))
+
+
 def test_torque_inputs_as_simulate_takes_them() -> None:
     tau = MODES["north_east"].torque(0.4)
     ramp = TorqueProfile(np.array([0.0, 0.1, 1.0]), np.stack([0 * tau, tau, tau]))

@@ -1,0 +1,127 @@
+"""Benchmark the compiled finite-roller model: real-time factors side by side.
+
+Four numbers for 2 s runs of the default vehicle at 0.5 N m (Table 2 modes, RK4 at the
+model's default 4 ms step with exact hand-over events):
+
+- single: one vehicle, warm (compiled code loaded), best of ``--repeats``;
+- batch: ``--batch`` vehicles in one call (the modes in turn), in aggregate;
+- first call, compile included: a fresh process with an empty numba cache
+  (``NUMBA_CACHE_DIR`` a new temporary directory), import and first run timed;
+- first call, cache warm: a second fresh process on that same cache.
+
+A real-time factor is simulated seconds (times vehicles) per wall-clock second. The goals
+are single >= 30, batch of 100 >= 300, first call < 10 s compiling and < 1 s cached; they
+are printed beside the measurements, not asserted (wall-clock time depends on the machine
+and its load).
+
+    .venv/bin/python tools/bench_finite_rollers.py [--batch N] [--repeats N]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from analytic import MODE_NAMES, MODES, ParameterError, VehicleParams, simulate_finite_rollers
+from mecanum_mj.lifecycle import run_command
+
+DURATION = 2.0
+"""Simulated time of every run [s]."""
+TORQUE = 0.5
+"""Torque magnitude per driven wheel [N m]."""
+GOALS = {"single": 30.0, "batch": 300.0}
+"""Wanted real-time factors."""
+FIRST_CALL_GOALS = {"compile": 10.0, "cached": 1.0}
+"""Wanted first-call times, import included [s]."""
+
+_FIRST_CALL = """
+import json, time
+t0 = time.perf_counter()
+from analytic import MODES, VehicleParams, simulate_finite_rollers
+simulate_finite_rollers(VehicleParams(), MODES["north"].torque({torque}), t_end={duration})
+print(json.dumps(time.perf_counter() - t0))
+"""
+
+
+def single_factor(repeats: int) -> float:
+    """Real-time factor of one warm 2 s north run (best of ``repeats``)."""
+    tau = MODES["north"].torque(TORQUE)
+    simulate_finite_rollers(VehicleParams(), tau, t_end=0.1)  # load the compiled code
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        simulate_finite_rollers(VehicleParams(), tau, t_end=DURATION)
+        best = min(best, time.perf_counter() - t0)
+    return DURATION / best
+
+
+def batch_factor(batch: int) -> float:
+    """Aggregate real-time factor of ``batch`` vehicles (the modes in turn) in one call."""
+    tau = np.stack([MODES[MODE_NAMES[k % len(MODE_NAMES)]].torque(TORQUE)
+                    for k in range(batch)])
+    simulate_finite_rollers(VehicleParams(), tau[:1], t_end=0.1)
+    t0 = time.perf_counter()
+    simulate_finite_rollers(VehicleParams(), tau, t_end=DURATION,
+                            decimation=round(DURATION / 4e-3))
+    return batch * DURATION / (time.perf_counter() - t0)
+
+
+def first_call(cache_dir: str) -> float:
+    """Import plus first 2 s run in a fresh process whose numba cache is ``cache_dir`` [s]."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    code = _FIRST_CALL.format(torque=TORQUE, duration=DURATION)
+    out = subprocess.run([sys.executable, "-c", code], env=env, check=True,
+                         capture_output=True, text=True)
+    return float(json.loads(out.stdout.strip().splitlines()[-1]))
+
+
+def bench(batch: int, repeats: int) -> dict[str, float]:
+    """The four measurements (module doc)."""
+    with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
+        compile_s = first_call(cache)
+        cached_s = first_call(cache)
+    return {"single": single_factor(repeats), "batch": batch_factor(batch),
+            "compile": compile_s, "cached": cached_s}
+
+
+def report(result: dict[str, float], batch: int) -> str:
+    """The measurements and goals as a table."""
+    lines = [f"{'measurement':34s} {'value':>10s} {'goal':>10s}",
+             f"{'single 2 s run, warm (x real time)':34s} {result['single']:10.1f} "
+             f"{'>= ' + format(GOALS['single'], 'g'):>10s}",
+             f"{f'batch of {batch}, aggregate (x real time)':34s} {result['batch']:10.1f} "
+             f"{'>= ' + format(GOALS['batch'], 'g'):>10s}",
+             f"{'first call, compiling (s)':34s} {result['compile']:10.2f} "
+             f"{'< ' + format(FIRST_CALL_GOALS['compile'], 'g'):>10s}",
+             f"{'first call, cache warm (s)':34s} {result['cached']:10.2f} "
+             f"{'< ' + format(FIRST_CALL_GOALS['cached'], 'g'):>10s}"]
+    return "\n".join(lines)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--batch", type=int, default=100, help="vehicles of the batch run")
+    ap.add_argument("--repeats", type=int, default=5, help="repeats of the single run")
+    args = ap.parse_args()
+
+    def command() -> int:
+        for name, value in (("batch", args.batch), ("repeats", args.repeats)):
+            if value < 1:
+                raise ParameterError(f"--{name}", value, "must be an integer >= 1")
+        print(report(bench(args.batch, args.repeats), args.batch))
+        return 0
+
+    # Bad input exits 2 naming it, Ctrl-C 130, like every command.
+    return run_command("bench_finite_rollers", command)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
