@@ -35,6 +35,12 @@ WORK = 6 + NUM_WHEELS
 STATE_SIZE = WORK + 1
 """Length of y."""
 
+RHS_WORK = 59
+"""Floats of scratch :func:`rhs_vehicle` and :func:`row_views` use (:func:`row_views`)."""
+RK4_WORK = RHS_WORK + 5 * STATE_SIZE
+"""Floats of scratch :func:`rk4_vehicle` uses: the right-hand side's, then four slopes and
+a stage state."""
+
 compiled = numba.njit(cache=True, error_model="numpy", nogil=True)
 """The compilation of every kernel: cached on disk; floating-point errors follow numpy
 (a division by zero gives inf or nan instead of raising, as the numpy model did)."""
@@ -214,30 +220,46 @@ def rows(m: KernelModel, psi: np.ndarray, nu: np.ndarray, J: np.ndarray, Kr: np.
 
 
 @compiled
+def row_views(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                         np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Views of the first :data:`RHS_WORK` floats of a scratch array as the arguments of
+    :func:`rows`: psi (4,), J, Kr (4, 3), phidot, omega_c (4,), M_e (3, 3), dJ, dK (4,)
+    (a workspace instead of allocations in the innermost loop)."""
+    J = work[0:12].reshape((NUM_WHEELS, 3))
+    Kr = work[12:24].reshape((NUM_WHEELS, 3))
+    M_e = work[32:41].reshape((3, 3))
+    return (work[49:53], J, Kr, work[24:28], work[28:32], M_e, work[41:45], work[45:49])
+
+
+@compiled
 def solve3(M: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
     """x = M^-1 b for a 3 x 3 M by Gaussian elimination with partial pivoting (LAPACK's
-    getrf/getrs order); a singular M gives non-finite x."""
-    a = M.copy()
-    r = b.copy()
-    for k in range(3):
-        p = k
-        for i in range(k + 1, 3):
-            if abs(a[i, k]) > abs(a[p, k]):
-                p = i
-        if p != k:
-            for j in range(3):
-                a[k, j], a[p, j] = a[p, j], a[k, j]
-            r[k], r[p] = r[p], r[k]
-        for i in range(k + 1, 3):
-            f = a[i, k] / a[k, k]
-            for j in range(k + 1, 3):
-                a[i, j] -= f * a[k, j]
-            r[i] -= f * r[k]
-    for k in range(2, -1, -1):
-        acc = r[k]
-        for j in range(k + 1, 3):
-            acc -= a[k, j] * x[j]
-        x[k] = acc / a[k, k]
+    getrf/getrs order), on scalars (no allocation); a singular M gives non-finite x."""
+    a00, a01, a02, b0 = M[0, 0], M[0, 1], M[0, 2], b[0]
+    a10, a11, a12, b1 = M[1, 0], M[1, 1], M[1, 2], b[1]
+    a20, a21, a22, b2 = M[2, 0], M[2, 1], M[2, 2], b[2]
+    # Column 0: pivot to row 0.
+    if abs(a10) > abs(a00) and abs(a10) >= abs(a20):
+        a00, a01, a02, b0, a10, a11, a12, b1 = a10, a11, a12, b1, a00, a01, a02, b0
+    elif abs(a20) > abs(a00) and abs(a20) > abs(a10):
+        a00, a01, a02, b0, a20, a21, a22, b2 = a20, a21, a22, b2, a00, a01, a02, b0
+    f1 = a10 / a00
+    a11 -= f1 * a01
+    a12 -= f1 * a02
+    b1 -= f1 * b0
+    f2 = a20 / a00
+    a21 -= f2 * a01
+    a22 -= f2 * a02
+    b2 -= f2 * b0
+    # Column 1: pivot to row 1.
+    if abs(a21) > abs(a11):
+        a11, a12, b1, a21, a22, b2 = a21, a22, b2, a11, a12, b1
+    f = a21 / a11
+    a22 -= f * a12
+    b2 -= f * b1
+    x[2] = b2 / a22
+    x[1] = (b1 - a12 * x[2]) / a11
+    x[0] = ((b0 - a01 * x[1]) - a02 * x[2]) / a00
 
 
 @compiled
@@ -301,7 +323,7 @@ def torque_at(src: TorqueSource, col: int, t: float, out: np.ndarray) -> bool:
     """Torques (4,) of column ``col`` at time t into ``out``; False if ``src`` is exact and
     lacks t."""
     knots, values = src.knots, src.values
-    k = np.searchsorted(knots, t, side="right") - 1
+    k = int(np.searchsorted(knots, t, side="right")) - 1
     if src.exact:
         if k < 0 or knots[k] != t:
             return False
@@ -443,30 +465,27 @@ class Rollers:
 
 @compiled
 def rhs_vehicle(m: KernelModel, offset: np.ndarray, free_cos: np.ndarray,
-                free_sin: np.ndarray, y: np.ndarray, tau: np.ndarray, dy: np.ndarray) -> None:
+                free_sin: np.ndarray, y: np.ndarray, tau: np.ndarray, dy: np.ndarray,
+                work: np.ndarray) -> None:
     """dy/dt of one vehicle's state y under torques tau (4,): (E) of the model doc.
 
     nudot = M_e^-1 (J^T (tau + gyro w - I_s phidot dJ) - Kr^T (A phidot dK) - c(M_c nu, nu)
     - e_w sum gyro phidot), gyro_i = A sin g s_i ((omega_c + C_i) cos psi - S_i sin psi)
     with the free-roller sums C_i, S_i; posedot = R(theta) nu; phidot; tau . phidot.
+    ``work``: scratch of :data:`RHS_WORK` floats.
     """
-    J = np.empty((NUM_WHEELS, 3))
-    Kr = np.empty((NUM_WHEELS, 3))
-    phidot = np.empty(NUM_WHEELS)
-    omega_c = np.empty(NUM_WHEELS)
-    M_e = np.empty((3, 3))
-    dJ = np.empty(NUM_WHEELS)
-    dK = np.empty(NUM_WHEELS)
-    psi = np.empty(NUM_WHEELS)
+    psi, J, Kr, phidot, omega_c, M_e, dJ, dK = row_views(work)
     for i in range(NUM_WHEELS):
         psi[i] = y[6 + i] + offset[i]
     nu = y[0:3]
     rows(m, psi, nu, J, Kr, phidot, omega_c, M_e, dJ, dK)
     u, v, w = nu[0], nu[1], nu[2]
     Asg = m.A * m.sin_g
-    force = np.zeros(3)
+    force = work[53:56]
+    for a in range(3):
+        force[a] = 0.0
     yaw = 0.0
-    work = 0.0
+    power = 0.0
     for i in range(NUM_WHEELS):
         gamma = (omega_c[i] + free_cos[i]) * np.cos(psi[i]) - free_sin[i] * np.sin(psi[i])
         gyro = Asg * m.handedness[i] * gamma
@@ -475,8 +494,8 @@ def rhs_vehicle(m: KernelModel, offset: np.ndarray, free_cos: np.ndarray,
         for a in range(3):
             force[a] += gen * J[i, a] - cen_k * Kr[i, a]
         yaw += gyro * phidot[i]
-        work += tau[i] * phidot[i]
-    p = np.empty(3)
+        power += tau[i] * phidot[i]
+    p = work[56:59]
     for a in range(3):
         p[a] = m.M_c[a, 0] * u + m.M_c[a, 1] * v + m.M_c[a, 2] * w
     force[0] -= -w * p[1]
@@ -491,35 +510,37 @@ def rhs_vehicle(m: KernelModel, offset: np.ndarray, free_cos: np.ndarray,
     dy[5] = w
     for i in range(NUM_WHEELS):
         dy[6 + i] = phidot[i]
-    dy[WORK] = work
+    dy[WORK] = power
 
 
 @compiled
 def rk4_vehicle(m: KernelModel, offset: np.ndarray, free_cos: np.ndarray,
                 free_sin: np.ndarray, y: np.ndarray, h: float, tau0: np.ndarray,
-                tau_mid: np.ndarray, tau1: np.ndarray, end: np.ndarray) -> float:
+                tau_mid: np.ndarray, tau1: np.ndarray, end: np.ndarray, work: np.ndarray
+                ) -> float:
     """One classic RK4 step of size h from y into ``end``; returns the largest |psi| of its
-    stage points and end (nan if any is not finite) [rad]."""
-    n_y = y.size
-    k1 = np.empty(n_y)
-    k2 = np.empty(n_y)
-    k3 = np.empty(n_y)
-    k4 = np.empty(n_y)
-    s = np.empty(n_y)
+    stage points and end (nan if any is not finite) [rad]. ``work``: scratch of
+    :data:`RK4_WORK` floats."""
+    n_y = STATE_SIZE
+    k1 = work[RHS_WORK:RHS_WORK + n_y]
+    k2 = work[RHS_WORK + n_y:RHS_WORK + 2 * n_y]
+    k3 = work[RHS_WORK + 2 * n_y:RHS_WORK + 3 * n_y]
+    k4 = work[RHS_WORK + 3 * n_y:RHS_WORK + 4 * n_y]
+    s = work[RHS_WORK + 4 * n_y:RHS_WORK + 5 * n_y]
     span = 0.0
-    rhs_vehicle(m, offset, free_cos, free_sin, y, tau0, k1)
+    rhs_vehicle(m, offset, free_cos, free_sin, y, tau0, k1, work)
     for j in range(n_y):
         s[j] = y[j] + 0.5 * h * k1[j]
     span = _span(s, offset, span)
-    rhs_vehicle(m, offset, free_cos, free_sin, s, tau_mid, k2)
+    rhs_vehicle(m, offset, free_cos, free_sin, s, tau_mid, k2, work)
     for j in range(n_y):
         s[j] = y[j] + 0.5 * h * k2[j]
     span = _span(s, offset, span)
-    rhs_vehicle(m, offset, free_cos, free_sin, s, tau_mid, k3)
+    rhs_vehicle(m, offset, free_cos, free_sin, s, tau_mid, k3, work)
     for j in range(n_y):
         s[j] = y[j] + h * k3[j]
     span = _span(s, offset, span)
-    rhs_vehicle(m, offset, free_cos, free_sin, s, tau1, k4)
+    rhs_vehicle(m, offset, free_cos, free_sin, s, tau1, k4, work)
     h6 = h / 6.0
     for j in range(n_y):
         end[j] = y[j] + h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
@@ -585,7 +606,9 @@ def rhs(model: FiniteRollerModel, rollers: Rollers, idx: np.ndarray, st: State,
     del model
     out = np.empty_like(st.y)
     tau = np.ascontiguousarray(tau, dtype=float)
+    work = np.empty(RHS_WORK)
     for row, b in enumerate(np.asarray(idx, dtype=np.int64)):
         rhs_vehicle(rollers.kernel, rollers.offset[b], rollers.free_cos[b],
-                    rollers.free_sin[b], np.ascontiguousarray(st.y[row]), tau[row], out[row])
+                    rollers.free_sin[b], np.ascontiguousarray(st.y[row]), tau[row], out[row],
+                    work)
     return State.wrap(out)

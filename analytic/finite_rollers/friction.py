@@ -279,8 +279,8 @@ def _candidate(A: np.ndarray, omega_f: np.ndarray, c: np.ndarray, code: np.ndarr
             F[i - i_S] = i
     for i in range(NUM_WHEELS):
         lam[i] = 0.0
-    for i in F:
-        lam[i] = -c[i] * code[i]
+    for f_i in F:
+        lam[f_i] = -c[f_i] * code[f_i]
     if S.size:
         rhs = np.empty(S.size)
         A_SS = np.empty((S.size, S.size))
@@ -299,8 +299,8 @@ def _candidate(A: np.ndarray, omega_f: np.ndarray, c: np.ndarray, code: np.ndarr
     for i in range(NUM_WHEELS):
         omega[i] += omega_f[i]
     viol = 0.0
-    for i in S:
-        viol = nanmax(viol, (abs(lam[i]) - c[i]) / c_scale)
-    for i in F:
-        viol = nanmax(viol, -(code[i] * omega[i]) / w_scale)
+    for s_i in S:
+        viol = nanmax(viol, (abs(lam[s_i]) - c[s_i]) / c_scale)
+    for f_i in F:
+        viol = nanmax(viol, -(code[f_i] * omega[f_i]) / w_scale)
     return viol

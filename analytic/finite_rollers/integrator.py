@@ -13,14 +13,15 @@ from analytic.core.errors import SimulationError
 from analytic.core.params import NUM_WHEELS
 from analytic.finite_rollers.dynamics import (
     NU,
-    PHI,
+    RHS_WORK,
+    RK4_WORK,
     STATE_SIZE,
     WORK,
     KernelModel,
     Rollers,
     State,
-    TorqueSource,
     Torques,
+    TorqueSource,
     carrier_energy_of,
     clip,
     compiled,
@@ -29,6 +30,7 @@ from analytic.finite_rollers.dynamics import (
     refresh_vehicle,
     rhs_vehicle,
     rk4_vehicle,
+    row_views,
     rows,
     solve3,
     torque_at,
@@ -73,6 +75,10 @@ MAX_EVENTS_PER_STEP = 64
 MAX_SPEED = 1e6
 """|u|, |v| [m/s] or |w| [rad/s] beyond which a run counts as diverged."""
 
+
+
+STEP_WORK = RK4_WORK + 4 * NUM_WHEELS
+"""Floats of scratch one grid step uses: RK4's, then three torques and four wheel speeds."""
 
 
 class Status(enum.IntEnum):
@@ -149,30 +155,30 @@ def _psi(V: VehicleArrays, b: int, y: np.ndarray, psi: np.ndarray) -> None:
 
 
 @compiled
-def _phidot(m: KernelModel, V: VehicleArrays, b: int, y: np.ndarray, out: np.ndarray
-            ) -> float:
+def _phidot(m: KernelModel, V: VehicleArrays, b: int, y: np.ndarray, out: np.ndarray,
+            work: np.ndarray) -> float:
     """Wheel speeds (4,) of state y into ``out``; returns its carrier energy [J]."""
-    psi = np.empty(NUM_WHEELS)
+    psi, J, Kr, _, omega_c, M_e, dJ, dK = row_views(work)
     _psi(V, b, y, psi)
-    J, Kr = np.empty((NUM_WHEELS, 3)), np.empty((NUM_WHEELS, 3))
-    omega_c, M_e = np.empty(NUM_WHEELS), np.empty((3, 3))
-    dJ, dK = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
     rows(m, psi, y[NU], J, Kr, out, omega_c, M_e, dJ, dK)
     return carrier_energy_of(m, y[NU], out, omega_c)
 
 
 @compiled
 def _step_to(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: int,
-             y: np.ndarray, t0: float, h: float, end: np.ndarray) -> tuple[bool, float]:
+             y: np.ndarray, t0: float, h: float, end: np.ndarray, work: np.ndarray
+             ) -> tuple[bool, float]:
     """RK4 from y at t0 over h into ``end`` with the source's torques: (found the
     torques, span of :func:`rk4_vehicle`)."""
-    tau0, tau_mid, tau1 = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
+    tau0 = work[RK4_WORK:RK4_WORK + NUM_WHEELS]
+    tau_mid = work[RK4_WORK + NUM_WHEELS:RK4_WORK + 2 * NUM_WHEELS]
+    tau1 = work[RK4_WORK + 2 * NUM_WHEELS:RK4_WORK + 3 * NUM_WHEELS]
     for t, out in ((t0, tau0), (t0 + 0.5 * h, tau_mid), (t0 + h, tau1)):
         if not torque_at(src, col, t, out):
             V.info[b] = t
             return False, 0.0
     span = rk4_vehicle(m, V.offset[b], V.free_cos[b], V.free_sin[b], y, h, tau0, tau_mid,
-                       tau1, end)
+                       tau1, end, work)
     return True, span
 
 
@@ -188,15 +194,15 @@ def _crossed(half: float, psi0: np.ndarray, psi1: np.ndarray, out: np.ndarray) -
 
 
 @compiled
-def _accurate(m: KernelModel, V: VehicleArrays, b: int, st: np.ndarray, end: np.ndarray
-              ) -> bool:
+def _accurate(m: KernelModel, V: VehicleArrays, b: int, st: np.ndarray, end: np.ndarray,
+              work: np.ndarray) -> bool:
     """Whether the RK4 step from st to end keeps the work-energy balance within
     :data:`STEP_ENERGY_TOLERANCE` (False where not finite). Between events the free
     rollers' energy is constant, so the balance is the motor work minus the change of the
     carrier's energy."""
-    scratch = np.empty(NUM_WHEELS)
-    e0 = _phidot(m, V, b, st, scratch)
-    e1 = _phidot(m, V, b, end, scratch)
+    scratch = work[RK4_WORK + 3 * NUM_WHEELS:STEP_WORK]
+    e0 = _phidot(m, V, b, st, scratch, work)
+    e1 = _phidot(m, V, b, end, scratch, work)
     work = end[WORK] - st[WORK]
     scale = e0 + V.free_energy[b] + abs(work) + ENERGY_FLOOR
     return abs(work - (e1 - e0)) <= STEP_ENERGY_TOLERANCE * scale
@@ -205,7 +211,7 @@ def _accurate(m: KernelModel, V: VehicleArrays, b: int, st: np.ndarray, end: np.
 @compiled
 def _within_reach(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: int,
                   st: np.ndarray, t0: float, h: float, trial: np.ndarray, span: float,
-                  psi0: np.ndarray) -> tuple[int, float]:
+                  psi0: np.ndarray, work: np.ndarray) -> tuple[int, float]:
     """The trial step, where it looked past :attr:`KernelModel.reach` at a stage point,
     missed the work-energy balance (:func:`_accurate`) or became non-finite, replaced by a
     shorter one that does neither: (status, h), ``trial`` updated in place.
@@ -215,7 +221,7 @@ def _within_reach(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays,
     with the full trial); if none does, the longest acceptable one found, taken as a
     partial step.
     """
-    if span <= m.reach and _accurate(m, V, b, st, trial):
+    if span <= m.reach and _accurate(m, V, b, st, trial, work):
         return Status.OK, h
     lo, hi = 0.0, h
     safe_lo = np.empty(STATE_SIZE)
@@ -225,12 +231,12 @@ def _within_reach(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays,
     crossed = np.empty(NUM_WHEELS, dtype=np.bool_)
     for _ in range(TRIAL_HALVINGS):
         tau = 0.5 * (lo + hi)
-        found, sub_span = _step_to(m, src, col, V, b, st, t0, tau, sub)
+        found, sub_span = _step_to(m, src, col, V, b, st, t0, tau, sub, work)
         if not found:
             return Status.NEED_TORQUE, h
         _psi(V, b, sub, p1)
         anyone = _crossed(m.half, psi0, p1, crossed)
-        safe = sub_span <= m.reach and _accurate(m, V, b, st, sub)
+        safe = sub_span <= m.reach and _accurate(m, V, b, st, sub, work)
         if safe and anyone:
             copy_into(trial, sub)
             return Status.OK, tau
@@ -269,7 +275,8 @@ def hermite_root(p0: float, p1: float, d0: float, d1: float, target: float,
 @compiled
 def _locate(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: int,
             st: np.ndarray, end: np.ndarray, t0: float, h_max: float, psi0: np.ndarray,
-            psi1: np.ndarray, crossed: np.ndarray, out: np.ndarray) -> tuple[int, float]:
+            psi1: np.ndarray, crossed: np.ndarray, out: np.ndarray, work: np.ndarray
+            ) -> tuple[int, float]:
     """Cut the step at its first hand-over: (status, h), the state at h into ``out``.
 
     The first wheel to cross is guessed from a linear interpolation of psi over the trial
@@ -282,8 +289,8 @@ def _locate(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: in
     half = m.half
     sign, frac = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
     d0, d1 = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
-    _phidot(m, V, b, st, d0)
-    _phidot(m, V, b, end, d1)
+    _phidot(m, V, b, st, d0, work)
+    _phidot(m, V, b, end, d1, work)
     for i in range(NUM_WHEELS):
         sign[i] = 1.0 if psi1[i] > 0 else -1.0
         lin = (sign[i] * half - psi0[i]) / (psi1[i] - psi0[i]) if crossed[i] else np.inf
@@ -301,13 +308,13 @@ def _locate(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: in
         copy_into(out, st)
         lo, hi = 0.0, h_max  # the target wheel inside at lo, past at hi
         for _ in range(NEWTON_ITERATIONS):
-            found, _span = _step_to(m, src, col, V, b, st, t0, h, trial)
+            found, _span = _step_to(m, src, col, V, b, st, t0, h, trial, work)
             if not found:
                 return Status.NEED_TORQUE, h
             copy_into(out, trial)
             _psi(V, b, trial, psi_a)
             g = psi_a[wheel] - bound
-            _phidot(m, V, b, trial, rate)
+            _phidot(m, V, b, trial, rate, work)
             conv = abs(g) <= EVENT_TOLERANCE
             past_end = np.sign(bound) * g > 0
             if not conv and not past_end:
@@ -328,7 +335,8 @@ def _locate(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: in
                 if not torque_at(src, col, t0 + h, tau):
                     V.info[b] = t0 + h
                     return Status.NEED_TORQUE, h
-                rhs_vehicle(m, V.offset[b], V.free_cos[b], V.free_sin[b], trial, tau, slope)
+                rhs_vehicle(m, V.offset[b], V.free_cos[b], V.free_sin[b], trial, tau, slope,
+                            work)
                 dh = h_new - h
                 for j in range(STATE_SIZE):
                     out[j] = trial[j] + dh * slope[j]
@@ -513,9 +521,11 @@ def _boundary(m: KernelModel, V: VehicleArrays, b: int, back: np.ndarray,
 @compiled
 def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool,
                  active_sets: np.ndarray, V: VehicleArrays, b: int, t_start: float,
-                 dt: float, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray) -> int:
+                 dt: float, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray,
+                 work: np.ndarray) -> int:
     """Advance vehicle b from t_start to t_start + dt (the first trial under the grid
-    torques tau0, tau_mid, tau1 (4,) each); returns a :class:`Status`."""
+    torques tau0, tau_mid, tau1 (4,) each; ``work`` scratch of :data:`STEP_WORK` floats);
+    returns a :class:`Status`."""
     half = m.half
     remaining, now = dt, t_start
     st, trial, new = np.empty(STATE_SIZE), np.empty(STATE_SIZE), np.empty(STATE_SIZE)
@@ -527,13 +537,13 @@ def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool
         h = remaining
         if step == 0:
             span = rk4_vehicle(m, V.offset[b], V.free_cos[b], V.free_sin[b], st, h, tau0,
-                               tau_mid, tau1, trial)
+                               tau_mid, tau1, trial, work)
         else:
-            found, span = _step_to(m, src, col, V, b, st, now, h, trial)
+            found, span = _step_to(m, src, col, V, b, st, now, h, trial, work)
             if not found:
                 return Status.NEED_TORQUE
         _psi(V, b, st, psi0)
-        status, h = _within_reach(m, src, col, V, b, st, now, h, trial, span, psi0)
+        status, h = _within_reach(m, src, col, V, b, st, now, h, trial, span, psi0, work)
         if status != Status.OK:
             return status
         _psi(V, b, trial, psi1)
@@ -543,7 +553,7 @@ def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool
                 return status
         else:
             status, h = _locate(m, src, col, V, b, st, trial, now, h, psi0, psi1, crossed,
-                                new)
+                                new, work)
             if status != Status.OK:
                 return status
             status = _commit(m, V, b, new, st, h, has_friction, active_sets)
@@ -564,16 +574,13 @@ def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool
 
 @compiled
 def record_vehicle(m: KernelModel, V: VehicleArrays, b: int, k: int, tau: np.ndarray,
-                   out: Samples) -> None:
-    """Sample k of vehicle b under torques tau (4,): pose, twist, wheels and the books."""
+                   out: Samples, work: np.ndarray) -> None:
+    """Sample k of vehicle b under torques tau (4,): pose, twist, wheels and the books
+    (``work`` scratch of :data:`RHS_WORK` floats)."""
     y = V.y[b]
     nu = y[NU]
-    phidot = np.empty(NUM_WHEELS)
-    psi = np.empty(NUM_WHEELS)
+    psi, J, Kr, phidot, omega_c, M_e, dJ, dK = row_views(work)
     _psi(V, b, y, psi)
-    J, Kr = np.empty((NUM_WHEELS, 3)), np.empty((NUM_WHEELS, 3))
-    omega_c, M_e = np.empty(NUM_WHEELS), np.empty((3, 3))
-    dJ, dK = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
     rows(m, psi, nu, J, Kr, phidot, omega_c, M_e, dJ, dK)
     for a in range(3):
         out.q[b, k, a] = y[3 + a]
@@ -622,6 +629,7 @@ def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
     n = V.spin.shape[2]
     saved_f = np.empty(STATE_SIZE + 3 * NUM_WHEELS + NUM_WHEELS * n + 3)
     saved_i = np.empty(2 * NUM_WHEELS + 1, dtype=np.int64)
+    work = np.empty(STEP_WORK)
     for b in vehicles:
         col = b if multi else 0
         g = b if grid_multi else 0
@@ -631,7 +639,7 @@ def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
                 _backup(V, b, saved_f, saved_i, False)
             r = 2 * (s - origin)
             result = step_vehicle(m, src, col, has_friction, active_sets, V, b, s * dt, dt,
-                                  grid[r, g], grid[r + 1, g], grid[r + 2, g])
+                                  grid[r, g], grid[r + 1, g], grid[r + 2, g], work)
             if result != Status.OK:
                 status[b] = result
                 first[b] = s
@@ -639,7 +647,7 @@ def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
                     _backup(V, b, saved_f, saved_i, True)
                 break
             if decimation > 0 and (s + 1) % decimation == 0:
-                record_vehicle(m, V, b, (s + 1) // decimation, grid[r + 2, g], out)
+                record_vehicle(m, V, b, (s + 1) // decimation, grid[r + 2, g], out, work)
         else:
             first[b] = last
 
@@ -678,8 +686,9 @@ def record_batch(m: KernelModel, V: VehicleArrays, k: int, tau: np.ndarray,
                  out: Samples) -> None:
     """Sample k of every vehicle under torques tau (Bt, 4)."""
     multi = tau.shape[0] > 1
+    work = np.empty(RHS_WORK)
     for b in range(V.y.shape[0]):
-        record_vehicle(m, V, b, k, tau[b if multi else 0], out)
+        record_vehicle(m, V, b, k, tau[b if multi else 0], out, work)
 
 
 def samples(B: int, T: int) -> Samples:

@@ -424,11 +424,12 @@ def test_compiled_batch_equals_single_runs_and_closes_its_books(
     phases = np.array([[0.0, 0.1, 0.2, 0.3], [0.05, 0.0, 0.4, 0.1], [0.2, 0.2, 0.0, 0.0],
                        [0.0, 0.0, 0.0, 0.0]])
     qdot0 = np.array([[0.0, 0.0, 0.0], [0.1, -0.2, 0.3], [0.0, 0.3, 0.0], [0.0, 0.0, -0.5]])
-    kw = {"params": params, "t_end": 0.4, "decimation": 20,
-          "roller_spin": RollerSpinStart.HUB}
-    batch = _run(tau, phases=phases, qdot0=qdot0, **kw)
+    spin = RollerSpinStart.HUB
+    batch = _run(tau, 0.4, params=params, phases=phases, qdot0=qdot0, decimation=20,
+                 roller_spin=spin)
     for b in range(tau.shape[0]):
-        one = _run(tau[b], phases=phases[b], qdot0=qdot0[b], squeeze=True, **kw)
+        one = _run(tau[b], 0.4, params=params, phases=phases[b], qdot0=qdot0[b],
+                   decimation=20, roller_spin=spin, squeeze=True)
         for name in ("q", "nu", "phi", "phidot", "tau"):
             np.testing.assert_array_equal(getattr(batch.trajectory, name)[b],
                                           getattr(one.trajectory, name), err_msg=name)
