@@ -45,8 +45,9 @@ _FIRST_CALL = """
 import json, time
 t0 = time.perf_counter()
 from analytic import MODES, VehicleParams, simulate_finite_rollers
+t1 = time.perf_counter()
 simulate_finite_rollers(VehicleParams(), MODES["north"].torque({torque}), t_end={duration})
-print(json.dumps(time.perf_counter() - t0))
+print(json.dumps([time.perf_counter() - t0, t1 - t0]))
 """
 
 
@@ -73,22 +74,25 @@ def batch_factor(batch: int) -> float:
     return batch * DURATION / (time.perf_counter() - t0)
 
 
-def first_call(cache_dir: str) -> float:
-    """Import plus first 2 s run in a fresh process whose numba cache is ``cache_dir`` [s]."""
+def first_call(cache_dir: str) -> tuple[float, float]:
+    """Import plus first 2 s run in a fresh process whose numba cache is ``cache_dir``, and
+    the import alone (the package with numba, scipy and mujoco) [s]."""
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     code = _FIRST_CALL.format(torque=TORQUE, duration=DURATION)
     out = subprocess.run([sys.executable, "-c", code], env=env, check=True,
                          capture_output=True, text=True)
-    return float(json.loads(out.stdout.strip().splitlines()[-1]))
+    total, imports = json.loads(out.stdout.strip().splitlines()[-1])
+    return float(total), float(imports)
 
 
 def bench(batch: int, repeats: int) -> dict[str, float]:
     """The four measurements (module doc)."""
     with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
-        compile_s = first_call(cache)
-        cached_s = first_call(cache)
+        compile_s, compile_import = first_call(cache)
+        cached_s, cached_import = first_call(cache)
     return {"single": single_factor(repeats), "batch": batch_factor(batch),
-            "compile": compile_s, "cached": cached_s}
+            "compile": compile_s, "cached": cached_s, "compile_import": compile_import,
+            "cached_import": cached_import}
 
 
 def report(result: dict[str, float], batch: int) -> str:
@@ -100,8 +104,11 @@ def report(result: dict[str, float], batch: int) -> str:
              f"{'>= ' + format(GOALS['batch'], 'g'):>10s}",
              f"{'first call, compiling (s)':34s} {result['compile']:10.2f} "
              f"{'< ' + format(FIRST_CALL_GOALS['compile'], 'g'):>10s}",
+             f"{'  of which the import (s)':34s} {result['compile_import']:10.2f}",
              f"{'first call, cache warm (s)':34s} {result['cached']:10.2f} "
-             f"{'< ' + format(FIRST_CALL_GOALS['cached'], 'g'):>10s}"]
+             f"{'< ' + format(FIRST_CALL_GOALS['cached'], 'g'):>10s}",
+             f"{'  of which the import (s)':34s} {result['cached_import']:10.2f}",
+             f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)"]
     return "\n".join(lines)
 
 
