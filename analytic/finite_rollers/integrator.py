@@ -766,14 +766,6 @@ class Integrator:
                 self.torques.provide(np.unique(self._info[need]))
             vehicles = need
 
-    def step(self, t_start: float, dt: float, tau_grid: tuple[np.ndarray, ...]) -> None:
-        """Advance every vehicle from t_start to t_start + dt under the grid torques
-        (t_start, midpoint, end), each (B or 1, 4)."""
-        grid = np.ascontiguousarray(np.stack([np.asarray(t, dtype=float)
-                                              for t in tau_grid]))
-        step = round(t_start / dt)
-        self.advance(step, step + 1, dt, grid, 0, no_samples())
-
     def _raise(self, failed: np.ndarray, status: np.ndarray, first: np.ndarray,
                dt: float) -> None:
         b = int(failed[0])
