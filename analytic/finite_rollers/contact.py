@@ -21,8 +21,9 @@ phidot the wheel speed and chi the roller's spin relative to the hub::
 The first is the component along the axis' floor projection (the roller cannot move P
 that way), the second the one across it. The derivatives d/dpsi are written out (checked
 against finite differences in the tests); they give the rate terms of the constraint.
-All functions take psi of any shape broadcastable with the handedness s, and extend
-analytically past |psi| = pi/n (an integrator's trial step may look a little beyond).
+:func:`contact_scalars` is the compiled form the integrator calls per wheel;
+:func:`contact_terms` takes psi of any shape broadcastable with the handedness s. Both
+extend analytically past |psi| = pi/n (an integrator's trial step may look a little beyond).
 """
 
 from __future__ import annotations
@@ -36,6 +37,7 @@ import numpy.typing as npt
 from analytic.core.errors import ParameterError
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.core.rollers import roller_offset
+from analytic.finite_rollers.jit import compiled
 
 
 def check_roller_phases(params: VehicleParams, phases: npt.ArrayLike) -> np.ndarray:
@@ -86,9 +88,21 @@ def contact_terms(params: VehicleParams, psi: npt.ArrayLike,
     """
     p = np.asarray(psi, dtype=float)
     s = np.asarray(handedness, dtype=float)
-    R, g, e = params.r, params.gamma, roller_offset(params)
-    sg, cg = math.sin(g), math.cos(g)
-    sn, c = np.sin(p), np.cos(p)
+    p, s = np.broadcast_arrays(p, s)
+    g = params.gamma
+    table = contact_table(params.r, math.sin(g), math.cos(g), roller_offset(params),
+                          np.ascontiguousarray(s.ravel()), np.ascontiguousarray(p.ravel()))
+    x_c, lat, spin, a_z, d_x_c, d_lat, d_spin, d_a_z = (row.reshape(p.shape) for row in table)
+    return ContactTerms(x_c=x_c, lat=lat, spin=spin, a_z=a_z, d_x_c=d_x_c, d_lat=d_lat,
+                        d_spin=d_spin, d_a_z=d_a_z)
+
+
+@compiled
+def contact_scalars(R: float, sg: float, cg: float, e: float, s: float, psi: float
+                    ) -> tuple[float, float, float, float, float, float, float, float]:
+    """(x_c, lat, spin, a_z, d_x_c, d_lat, d_spin, d_a_z) of (C) at one psi
+    (:func:`analytic.finite_rollers.contact.contact_terms` has the equations)."""
+    sn, c = np.sin(psi), np.cos(psi)
     t = sn / c
     sigma = R * sn * sg + e * t * cg * cg / sg
     d_sigma = R * c * sg + e * cg * cg / (sg * c * c)
@@ -108,5 +122,16 @@ def contact_terms(params: VehicleParams, psi: npt.ArrayLike,
     d_spin = spin * (d_ap / ap + t - d_rho / rho)
     a_z = s * sg * sn
     d_a_z = s * sg * c
-    return ContactTerms(x_c=x_c, lat=lat, spin=spin, a_z=a_z, d_x_c=d_x_c, d_lat=d_lat,
-                        d_spin=d_spin, d_a_z=d_a_z)
+    return x_c, lat, spin, a_z, d_x_c, d_lat, d_spin, d_a_z
+
+
+@compiled
+def contact_table(R: float, sg: float, cg: float, e: float, s: np.ndarray, psi: np.ndarray
+                  ) -> np.ndarray:
+    """:func:`contact_scalars` of flat arrays s, psi (N,): shape (8, N)."""
+    out = np.empty((8, psi.size))
+    for j in range(psi.size):
+        terms = contact_scalars(R, sg, cg, e, s[j], psi[j])
+        for k in range(8):
+            out[k, j] = terms[k]
+    return out

@@ -2,9 +2,8 @@
 constants, state, roller set, contact kinematics, right-hand side and one RK4 step
 (derivation: ``docs/finite_rollers.md``).
 
-The hot path is compiled with numba (``@njit(cache=True)``: machine code cached in
-``__pycache__`` beside this file; where that is read-only numba falls back to its user
-cache directory, or compiles again each process). Every compiled function works on one
+The hot path is compiled with numba (:mod:`analytic.finite_rollers.jit`). Every compiled
+function works on one
 vehicle; the batch drivers loop over vehicles, so a vehicle's result does not depend on
 the batch it is in. The per-vehicle state is one vector y of :data:`STATE_SIZE` floats,
 laid out as the slices :data:`NU`, :data:`POSE`, :data:`PHI` and the index :data:`WORK`.
@@ -16,12 +15,13 @@ import dataclasses
 import math
 from typing import NamedTuple
 
-import numba
 import numpy as np
 
 from analytic.core.forcing import Forcing
 from analytic.core.params import NUM_WHEELS
 from analytic.core.rollers import roller_offset
+from analytic.finite_rollers.contact import contact_scalars
+from analytic.finite_rollers.jit import compiled
 from analytic.finite_rollers.model import FiniteRollerModel
 
 NU = slice(0, 3)
@@ -40,11 +40,6 @@ RHS_WORK = 59
 RK4_WORK = RHS_WORK + 5 * STATE_SIZE
 """Floats of scratch :func:`rk4_vehicle` uses: the right-hand side's, then four slopes and
 a stage state."""
-
-compiled = numba.njit(cache=True, error_model="numpy", nogil=True)
-"""The compilation of every kernel: cached on disk; floating-point errors follow numpy
-(a division by zero gives inf or nan instead of raising, as the numpy model did)."""
-
 
 class KernelModel(NamedTuple):
     """The constants of :class:`FiniteRollerModel` as the compiled functions take them.
@@ -138,46 +133,6 @@ def clip(x: float, lo: float, hi: float) -> float:
     if x > hi:
         return hi
     return x
-
-
-@compiled
-def contact_scalars(R: float, sg: float, cg: float, e: float, s: float, psi: float
-                    ) -> tuple[float, float, float, float, float, float, float, float]:
-    """(x_c, lat, spin, a_z, d_x_c, d_lat, d_spin, d_a_z) of (C) at one psi
-    (:func:`analytic.finite_rollers.contact.contact_terms` has the equations)."""
-    sn, c = np.sin(psi), np.cos(psi)
-    t = sn / c
-    sigma = R * sn * sg + e * t * cg * cg / sg
-    d_sigma = R * c * sg + e * cg * cg / (sg * c * c)
-    f1 = R * c - e
-    f2 = R * sn - e * t
-    rho = np.sqrt(f1 * f1 + cg * cg * f2 * f2)
-    d_rho = (-f1 * R * sn + cg * cg * f2 * (R * c - e / (c * c))) / rho
-    ap = np.sqrt(cg * cg + sg * sg * c * c)
-    d_ap = -sg * sg * c * sn / ap
-    q = rho * sn / ap
-    d_q = (d_rho * sn + rho * c) / ap - q * d_ap / ap
-    x_c = s * cg * (sg * q - sigma)
-    d_x_c = s * cg * (sg * d_q - d_sigma)
-    lat = s * cg / (sg * c)
-    d_lat = lat * t
-    spin = s * ap / (sg * c * rho)
-    d_spin = spin * (d_ap / ap + t - d_rho / rho)
-    a_z = s * sg * sn
-    d_a_z = s * sg * c
-    return x_c, lat, spin, a_z, d_x_c, d_lat, d_spin, d_a_z
-
-
-@compiled
-def contact_table(R: float, sg: float, cg: float, e: float, s: np.ndarray, psi: np.ndarray
-                  ) -> np.ndarray:
-    """:func:`contact_scalars` of flat arrays s, psi (N,): shape (8, N)."""
-    out = np.empty((8, psi.size))
-    for j in range(psi.size):
-        terms = contact_scalars(R, sg, cg, e, s[j], psi[j])
-        for k in range(8):
-            out[k, j] = terms[k]
-    return out
 
 
 @compiled

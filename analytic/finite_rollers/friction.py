@@ -10,7 +10,8 @@ import numpy as np
 
 from analytic.core.friction import _ACCEPT, _SINGULAR, _SUBSETS
 from analytic.core.params import NUM_WHEELS
-from analytic.finite_rollers.dynamics import compiled, copy_into, nanmax, nanmin, solve3
+from analytic.finite_rollers.dynamics import copy_into, nanmax, nanmin, solve3
+from analytic.finite_rollers.jit import compiled
 
 
 def _active_sets() -> np.ndarray:

@@ -24,7 +24,6 @@ from analytic.finite_rollers.dynamics import (
     TorqueSource,
     carrier_energy_of,
     clip,
-    compiled,
     copy_into,
     nanmax,
     refresh_vehicle,
@@ -36,6 +35,7 @@ from analytic.finite_rollers.dynamics import (
     torque_at,
 )
 from analytic.finite_rollers.friction import ACTIVE_SETS, FRICTION_OK, friction_vehicle
+from analytic.finite_rollers.jit import compiled
 from analytic.finite_rollers.model import FiniteRollerModel
 
 EVENT_TOLERANCE = 1e-9
