@@ -403,11 +403,9 @@ def test_batch_equals_loop() -> None:
     batch = _run(tau, t_end=0.3, phases=phases, decimation=15)
     for b in range(3):
         one = _run(tau[b], t_end=0.3, phases=phases[b], decimation=15, squeeze=True)
-        # Every operation is elementwise in the vehicle, but a batched matmul may sum in a
-        # different order than a single one: equal to a few ulps.
-        np.testing.assert_allclose(batch.trajectory.q[b], one.trajectory.q, rtol=0, atol=1e-13)
-        np.testing.assert_allclose(batch.trajectory.nu[b], one.trajectory.nu, rtol=1e-12,
-                                   atol=1e-13)
+        # The compiled step advances each vehicle alone: equal bit for bit in one process.
+        np.testing.assert_array_equal(batch.trajectory.q[b], one.trajectory.q)
+        np.testing.assert_array_equal(batch.trajectory.nu[b], one.trajectory.nu)
         np.testing.assert_array_equal(batch.handovers[b], one.handovers)
 
 
