@@ -77,8 +77,11 @@ MAX_SPEED = 1e6
 
 
 
-STEP_WORK = RK4_WORK + 4 * NUM_WHEELS
-"""Floats of scratch one grid step uses: RK4's, then three torques and four wheel speeds."""
+SUB_STEP_WORK = RK4_WORK + 4 * NUM_WHEELS
+"""Floats of scratch one RK4 sub-step with its checks uses: RK4's, then three torques and
+four wheel speeds."""
+STEP_WORK = SUB_STEP_WORK + 3 * STATE_SIZE + 2 * NUM_WHEELS
+"""Floats of scratch one grid step uses: a sub-step's, then :func:`step_views`."""
 
 
 class Status(enum.IntEnum):
@@ -200,7 +203,7 @@ def _accurate(m: KernelModel, V: VehicleArrays, b: int, st: np.ndarray, end: np.
     :data:`STEP_ENERGY_TOLERANCE` (False where not finite). Between events the free
     rollers' energy is constant, so the balance is the motor work minus the change of the
     carrier's energy."""
-    scratch = work[RK4_WORK + 3 * NUM_WHEELS:STEP_WORK]
+    scratch = work[RK4_WORK + 3 * NUM_WHEELS:SUB_STEP_WORK]
     e0 = _phidot(m, V, b, st, scratch, work)
     e1 = _phidot(m, V, b, end, scratch, work)
     work = end[WORK] - st[WORK]
@@ -519,19 +522,29 @@ def _boundary(m: KernelModel, V: VehicleArrays, b: int, back: np.ndarray,
 
 
 @compiled
+def step_views(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                          np.ndarray]:
+    """The grid step's own scratch past :data:`SUB_STEP_WORK`: the start, trial and cut
+    states (STATE_SIZE,) and the wheel angles psi at the start and trial end (4,)."""
+    a = SUB_STEP_WORK
+    z = STATE_SIZE
+    return (work[a:a + z], work[a + z:a + 2 * z], work[a + 2 * z:a + 3 * z],
+            work[a + 3 * z:a + 3 * z + NUM_WHEELS],
+            work[a + 3 * z + NUM_WHEELS:a + 3 * z + 2 * NUM_WHEELS])
+
+
+@compiled
 def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool,
                  active_sets: np.ndarray, V: VehicleArrays, b: int, t_start: float,
                  dt: float, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray,
-                 work: np.ndarray) -> int:
+                 work: np.ndarray, flags: np.ndarray) -> int:
     """Advance vehicle b from t_start to t_start + dt (the first trial under the grid
-    torques tau0, tau_mid, tau1 (4,) each; ``work`` scratch of :data:`STEP_WORK` floats);
-    returns a :class:`Status`."""
+    torques tau0, tau_mid, tau1 (4,) each; ``work`` scratch of :data:`STEP_WORK` floats,
+    ``flags`` of (2, 4) booleans); returns a :class:`Status`."""
     half = m.half
     remaining, now = dt, t_start
-    st, trial, new = np.empty(STATE_SIZE), np.empty(STATE_SIZE), np.empty(STATE_SIZE)
-    psi0, psi1 = np.empty(NUM_WHEELS), np.empty(NUM_WHEELS)
-    crossed = np.empty(NUM_WHEELS, dtype=np.bool_)
-    turned = np.empty(NUM_WHEELS, dtype=np.bool_)
+    st, trial, new, psi0, psi1 = step_views(work)
+    crossed, turned = flags[0], flags[1]
     for step in range(MAX_EVENTS_PER_STEP):
         copy_into(st, V.y[b])
         h = remaining
@@ -630,6 +643,7 @@ def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
     saved_f = np.empty(STATE_SIZE + 3 * NUM_WHEELS + NUM_WHEELS * n + 3)
     saved_i = np.empty(2 * NUM_WHEELS + 1, dtype=np.int64)
     work = np.empty(STEP_WORK)
+    flags = np.empty((2, NUM_WHEELS), dtype=np.bool_)
     for b in vehicles:
         col = b if multi else 0
         g = b if grid_multi else 0
@@ -639,7 +653,8 @@ def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
                 _backup(V, b, saved_f, saved_i, False)
             r = 2 * (s - origin)
             result = step_vehicle(m, src, col, has_friction, active_sets, V, b, s * dt, dt,
-                                  grid[r, g], grid[r + 1, g], grid[r + 2, g], work)
+                                  grid[r, g], grid[r + 1, g], grid[r + 2, g], work,
+                                  flags)
             if result != Status.OK:
                 status[b] = result
                 first[b] = s
