@@ -77,6 +77,11 @@ MAX_SPEED = 1e6
 
 
 
+CALL_WORK = 8192
+"""Vehicle-steps per call of the compiled loop: compiled code does not see signals, so a
+run returns to Python this often and Ctrl-C or SIGTERM is handled within about 0.1 s (a
+vehicle-step costs ~10 us); the call itself costs ~0.1 ms."""
+
 SUB_STEP_WORK = RK4_WORK + 4 * NUM_WHEELS
 """Floats of scratch one RK4 sub-step with its checks uses: RK4's, then three torques and
 four wheel speeds."""
@@ -765,21 +770,24 @@ class Integrator:
         B = self.state.y.shape[0]
         V = self.arrays
         m = self.rollers.kernel
-        first = np.full(B, first_step, dtype=np.int64)
         status = np.zeros(B, dtype=np.int64)
-        vehicles = np.arange(B, dtype=np.int64)
-        while vehicles.size:
-            advance_batch(m, self.torques.source, self.has_friction, ACTIVE_SETS, V,
-                          vehicles, first, first_step, last_step, dt, grid, decimation, out,
-                          status)
-            need = vehicles[status[vehicles] == Status.NEED_TORQUE]
-            failed = vehicles[(status[vehicles] != Status.OK)
-                              & (status[vehicles] != Status.NEED_TORQUE)]
-            if failed.size:
-                self._raise(failed, status, first, dt)
-            if need.size:
-                self.torques.provide(np.unique(self._info[need]))
-            vehicles = need
+        chunk = max(1, CALL_WORK // max(B, 1))
+        for start in range(first_step, last_step, chunk):
+            stop = min(start + chunk, last_step)
+            first = np.full(B, start, dtype=np.int64)
+            vehicles = np.arange(B, dtype=np.int64)
+            while vehicles.size:
+                advance_batch(m, self.torques.source, self.has_friction, ACTIVE_SETS, V,
+                              vehicles, first, first_step, stop, dt, grid, decimation, out,
+                              status)
+                need = vehicles[status[vehicles] == Status.NEED_TORQUE]
+                failed = vehicles[(status[vehicles] != Status.OK)
+                                  & (status[vehicles] != Status.NEED_TORQUE)]
+                if failed.size:
+                    self._raise(failed, status, first, dt)
+                if need.size:
+                    self.torques.provide(np.unique(self._info[need]))
+                vehicles = need
 
     def _raise(self, failed: np.ndarray, status: np.ndarray, first: np.ndarray,
                dt: float) -> None:
