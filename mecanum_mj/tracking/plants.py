@@ -50,10 +50,9 @@ whole number of steps."""
 PLANT_NAMES = (CONTACT, FINITE_ROLLERS, *FORMS)
 """Plants by name: the contact model, the rigid finite-roller model and every reduced
 form."""
-DEFAULT_PLANTS = (CONTACT, *FORMS)
-"""The plants a tracking run drives unless told: the contact model and every reduced form
-(``finite_rollers`` on request: it costs about as much as the contact model's reference
-preset per simulated second)."""
+DEFAULT_PLANTS = PLANT_NAMES
+"""The plants a tracking run drives unless told: all of them (the compiled finite-roller model
+costs far less per simulated second than the contact model)."""
 
 
 class ContactPlant:
