@@ -7,10 +7,13 @@ model's default 4 ms step with exact hand-over events):
 - batch: ``--batch`` vehicles in one call (the modes in turn), in aggregate;
 - first call, compile included: a fresh process with an empty numba cache
   (``NUMBA_CACHE_DIR`` a new temporary directory), import and first run timed;
-- first call, cache warm: a second fresh process on that same cache.
+- first call, cache warm: a second fresh process on that same cache;
+- tour: the finite-roller part of the main job, the seed's 25 s tour with its friction
+  (warm), in seconds.
 
 A real-time factor is simulated seconds (times vehicles) per wall-clock second. The goals
-are single >= 30, batch of 100 >= 300, first call < 10 s compiling and < 1 s cached; they
+are single >= 30, batch of 100 >= 300, first call < 10 s compiling and < 1 s cached, the
+tour < 1 s; they
 are printed beside the measurements, not asserted (wall-clock time depends on the machine
 and its load).
 
@@ -31,6 +34,7 @@ import numpy as np
 
 from analytic import MODE_NAMES, MODES, ParameterError, VehicleParams, simulate_finite_rollers
 from mecanum_mj.lifecycle import run_command
+from mecanum_mj.scenarios import tour
 
 DURATION = 2.0
 """Simulated time of every run [s]."""
@@ -40,6 +44,8 @@ GOALS = {"single": 30.0, "batch": 300.0}
 """Wanted real-time factors."""
 FIRST_CALL_GOALS = {"compile": 10.0, "cached": 1.0}
 """Wanted first-call times, import included [s]."""
+TOUR_GOAL = 1.0
+"""Wanted time of the tour's finite-roller run [s]."""
 
 _FIRST_CALL = """
 import json, time
@@ -74,6 +80,19 @@ def batch_factor(batch: int) -> float:
     return batch * DURATION / (time.perf_counter() - t0)
 
 
+def tour_seconds(repeats: int) -> float:
+    """Wall time of the 25 s tour on the finite-roller model, warm (best of ``repeats``) [s]."""
+    sc = tour()
+    params = sc.vehicle(VehicleParams())  # with the tour's wheel friction
+    simulate_finite_rollers(params, sc.torque, t_end=0.1)
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        simulate_finite_rollers(params, sc.torque, t_end=sc.duration)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
 def first_call(cache_dir: str) -> tuple[float, float]:
     """Import plus first 2 s run in a fresh process whose numba cache is ``cache_dir``, and
     the import alone (the package with numba, scipy and mujoco) [s]."""
@@ -86,11 +105,12 @@ def first_call(cache_dir: str) -> tuple[float, float]:
 
 
 def bench(batch: int, repeats: int) -> dict[str, float]:
-    """The four measurements (module doc)."""
+    """The measurements (module doc)."""
     with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
         compile_s, compile_import = first_call(cache)
         cached_s, cached_import = first_call(cache)
     return {"single": single_factor(repeats), "batch": batch_factor(batch),
+            "tour": tour_seconds(repeats),
             "compile": compile_s, "cached": cached_s, "compile_import": compile_import,
             "cached_import": cached_import}
 
@@ -108,6 +128,8 @@ def report(result: dict[str, float], batch: int) -> str:
              f"{'first call, cache warm (s)':34s} {result['cached']:10.2f} "
              f"{'< ' + format(FIRST_CALL_GOALS['cached'], 'g'):>10s}",
              f"{'  of which the import (s)':34s} {result['cached_import']:10.2f}",
+             f"{'25 s tour, warm (s)':34s} {result['tour']:10.2f} "
+             f"{'< ' + format(TOUR_GOAL, 'g'):>10s}",
              f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)"]
     return "\n".join(lines)
 
