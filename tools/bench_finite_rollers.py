@@ -117,29 +117,29 @@ def bench(batch: int, repeats: int) -> dict[str, float]:
 
 def report(result: dict[str, float], batch: int) -> str:
     """The measurements and goals as a table."""
-    lines = [f"{'measurement':34s} {'value':>10s} {'goal':>10s}",
-             f"{'single 2 s run, warm (x real time)':34s} {result['single']:10.1f} "
+    lines = [f"{'measurement':38s} {'value':>10s} {'goal':>10s}",
+             f"{'single 2 s run, warm (x real time)':38s} {result['single']:10.1f} "
              f"{'>= ' + format(GOALS['single'], 'g'):>10s}",
-             f"{f'batch of {batch}, aggregate (x real time)':34s} {result['batch']:10.1f} "
+             f"{f'batch of {batch}, aggregate (x real time)':38s} {result['batch']:10.1f} "
              f"{'>= ' + format(GOALS['batch'], 'g'):>10s}",
-             f"{'first call, compiling (s)':34s} {result['compile']:10.2f} "
+             f"{'first call, compiling (s)':38s} {result['compile']:10.2f} "
              f"{'< ' + format(FIRST_CALL_GOALS['compile'], 'g'):>10s}",
-             f"{'  of which the import (s)':34s} {result['compile_import']:10.2f}",
-             f"{'first call, cache warm (s)':34s} {result['cached']:10.2f} "
+             f"{'  of which the import (s)':38s} {result['compile_import']:10.2f}",
+             f"{'first call, cache warm (s)':38s} {result['cached']:10.2f} "
              f"{'< ' + format(FIRST_CALL_GOALS['cached'], 'g'):>10s}",
-             f"{'  of which the import (s)':34s} {result['cached_import']:10.2f}",
-             f"{'25 s tour, warm (s)':34s} {result['tour']:10.2f} "
+             f"{'  of which the import (s)':38s} {result['cached_import']:10.2f}",
+             f"{'25 s tour, warm (s)':38s} {result['tour']:10.2f} "
              f"{'< ' + format(TOUR_GOAL, 'g'):>10s}",
              f"(load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs)"]
     return "\n".join(lines)
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--batch", type=int, default=100, help="vehicles of the batch run")
     ap.add_argument("--repeats", type=int, default=5, help="repeats of the single run")
-    args = ap.parse_args()
+    args = ap.parse_args(argv)
 
     def command() -> int:
         for name, value in (("batch", args.batch), ("repeats", args.repeats)):
