@@ -19,10 +19,9 @@ import numpy as np
 
 from analytic.core.forcing import Forcing
 from analytic.core.params import NUM_WHEELS
-from analytic.core.rollers import roller_offset
 from analytic.finite_rollers.contact import contact_scalars
 from analytic.finite_rollers.jit import compiled
-from analytic.finite_rollers.model import FiniteRollerModel
+from analytic.finite_rollers.model import FiniteRollerModel, KernelModel
 
 NU = slice(0, 3)
 """Body twist (u, v, w) in {R} [m/s, m/s, rad/s] within a state vector y."""
@@ -40,63 +39,6 @@ RHS_WORK = 59
 RK4_WORK = RHS_WORK + 5 * STATE_SIZE
 """Floats of scratch :func:`rk4_vehicle` uses: the right-hand side's, then four slopes and
 a stage state."""
-
-class KernelModel(NamedTuple):
-    """The constants of :class:`FiniteRollerModel` as the compiled functions take them.
-
-    Attributes:
-      handedness: s_i, (4,).
-      axle: eps_i, (4,).
-      positions: Wheel centres (x_i, y_i) in {R}, (4, 2) [m].
-      M_c: Carrier generalized mass, (3, 3).
-      M_chassis: The chassis alone, (3, 3).
-      I_s: Carrier spin inertia of one wheel [kg m^2].
-      A: One roller's own-axis inertia [kg m^2].
-      half: pi / n [rad].
-      pitch: 2 pi / n [rad].
-      reach: Largest |psi| of a trial step [rad].
-      friction: Axle friction torques r f_i, (4,) [N m].
-      R: Wheel radius r [m].
-      sin_g, cos_g: sin and cos of the roller angle gamma.
-      e: Roller offset e of the exact profile [m].
-      delta_cos, delta_sin: cos and sin of k 2 pi / n, k = 0..n-1, (n,).
-    """
-
-    handedness: np.ndarray
-    axle: np.ndarray
-    positions: np.ndarray
-    M_c: np.ndarray
-    M_chassis: np.ndarray
-    I_s: float
-    A: float
-    half: float
-    pitch: float
-    reach: float
-    friction: np.ndarray
-    R: float
-    sin_g: float
-    cos_g: float
-    e: float
-    delta_cos: np.ndarray
-    delta_sin: np.ndarray
-
-
-def kernel_model(model: FiniteRollerModel) -> KernelModel:
-    """The :class:`KernelModel` of a model (contiguous float64 arrays)."""
-    p = model.params
-    k = np.arange(p.n_rollers)
-    return KernelModel(
-        handedness=np.array(model.handedness, dtype=float),
-        axle=np.array(model.axle, dtype=float),
-        positions=np.array(model.positions, dtype=float),
-        M_c=np.array(model.M_c, dtype=float),
-        M_chassis=np.array(model.M_chassis, dtype=float), I_s=float(model.I_s),
-        A=float(model.A), half=float(model.half), pitch=float(model.pitch),
-        reach=float(model.reach),
-        friction=np.array(model.friction, dtype=float), R=float(p.r),
-        sin_g=math.sin(p.gamma), cos_g=math.cos(p.gamma), e=float(roller_offset(p)),
-        delta_cos=np.cos(model.pitch * k), delta_sin=np.sin(model.pitch * k))
-
 
 # ------------------------------------------------------------------ contact and kinematics
 
@@ -391,11 +333,11 @@ class Rollers:
         n = model.params.n_rollers
         B = phases.shape[0]
         angle0 = phi0 + phases  # wheel angle of roller 0 from the bottom
-        k = np.mod(np.round(-angle0 / model.pitch), n).astype(np.int64)
-        offset = phases + model.pitch * k
+        k = np.mod(np.round(-angle0 / model.kernel.pitch), n).astype(np.int64)
+        offset = phases + model.kernel.pitch * k
         psi = phi0 + offset
         wrap = np.round(psi / (2.0 * math.pi))
-        self.kernel = kernel_model(model)
+        self.kernel = model.kernel
         # C order whatever the inputs' layout: one compiled signature.
         self.offset = np.ascontiguousarray(offset - 2.0 * math.pi * wrap)  # |psi| <= pi/n
         self.contact = np.ascontiguousarray(k)  # (B, 4)
@@ -539,7 +481,7 @@ def kinematics(model: FiniteRollerModel | KernelModel, psi: np.ndarray, nu: np.n
                rates: bool = False) -> tuple[Kinematics, tuple[np.ndarray, ...]]:
     """The rows of (C) at psi (K, 4) and the speeds for nu (K, 3); with ``rates`` also
     (J' nu, K' nu, cos psi, sin psi) (each (K, 4)) of the right-hand side."""
-    m = model if isinstance(model, KernelModel) else kernel_model(model)
+    m = model if isinstance(model, KernelModel) else model.kernel
     psi = np.ascontiguousarray(psi, dtype=float)
     nu = np.ascontiguousarray(nu, dtype=float)
     K = psi.shape[0]

@@ -17,7 +17,6 @@ from analytic.finite_rollers.dynamics import (
     RK4_WORK,
     STATE_SIZE,
     WORK,
-    KernelModel,
     Rollers,
     State,
     Torques,
@@ -36,7 +35,7 @@ from analytic.finite_rollers.dynamics import (
 )
 from analytic.finite_rollers.friction import ACTIVE_SETS, FRICTION_OK, friction_vehicle
 from analytic.finite_rollers.jit import compiled
-from analytic.finite_rollers.model import FiniteRollerModel
+from analytic.finite_rollers.model import FiniteRollerModel, KernelModel
 
 EVENT_TOLERANCE = 1e-9
 """How closely a hand-over is located in wheel angle [rad]: the contact geometry then errs by
@@ -65,7 +64,7 @@ ENERGY_FLOOR = 1e-9
 """Energy [J] added to the scale of :data:`STEP_ENERGY_TOLERANCE`, for a vehicle at rest."""
 
 TRIAL_HALVINGS = 40
-"""Cap on bisections of a trial step that looks past :attr:`FiniteRollerModel.reach`."""
+"""Cap on bisections of a trial step that looks past :attr:`KernelModel.reach`."""
 
 NEWTON_ITERATIONS = 60
 """Cap on Newton iterations per event (3 to 4 reach the tolerance; bisections, where a
@@ -747,7 +746,7 @@ class Integrator:
         self.friction = np.zeros(B)
         self.impact = np.zeros(B)
         self.boundary_events = np.zeros(B, dtype=np.int64)
-        self.has_friction = bool(np.any(model.friction > 0))
+        self.has_friction = bool(np.any(model.kernel.friction > 0))
         self._info = np.zeros(B)
 
     @property
@@ -803,7 +802,7 @@ class Integrator:
         if code == Status.NO_TRIAL:
             raise SimulationError(
                 f"finite-roller model: no trial step keeps the wheel angles within "
-                f"{self.model.reach:.6g} rad of a roller middle (vehicles {same});"
+                f"{self.model.kernel.reach:.6g} rad of a roller middle (vehicles {same});"
                 f" the state diverged")
         if code == Status.UNORDERED:
             raise SimulationError("could not order the roller hand-overs of one step "

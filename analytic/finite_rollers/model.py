@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import enum
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -44,12 +45,11 @@ class RollerSpinStart(enum.Enum):
     HUB = "hub"
 
 
-@dataclasses.dataclass(frozen=True, eq=False)
-class FiniteRollerModel:
-    """The constants of (E) for one vehicle.
+class KernelModel(NamedTuple):
+    """The constants of (E) for one vehicle, as the compiled functions take them (contiguous
+    float64 arrays and floats).
 
     Attributes:
-      params: The vehicle.
       handedness: s_i, (4,).
       axle: eps_i, (4,).
       positions: Wheel centres (x_i, y_i) in {R}, (4, 2) [m].
@@ -62,9 +62,12 @@ class FiniteRollerModel:
       reach: Largest |psi| at which a trial step may evaluate the contact geometry [rad]
         (:data:`TRIAL_REACH`).
       friction: Axle friction torques r f_i, (4,) [N m].
+      R: Wheel radius r [m].
+      sin_g, cos_g: sin and cos of the roller angle gamma.
+      e: Roller offset e of the exact profile [m].
+      delta_cos, delta_sin: cos and sin of k 2 pi / n, k = 0..n-1, (n,).
     """
 
-    params: VehicleParams
     handedness: np.ndarray
     axle: np.ndarray
     positions: np.ndarray
@@ -76,10 +79,29 @@ class FiniteRollerModel:
     pitch: float
     reach: float
     friction: np.ndarray
+    R: float
+    sin_g: float
+    cos_g: float
+    e: float
+    delta_cos: np.ndarray
+    delta_sin: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class FiniteRollerModel:
+    """One vehicle of the finite-roller model.
+
+    Attributes:
+      params: The vehicle.
+      kernel: The constants of (E) (:class:`KernelModel`).
+    """
+
+    params: VehicleParams
+    kernel: KernelModel
 
 
 def trial_reach(params: VehicleParams) -> float:
-    """:attr:`FiniteRollerModel.reach` of a vehicle whose profile is a real roller [rad]."""
+    """:attr:`KernelModel.reach` of a vehicle whose profile is a real roller [rad]."""
     half = roller_half_angle(params)
     closing = math.acos(roller_offset(params) / params.r)
     return half + TRIAL_REACH * (closing - half)
@@ -104,9 +126,15 @@ def finite_roller_model(params: VehicleParams) -> FiniteRollerModel:
     mb = params.m_b
     M_chassis = np.array([[mb, 0.0, -mb * dy], [0.0, mb, mb * dx],
                           [-mb * dy, mb * dx, params.I_b + mb * (dx * dx + dy * dy)]])
-    return FiniteRollerModel(
-        params=params, handedness=params.handedness, axle=np.array(AXLE_SIGN),
-        positions=np.array(params.wheel_positions), M_c=M_c, M_chassis=M_chassis, I_s=I_s,
-        A=A, half=roller_half_angle(params), pitch=2.0 * math.pi / n,
-        reach=trial_reach(params),
-        friction=params.r * np.asarray(params.f, dtype=float))
+    pitch = 2.0 * math.pi / n
+    k = np.arange(n)
+    kernel = KernelModel(
+        handedness=np.array(params.handedness, dtype=float),
+        axle=np.array(AXLE_SIGN, dtype=float),
+        positions=np.array(params.wheel_positions, dtype=float), M_c=M_c,
+        M_chassis=M_chassis, I_s=float(I_s), A=float(A), half=float(roller_half_angle(params)),
+        pitch=pitch, reach=float(trial_reach(params)),
+        friction=params.r * np.asarray(params.f, dtype=float), R=float(params.r),
+        sin_g=math.sin(g), cos_g=math.cos(g), e=float(roller_offset(params)),
+        delta_cos=np.cos(pitch * k), delta_sin=np.sin(pitch * k))
+    return FiniteRollerModel(params=params, kernel=kernel)

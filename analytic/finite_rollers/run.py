@@ -204,12 +204,12 @@ def start_integrator(model: FiniteRollerModel, q0: np.ndarray, qdot0: np.ndarray
         kin, _ = kinematics(model, psi0, nu0)
         rel = np.mod(np.arange(rollers.n)[None, None, :] - rollers.contact[:, :, None],
                      rollers.n)
-        psi_k = psi0[:, :, None] + model.pitch * rel  # as the free sums of Rollers count
+        psi_k = psi0[:, :, None] + model.kernel.pitch * rel  # as the free sums of Rollers count
         g = model.params.gamma
         rollers.spin[:] = (math.cos(g) * kin.phidot[:, :, None]
-                           + model.handedness[None, :, None] * math.sin(g) * np.sin(psi_k)
+                           + model.kernel.handedness[None, :, None] * math.sin(g) * np.sin(psi_k)
                            * nu0[:, 2, None, None])
-    rollers.refresh(np.arange(B), model.A)
+    rollers.refresh(np.arange(B), model.kernel.A)
     state = State(nu0.copy(), q0.copy(), phi0.copy(), np.zeros(B))
     return Integrator(model, Torques(forcing, B), rollers, state)
 

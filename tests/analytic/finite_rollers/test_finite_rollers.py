@@ -199,7 +199,7 @@ def test_equations_match_a_full_lagrangian_reference() -> None:
     # moves nudot by 0.016.
     rollers.spin[:] = rng.normal(scale=3000.0, size=(1, 4, n))
     kin, _ = kinematics(model, phi[None] + rollers.offset, nu[None])
-    rollers.refresh(np.arange(1), model.A)
+    rollers.refresh(np.arange(1), model.kernel.A)
     st = State(nu[None].copy(), np.array([[0.0, 0.0, th]]), phi[None].copy(), np.zeros(1))
     ours = rhs(model, rollers, np.arange(1), st, tau[None]).nu[0]
     c, s = math.cos(th), math.sin(th)
@@ -268,7 +268,7 @@ def test_handover_impulse_obeys_carnot() -> None:
     rollers.offset[:] = phases  # psi = phi + phases: wheel 1 at +pi/n
     rng = np.random.default_rng(3)
     rollers.spin[:] = rng.normal(scale=200.0, size=(1, 4, P.n_rollers))
-    rollers.refresh(np.arange(1), model.A)
+    rollers.refresh(np.arange(1), model.kernel.A)
     nu = np.array([[0.6, -0.4, 1.5]])
     state = State(nu.copy(), np.zeros((1, 3)), phi.copy(), np.zeros(1))
     integ = Integrator(model, Torques(Forcing(None), 1), rollers, state)
@@ -281,8 +281,8 @@ def test_handover_impulse_obeys_carnot() -> None:
     omega_minus[0] = arriving
     jump = np.concatenate([nu[0] - state.nu[0], before.phidot[0] - after.phidot[0],
                            omega_minus - after.omega_c[0]])
-    metric = np.concatenate([np.zeros(3), np.full(4, model.I_s), np.full(4, model.A)])
-    carnot = 0.5 * (jump[:3] @ model.M_c @ jump[:3] + np.sum(metric[3:] * jump[3:] ** 2))
+    metric = np.concatenate([np.zeros(3), np.full(4, model.kernel.I_s), np.full(4, model.kernel.A)])
+    carnot = 0.5 * (jump[:3] @ model.kernel.M_c @ jump[:3] + np.sum(metric[3:] * jump[3:] ** 2))
     assert carnot > 0
     # Both are differences of energies of ~2 J: rounding ~1e-15 relative to that.
     assert integ.impact[0] == pytest.approx(carnot, rel=1e-9, abs=1e-13)
@@ -563,7 +563,7 @@ def _boundary_case() -> tuple[Integrator, np.ndarray]:
     rollers.offset[:] = phases
     rng = np.random.default_rng(5)
     rollers.spin[:] = rng.normal(scale=50.0, size=(1, 4, P.n_rollers))
-    rollers.refresh(np.arange(1), model.A)
+    rollers.refresh(np.arange(1), model.kernel.A)
     # u, w given; v such that wheel 1 turns outward at 0.2 rad/s on its old roller.
     u, w = -0.7, -1.08
     J = contact_constraint_rows(P, np.array([[H, 0.0, 0.0, 0.0]]))[0, 0]
@@ -614,12 +614,12 @@ def test_boundary_impulse_is_the_projection_onto_both_contacts() -> None:
         side = -1.0 if other == new_roller else 1.0
         omega_d[0, other] = kinematics(model, np.array([[side * H, *psi[1:]]]),
                                            direction[None])[0].omega_c[0, 0]
-        inner = (direction @ model.M_c @ jump_nu + model.I_s * J_d @ jump_phi
-                 + model.A * np.sum(omega_d * jump_spin))
+        inner = (direction @ model.kernel.M_c @ jump_nu + model.kernel.I_s * J_d @ jump_phi
+                 + model.kernel.A * np.sum(omega_d * jump_spin))
         # Rounding of sums of terms ~1e-3 (momenta of ~1 kg m/s times ~1e-3 directions).
         assert abs(inner) < 1e-12
-    carnot = 0.5 * (jump_nu @ model.M_c @ jump_nu + model.I_s * jump_phi @ jump_phi
-                    + model.A * np.sum(jump_spin ** 2))
+    carnot = 0.5 * (jump_nu @ model.kernel.M_c @ jump_nu + model.kernel.I_s * jump_phi @ jump_phi
+                    + model.kernel.A * np.sum(jump_spin ** 2))
     # Differences of energies of ~2 J: rounding ~1e-15 relative to that.
     assert integ.impact[0] == pytest.approx(carnot, rel=1e-9, abs=1e-13)
 
