@@ -12,7 +12,7 @@ The layers, each a package or module of one concept, data flowing one way:
   (:mod:`mecanum_mj.comparison`);
 - the outputs: run folders (:mod:`mecanum_mj.outputs`), plots, MCAP logs, rendering;
 - closed-loop tracking of desired paths by controllers designed on a reduced form, on the
-  contact model and the reduced forms (:mod:`mecanum_mj.tracking`);
+  contact model, the finite-roller model and the reduced forms (:mod:`mecanum_mj.tracking`);
 - batch sweeps over all of it (:mod:`mecanum_mj.sweep`) and the command line.
 
 This namespace holds what a user needs to run and compare the models; the vehicle, torque

@@ -1,6 +1,6 @@
 """The project's look, defined once: scene lights, floor, sky and the colour of each model.
 
-Used by the model builder (:func:`mecanum_mj.model.add_scene`), the generated
+Used by the model builder (:func:`mecanum_mj.model.spec.add_scene`), the generated
 ``models/scene.xml`` (``tools/build_models.py``), the renderer's styling
 (:mod:`mecanum_mj.render.scene`), the plots and the MCAP scene. Plain data only: this module
 imports nothing that builds MuJoCo models.

@@ -1,6 +1,6 @@
 """Benchmark the compiled finite-roller model: real-time factors side by side.
 
-Four numbers for 2 s runs of the default vehicle at 0.5 N m (Table 2 modes, RK4 at the
+Measurements of 2 s runs of the default vehicle at 0.5 N m (Table 2 modes, RK4 at the
 model's default 4 ms step with exact hand-over events):
 
 - single: one vehicle, warm (compiled code loaded), best of ``--repeats``;
@@ -41,7 +41,7 @@ DURATION = 2.0
 TORQUE = 0.5
 """Torque magnitude per driven wheel [N m]."""
 GOALS = {"single": 30.0, "batch": 300.0}
-"""Wanted real-time factors."""
+"""Wanted real-time factors (the batch's for a batch of 100)."""
 FIRST_CALL_GOALS = {"compile": 10.0, "cached": 1.0}
 """Wanted first-call times, import included [s]."""
 TOUR_GOAL = 1.0
@@ -121,7 +121,7 @@ def report(result: dict[str, float], batch: int) -> str:
              f"{'single 2 s run, warm (x real time)':38s} {result['single']:10.1f} "
              f"{'>= ' + format(GOALS['single'], 'g'):>10s}",
              f"{f'batch of {batch}, aggregate (x real time)':38s} {result['batch']:10.1f} "
-             f"{'>= ' + format(GOALS['batch'], 'g'):>10s}",
+             f"{('>= ' + format(GOALS['batch'], 'g')) if batch == 100 else '':>10s}",
              f"{'first call, compiling (s)':38s} {result['compile']:10.2f} "
              f"{'< ' + format(FIRST_CALL_GOALS['compile'], 'g'):>10s}",
              f"{'  of which the import (s)':38s} {result['compile_import']:10.2f}",

@@ -1,4 +1,5 @@
-"""Roller layouts measured in both models: the seed's observation and its consequence.
+"""Roller layouts measured in the contact and reduced models: the seed's observation and its
+consequence.
 
 For the ``diamond`` layout (the seed's) and the ``x`` layout (Lin & Shih's printed gamma
 signs), from rest at constant torque per driven wheel:

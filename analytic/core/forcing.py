@@ -1,4 +1,5 @@
-"""Wheel-torque inputs of :func:`analytic.simulate`, tabulated at the integrator's times.
+"""Wheel-torque inputs of the integrators (:func:`analytic.simulate`, the finite-roller
+model), tabulated at the integrator's times.
 
 Any accepted torque input (a :class:`TorqueProfile`, shared or one per vehicle, a callable
 t -> (4,) or (B, 4), a constant array, or None) becomes a :class:`Forcing` that returns the

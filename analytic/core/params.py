@@ -1,4 +1,4 @@
-"""Vehicle parameters shared by the reduced model and the MuJoCo contact model.
+"""Vehicle parameters shared by every model: reduced, finite-roller and MuJoCo contact.
 
 Symbols and default values are those of the seed report (D. Fisher 2014, after Lin & Shih
 2013), in SI units. Frames and sign conventions are those of docs/errata.md:
@@ -39,7 +39,7 @@ i.e. clockwise looking outward."""
 
 @dataclasses.dataclass(frozen=True)
 class VehicleParams:
-    """Physical description of the vehicle, one object for both models.
+    """Physical description of the vehicle, one object for every model.
 
     Attributes:
       m_b: Chassis (platform) mass [kg].

@@ -44,7 +44,7 @@ def check_roller_phases(params: VehicleParams, phases: npt.ArrayLike) -> np.ndar
     """Validated roller-ring phases, shape (..., 4) [rad].
 
     The phase of wheel i is the wheel angle of its roller 0 from the bottom at phi_i = 0, as
-    in ``mecanum_mj.geometry.roller_frames``; any finite value is valid (it acts modulo
+    in ``mecanum_mj.model.geometry.roller_frames``; any finite value is valid (it acts modulo
     2 pi / n).
     """
     arr = np.asarray(phases, dtype=float)

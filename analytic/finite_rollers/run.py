@@ -146,7 +146,7 @@ def simulate_finite_rollers(
         and contact-roller speeds follow from the rolling constraints.
       phi0: Initial wheel angles, (4,) or (B, 4) [rad].
       phases: Roller-ring phases per wheel (the wheel angle of roller 0 from the bottom at
-        phi = 0, as ``mecanum_mj.geometry.roller_phases``), (4,) or (B, 4) [rad]; default 0
+        phi = 0, as ``mecanum_mj.model.geometry.roller_phases``), (4,) or (B, 4) [rad]; default 0
         (in phase, a roller middle at the bottom at phi = 0).
       roller_spin: Initial spin of the rollers off the floor (:class:`RollerSpinStart`).
       decimation: Record every ``decimation``-th step.

@@ -32,7 +32,7 @@ def body_rates(q: npt.ArrayLike, qdot: npt.ArrayLike,
                qddot: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """(nu, nudot) from (q, qdot, qddot), each shape (..., 3).
 
-    nu = R qdot and nudot = R qddot + w (v, -u, 0) (R = ``analytic.rotation``).
+    nu = R qdot and nudot = R qddot + w (v, -u, 0) (R = ``analytic.reduced.kinematics.rotation``).
     """
     qa, qd, qdd = (np.asarray(v, dtype=float) for v in (q, qdot, qddot))
     c, s = np.cos(qa[..., 2]), np.sin(qa[..., 2])

@@ -1,4 +1,5 @@
-"""The mecanum-mj command line: compare the contact model with the reduced model.
+"""The mecanum-mj command line: the comparisons of the contact, reduced and finite-roller
+models, tracking, sweeps and rendering.
 
 Commands: tour (the seed report's 25 s tour, the main job), modes (the ten Table 2 modes),
 coast (spin and translate with no torque), csv (a torque profile from a file), track

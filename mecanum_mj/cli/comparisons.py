@@ -8,7 +8,7 @@ import argparse
 import json
 import math
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 from tqdm import tqdm
@@ -100,9 +100,11 @@ def _check_work(args: argparse.Namespace, scenario: Scenario, contact: ContactPa
         check_samples("--log-rate", args.log_rate, duration, args.log_rate)
 
 
-def run_comparisons(args: argparse.Namespace, scenarios: Sequence[Scenario]) -> int:
+def run_comparisons(args: argparse.Namespace, scenarios: Sequence[Scenario],
+                    preface: Callable[[], None] | None = None) -> int:
     """Compare the models on each scenario, write the run folder(s) of ``--out`` and print
-    the table (or JSON); returns the exit status."""
+    the table (or JSON); returns the exit status. ``preface``, when given, prints what comes
+    before the table, once every option has been checked and before any run starts."""
     params = vehicle_params(args)
     contact = contact_params(args)
     forms = tuple(args.forms) if args.forms else DEFAULT_FORMS
@@ -113,12 +115,14 @@ def run_comparisons(args: argparse.Namespace, scenarios: Sequence[Scenario]) -> 
         _check_work(args, scenario, contact)
     results = []
     with output_folder(args.out or None) as out, live_server(args) as live:
+        if preface is not None:
+            preface()
         progress = tqdm(scenarios, desc="runs", unit="run", file=sys.stderr,
                         disable=len(scenarios) < 2 or args.json)
         for scenario in progress:
             progress.set_postfix_str(scenario.name)
             single = len(scenarios) == 1 and not args.json
-            with progress_bar(f"{scenario.name}: contact, then reduced models",
+            with progress_bar(f"{scenario.name}: contact, then the other models",
                               2 * scenario.duration,
                               single and scenario.duration >= 5) as advance:
                 # Looked up on its package when called, like files.write_json below, so

@@ -1,4 +1,4 @@
-"""``mecanum-mj tour``: the seed's 25 s tour on both models (the default job)."""
+"""``mecanum-mj tour``: the seed's 25 s tour on every model (the default job)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from mecanum_mj.scenarios import TOUR_FRICTION, TOUR_TORQUE, tour
 
 def add_parser(sub: Any) -> None:
     """Add the ``tour`` command to the subcommands ``sub``."""
-    p = sub.add_parser("tour", help="the seed's 25 s tour on both models (the default job); "
+    p = sub.add_parser("tour", help="the seed's 25 s tour on every model (the default job); "
                        "its legs fix its length, so it takes no --duration")
     p.add_argument("--torque", type=positive(), default=None, metavar="N_M",
                    help="torque per driven wheel [N m] (default 0.2)")

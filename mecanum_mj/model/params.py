@@ -43,7 +43,7 @@ this vehicle); beyond it the wheels only spin."""
 
 
 class Collision(enum.StrEnum):
-    """Roller collision shapes (:func:`mecanum_mj.model.geometry.collision_shape`).
+    """Roller collision shapes (``mecanum_mj.model.geometry``).
 
     - ``ellipsoid_fit``: an ellipsoid of revolution whose two semi-axes minimise the wheel
       envelope's worst radius error against the exact profile (one contact per roller).

@@ -1,4 +1,4 @@
-"""Batch parameter sweeps over both models: where can the reduced model be trusted?"""
+"""Batch parameter sweeps over the models: where can the reduced model be trusted?"""
 
 from mecanum_mj.sweep.config import SweepConfig, load_config
 from mecanum_mj.sweep.run import SweepResult, run_sweep

@@ -1,4 +1,4 @@
-"""Evaluation of sweep points: both models on the same torques, then the metrics.
+"""Evaluation of sweep points: every model on the same torques, then the metrics.
 
 Three steps, split so each runs where it is cheapest:
 

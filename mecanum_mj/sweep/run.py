@@ -1,4 +1,4 @@
-"""Run a sweep from its file to its folder: plan the points, run both models, store rows.
+"""Run a sweep from its file to its folder: plan the points, run the models, store rows.
 
 A sweep file (:mod:`mecanum_mj.sweep.config`) names the parameters to vary; every point
 runs the MuJoCo contact model and the reduced-model forms on the same torques and records

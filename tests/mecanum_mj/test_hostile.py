@@ -145,6 +145,8 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
     (["modes", "--mode"], BAD, "--mode"),
     (["modes", "--torque", "1e9"], BAD, "torque"),
     (["modes", "--reduced-only", "--seed", "3"], BAD, "--reduced-only"),
+    (["modes", "--reduced-only", "--torque", "1e6"], BAD, "torque"),
+    (["modes", "--reduced-only", "--rollers", "2"], BAD, "n_rollers"),
     (["coast", "--speed", "nan"], BAD, "speed"),
     (["coast", "--spin", "inf"], BAD, "spin"),
     (["coast", "--speed", "abc"], BAD, "--speed"),
@@ -317,8 +319,10 @@ def _status(argv: list[str]) -> int:
 def test_hostile_command_line(files, capsys, argv, status, fragment):
     before = _listing(files)
     code = _status(_argv(argv, files))
-    err = capsys.readouterr().err
+    out, err = capsys.readouterr()
     assert "Traceback" not in err, err
+    if status == BAD:
+        assert out == "", out  # refused before anything is printed
     assert code == status, err
     lines = [line for line in err.splitlines() if line.startswith("mecanum-mj")]
     assert len(lines) == 1 and fragment in lines[0], err
