@@ -14,7 +14,6 @@ import dataclasses
 
 import numpy as np
 import numpy.typing as npt
-from scipy import integrate
 
 from analytic.core.errors import ParameterError
 from analytic.core.params import VehicleParams
@@ -75,6 +74,10 @@ def energy_balance(traj: Trajectory, *, rule: str = "simpson") -> EnergyBalance:
                              "energy books in FiniteRollerRun.energy)")
     if rule not in ("simpson", "trapezoid"):
         raise ParameterError("rule", rule, "must be one of 'simpson', 'trapezoid'")
+    # Imported here, not at the top: scipy.integrate takes about 0.5 s to import, which
+    # every process that imports analytic (and every model's first call) would pay for.
+    from scipy import integrate
+
     squeezed = traj.squeezed
     nu = traj.nu[None] if squeezed else traj.nu
     tau = traj.tau[None] if squeezed else traj.tau
