@@ -4,7 +4,8 @@ Measurements of 2 s runs of the default vehicle at 0.5 N m (Table 2 modes, RK4 a
 model's default 4 ms step with exact hand-over events):
 
 - single: one vehicle, warm (compiled code loaded), best of ``--repeats``;
-- batch: ``--batch`` vehicles in one call (the modes in turn), in aggregate;
+- batch: ``--batch`` vehicles in one call (the modes in turn), in aggregate, best of
+  ``--repeats``;
 - first call, compile included: a fresh process with an empty numba cache
   (``NUMBA_CACHE_DIR`` a new temporary directory), import and first run timed;
 - first call, cache warm: a second fresh process on that same cache;
@@ -69,15 +70,19 @@ def single_factor(repeats: int) -> float:
     return DURATION / best
 
 
-def batch_factor(batch: int) -> float:
-    """Aggregate real-time factor of ``batch`` vehicles (the modes in turn) in one call."""
+def batch_factor(batch: int, repeats: int) -> float:
+    """Aggregate real-time factor of ``batch`` vehicles (the modes in turn) in one call
+    (best of ``repeats``, as the single run)."""
     tau = np.stack([MODES[MODE_NAMES[k % len(MODE_NAMES)]].torque(TORQUE)
                     for k in range(batch)])
     simulate_finite_rollers(VehicleParams(), tau[:1], t_end=0.1)
-    t0 = time.perf_counter()
-    simulate_finite_rollers(VehicleParams(), tau, t_end=DURATION,
-                            decimation=round(DURATION / 4e-3))
-    return batch * DURATION / (time.perf_counter() - t0)
+    best = np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        simulate_finite_rollers(VehicleParams(), tau, t_end=DURATION,
+                                decimation=round(DURATION / 4e-3))
+        best = min(best, time.perf_counter() - t0)
+    return batch * DURATION / best
 
 
 def tour_seconds(repeats: int) -> float:
@@ -109,7 +114,7 @@ def bench(batch: int, repeats: int) -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
         compile_s, compile_import = first_call(cache)
         cached_s, cached_import = first_call(cache)
-    return {"single": single_factor(repeats), "batch": batch_factor(batch),
+    return {"single": single_factor(repeats), "batch": batch_factor(batch, repeats),
             "tour": tour_seconds(repeats),
             "compile": compile_s, "cached": cached_s, "compile_import": compile_import,
             "cached_import": cached_import}
@@ -138,7 +143,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--batch", type=int, default=100, help="vehicles of the batch run")
-    ap.add_argument("--repeats", type=int, default=5, help="repeats of the single run")
+    ap.add_argument("--repeats", type=int, default=5,
+                    help="repeats of the single and the batch run")
     args = ap.parse_args(argv)
 
     def command() -> int:
