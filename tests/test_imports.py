@@ -317,3 +317,17 @@ def test_each_name_has_one_home() -> None:
             if not (a in _parents(b) or b in _parents(a)):
                 shared.append((a, b, names))
     assert not shared, shared
+
+
+def test_the_test_folders_do_not_stand_in_for_the_packages(tmp_path: Path) -> None:
+    # The suite run through the ``pytest`` entry point, from another folder: the current
+    # folder is then not on the import path, and a test folder on it (``tests/analytic``)
+    # would be imported as a namespace package in place of the real ``analytic``.
+    entry = Path(sys.executable).with_name("pytest")
+    if not entry.exists():
+        pytest.skip("no pytest entry point beside this interpreter")
+    test = ROOT / "tests" / "analytic" / "core" / "test_errors.py"
+    proc = subprocess.run([str(entry), "-q", "-p", "no:cacheprovider", str(test)],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                          check=False)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]

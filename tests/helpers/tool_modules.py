@@ -7,7 +7,7 @@ import pathlib
 import sys
 import types
 
-TOOLS = pathlib.Path(__file__).resolve().parents[1] / "tools"
+TOOLS = pathlib.Path(__file__).resolve().parents[2] / "tools"
 """The folder of the tools."""
 
 
