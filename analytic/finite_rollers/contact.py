@@ -37,7 +37,7 @@ import numpy.typing as npt
 from analytic.core.errors import ParameterError
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.core.rollers import roller_offset
-from analytic.finite_rollers.jit import compiled
+from analytic.finite_rollers.jit import compiled, internal
 
 
 def check_roller_phases(params: VehicleParams, phases: npt.ArrayLike) -> np.ndarray:
@@ -97,7 +97,7 @@ def contact_terms(params: VehicleParams, psi: npt.ArrayLike,
                         d_spin=d_spin, d_a_z=d_a_z)
 
 
-@compiled
+@internal
 def contact_scalars(R: float, sg: float, cg: float, e: float, s: float, psi: float
                     ) -> tuple[float, float, float, float, float, float, float, float]:
     """(x_c, lat, spin, a_z, d_x_c, d_lat, d_spin, d_a_z) of (C) at one psi

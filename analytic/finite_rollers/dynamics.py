@@ -13,14 +13,17 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
+from numba import typed
 
+from analytic.core.errors import ParameterError
 from analytic.core.forcing import Forcing
 from analytic.core.params import NUM_WHEELS
 from analytic.finite_rollers.contact import contact_scalars
-from analytic.finite_rollers.jit import compiled
+from analytic.finite_rollers.jit import compiled, internal
 from analytic.finite_rollers.model import FiniteRollerModel, KernelModel
 
 NU = slice(0, 3)
@@ -43,7 +46,7 @@ a stage state."""
 # ------------------------------------------------------------------ contact and kinematics
 
 
-@compiled
+@internal
 def nanmin(a: float, b: float) -> float:
     """min(a, b), nan if either is (as numpy's minimum)."""
     if a != a or b != b:
@@ -51,7 +54,7 @@ def nanmin(a: float, b: float) -> float:
     return min(a, b)
 
 
-@compiled
+@internal
 def nanmax(a: float, b: float) -> float:
     """max(a, b), nan if either is (as numpy's maximum)."""
     if a != a or b != b:
@@ -59,7 +62,7 @@ def nanmax(a: float, b: float) -> float:
     return max(a, b)
 
 
-@compiled
+@internal
 def copy_into(dst: np.ndarray, src: np.ndarray) -> None:
     """dst[:] = src for 1-D float arrays of one size (an explicit loop: slice assignment
     makes the compiled code larger)."""
@@ -67,7 +70,7 @@ def copy_into(dst: np.ndarray, src: np.ndarray) -> None:
         dst[j] = src[j]
 
 
-@compiled
+@internal
 def clip(x: float, lo: float, hi: float) -> float:
     """x clipped to [lo, hi], nan staying nan (as numpy's clip)."""
     if x < lo:
@@ -77,7 +80,7 @@ def clip(x: float, lo: float, hi: float) -> float:
     return x
 
 
-@compiled
+@internal
 def rows(m: KernelModel, psi: np.ndarray, nu: np.ndarray, J: np.ndarray, Kr: np.ndarray,
          phidot: np.ndarray, omega_c: np.ndarray, M_e: np.ndarray, dJ: np.ndarray,
          dK: np.ndarray) -> None:
@@ -116,7 +119,7 @@ def rows(m: KernelModel, psi: np.ndarray, nu: np.ndarray, J: np.ndarray, Kr: np.
             M_e[a, b] = m.M_c[a, b] + m.I_s * jj + m.A * kk
 
 
-@compiled
+@internal
 def row_views(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                          np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Views of the first :data:`RHS_WORK` floats of a scratch array as the arguments of
@@ -128,7 +131,7 @@ def row_views(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.
     return (work[49:53], J, Kr, work[24:28], work[28:32], M_e, work[41:45], work[45:49])
 
 
-@compiled
+@internal
 def solve3(M: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
     """x = M^-1 b for a 3 x 3 M by Gaussian elimination with partial pivoting (LAPACK's
     getrf/getrs order), on scalars (no allocation); a singular M gives non-finite x."""
@@ -159,7 +162,7 @@ def solve3(M: np.ndarray, b: np.ndarray, x: np.ndarray) -> None:
     x[0] = ((b0 - a01 * x[1]) - a02 * x[2]) / a00
 
 
-@compiled
+@internal
 def carrier_energy_of(m: KernelModel, nu: np.ndarray, phidot: np.ndarray,
                       omega_c: np.ndarray) -> float:
     """1/2 nu^T M_c nu + 1/2 I_s |phidot|^2 + 1/2 A |omega_c|^2 of one vehicle [J]."""
@@ -215,7 +218,7 @@ class TorqueSource(NamedTuple):
     values: np.ndarray
 
 
-@compiled
+@internal
 def torque_at(src: TorqueSource, col: int, t: float, out: np.ndarray) -> bool:
     """Torques (4,) of column ``col`` at time t into ``out``; False if ``src`` is exact and
     lacks t."""
@@ -320,7 +323,14 @@ class State:
 class Rollers:
     """Contact bookkeeping per vehicle: which roller touches, and the free rollers' spins.
 
+    The vehicles of one batch may differ in every parameter but the roller count, which
+    sets the length of the spin arrays.
+
     Attributes:
+      models: Each vehicle's model, B of them.
+      kernels: The distinct models' :class:`KernelModel`, as the compiled drivers take them
+        (a numba typed list).
+      which: Index into ``kernels`` of each vehicle, (B,).
       offset: psi = phi + offset of each wheel's contact roller, (B, 4) [rad].
       contact: Index of each wheel's floor roller, (B, 4).
       spin: Absolute roller spins, (B, 4, n) [rad/s]; the contact entries are stale.
@@ -329,15 +339,31 @@ class Rollers:
       handovers: Hand-overs per wheel so far, (B, 4).
     """
 
-    def __init__(self, model: FiniteRollerModel, phases: np.ndarray, phi0: np.ndarray) -> None:
-        n = model.params.n_rollers
+    def __init__(self, models: FiniteRollerModel | Sequence[FiniteRollerModel],
+                 phases: np.ndarray, phi0: np.ndarray) -> None:
         B = phases.shape[0]
+        per = ((models,) if isinstance(models, FiniteRollerModel) else tuple(models))
+        if len(per) == 1:
+            per = per * B
+        if len(per) != B:
+            raise ParameterError("params", len(per), f"must give 1 or {B} vehicles, one per run")
+        counts = sorted({m.params.n_rollers for m in per})
+        if len(counts) > 1:
+            raise ParameterError("params", counts, "vehicles of one batch must share n_rollers "
+                                 "(run each roller count as its own batch)")
+        distinct: dict[int, int] = {}
+        for m in per:
+            distinct.setdefault(id(m), len(distinct))
+        self.models = per
+        self.which = np.array([distinct[id(m)] for m in per], dtype=np.int64)
+        self.kernels = typed.List([m.kernel for m in {id(m): m for m in per}.values()])
+        n = counts[0]
+        pitch = per[0].kernel.pitch
         angle0 = phi0 + phases  # wheel angle of roller 0 from the bottom
-        k = np.mod(np.round(-angle0 / model.kernel.pitch), n).astype(np.int64)
-        offset = phases + model.kernel.pitch * k
+        k = np.mod(np.round(-angle0 / pitch), n).astype(np.int64)
+        offset = phases + pitch * k
         psi = phi0 + offset
         wrap = np.round(psi / (2.0 * math.pi))
-        self.kernel = model.kernel
         # C order whatever the inputs' layout: one compiled signature.
         self.offset = np.ascontiguousarray(offset - 2.0 * math.pi * wrap)  # |psi| <= pi/n
         self.contact = np.ascontiguousarray(k)  # (B, 4)
@@ -348,13 +374,33 @@ class Rollers:
         self.free_energy = np.zeros(B)
         self.handovers = np.zeros((B, NUM_WHEELS), dtype=np.int64)
 
-    def refresh(self, idx: np.ndarray, A: float) -> None:
-        """Recompute the free-roller sums of vehicles ``idx`` from ``spin`` (A is the model's
-        roller inertia, kept in :attr:`kernel`)."""
-        del A
+    def kernel(self, b: int) -> KernelModel:
+        """Vehicle b's constants."""
+        return self.models[b].kernel
+
+    def refresh(self, idx: np.ndarray) -> None:
+        """Recompute the free-roller sums of vehicles ``idx`` from ``spin``."""
         for b in np.asarray(idx, dtype=np.int64):
-            self.free_energy[b] = refresh_vehicle(self.kernel, self.contact[b], self.spin[b],
-                                                  self.free_cos[b], self.free_sin[b])
+            self.free_energy[b] = refresh_vehicle(self.kernel(b), self.contact[b],
+                                                  self.spin[b], self.free_cos[b],
+                                                  self.free_sin[b])
+
+    def kinematics(self, psi: np.ndarray, nu: np.ndarray) -> Kinematics:
+        """:func:`kinematics` of every vehicle, each with its own model: psi (B, 4),
+        nu (B, 3)."""
+        psi = np.ascontiguousarray(psi, dtype=float)
+        if len(self.kernels) == 1:
+            return kinematics(self.kernels[0], psi, nu)[0]
+        parts = [(rows_of, kinematics(self.models[rows_of[0]], psi[rows_of], nu[rows_of])[0])
+                 for rows_of in (np.flatnonzero(self.which == u)
+                                 for u in range(len(self.kernels)))]
+        fields = {}
+        for f in dataclasses.fields(Kinematics):
+            full = np.empty(psi.shape[:1] + getattr(parts[0][1], f.name).shape[1:])
+            for rows_of, kin in parts:
+                full[rows_of] = getattr(kin, f.name)
+            fields[f.name] = full
+        return Kinematics(**fields)
 
 
 # ------------------------------------------------------------------ right-hand side, RK4
@@ -410,7 +456,7 @@ def rhs_vehicle(m: KernelModel, offset: np.ndarray, free_cos: np.ndarray,
     dy[WORK] = power
 
 
-@compiled
+@internal
 def rk4_vehicle(m: KernelModel, offset: np.ndarray, free_cos: np.ndarray,
                 free_sin: np.ndarray, y: np.ndarray, h: float, tau0: np.ndarray,
                 tau_mid: np.ndarray, tau1: np.ndarray, end: np.ndarray, work: np.ndarray
@@ -444,7 +490,7 @@ def rk4_vehicle(m: KernelModel, offset: np.ndarray, free_cos: np.ndarray,
     return _span(end, offset, span)
 
 
-@compiled
+@internal
 def _span(y: np.ndarray, offset: np.ndarray, span: float) -> float:
     """max(span, |psi_i| of y), nan-propagating."""
     for i in range(NUM_WHEELS):
@@ -505,7 +551,7 @@ def rhs(model: FiniteRollerModel, rollers: Rollers, idx: np.ndarray, st: State,
     tau = np.ascontiguousarray(tau, dtype=float)
     work = np.empty(RHS_WORK)
     for row, b in enumerate(np.asarray(idx, dtype=np.int64)):
-        rhs_vehicle(rollers.kernel, rollers.offset[b], rollers.free_cos[b],
+        rhs_vehicle(rollers.kernel(b), rollers.offset[b], rollers.free_cos[b],
                     rollers.free_sin[b], np.ascontiguousarray(st.y[row]), tau[row], out[row],
                     work)
     return State.wrap(out)

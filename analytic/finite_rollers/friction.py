@@ -11,7 +11,7 @@ import numpy as np
 from analytic.core.friction import _ACCEPT, _SINGULAR, _SUBSETS
 from analytic.core.params import NUM_WHEELS
 from analytic.finite_rollers.dynamics import copy_into, nanmax, nanmin, solve3
-from analytic.finite_rollers.jit import compiled
+from analytic.finite_rollers.jit import internal
 
 
 def _active_sets() -> np.ndarray:
@@ -44,7 +44,7 @@ PINV_RCOND = 1e-15
 ``pinv`` default)."""
 
 
-@compiled
+@internal
 def _det3(J: np.ndarray, skip: int) -> float:
     """Determinant of J (4, 3) without row ``skip``."""
     a = J[1] if skip == 0 else J[0]
@@ -54,7 +54,7 @@ def _det3(J: np.ndarray, skip: int) -> float:
             + a[2] * (b[0] * c[1] - b[1] * c[0]))
 
 
-@compiled
+@internal
 def _dot(a: np.ndarray, b: np.ndarray) -> float:
     """a . b, summed left to right."""
     acc = 0.0
@@ -63,7 +63,7 @@ def _dot(a: np.ndarray, b: np.ndarray) -> float:
     return acc
 
 
-@compiled
+@internal
 def _mv(mat: np.ndarray, x: np.ndarray) -> np.ndarray:
     """mat @ x, (m, n) by (n,), each row summed left to right."""
     out = np.empty(mat.shape[0])
@@ -72,7 +72,7 @@ def _mv(mat: np.ndarray, x: np.ndarray) -> np.ndarray:
     return out
 
 
-@compiled
+@internal
 def _mv_t(J: np.ndarray) -> np.ndarray:
     """J^T J, (n, n) of J (m, n)."""
     n = J.shape[1]
@@ -86,7 +86,7 @@ def _mv_t(J: np.ndarray) -> np.ndarray:
     return out
 
 
-@compiled
+@internal
 def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.ndarray,
                      nu: np.ndarray, active_sets: np.ndarray) -> tuple[int, float]:
     """nu+ (3,) of (M) for one vehicle: wheel rows J (4, 3), mass M (3, 3), impulse limits
@@ -190,7 +190,7 @@ def friction_vehicle(J: np.ndarray, M: np.ndarray, c: np.ndarray, nu_free: np.nd
     return FRICTION_OK, 0.0
 
 
-@compiled
+@internal
 def _eigh(S: np.ndarray, lam: np.ndarray, vec: np.ndarray) -> None:
     """Eigenvalues lam (k,) and orthonormal eigenvectors (columns of vec, (k, k)) of a
     symmetric S (k, k), k <= 3, by cyclic Jacobi rotations."""
@@ -229,7 +229,7 @@ def _eigh(S: np.ndarray, lam: np.ndarray, vec: np.ndarray) -> None:
         lam[i] = a[i, i]
 
 
-@compiled
+@internal
 def _solve_stuck(A_SS: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
     """lambda_S = A_SS^-1 rhs for the symmetric A_SS (k, k), k <= 3.
 
@@ -260,7 +260,7 @@ def _solve_stuck(A_SS: np.ndarray, rhs: np.ndarray, out: np.ndarray) -> None:
             out[r] += vec[r, i] * proj / lam[i]
 
 
-@compiled
+@internal
 def _candidate(A: np.ndarray, omega_f: np.ndarray, c: np.ndarray, code: np.ndarray,
                c_scale: float, w_scale: float, lam: np.ndarray) -> float:
     """Impulses lam (4,) and normalised KKT violation of one active set ``code`` (4,)

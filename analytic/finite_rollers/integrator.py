@@ -34,8 +34,8 @@ from analytic.finite_rollers.dynamics import (
     torque_at,
 )
 from analytic.finite_rollers.friction import ACTIVE_SETS, FRICTION_OK, friction_vehicle
-from analytic.finite_rollers.jit import compiled
-from analytic.finite_rollers.model import FiniteRollerModel, KernelModel
+from analytic.finite_rollers.jit import compiled, internal
+from analytic.finite_rollers.model import KernelModel
 
 EVENT_TOLERANCE = 1e-9
 """How closely a hand-over is located in wheel angle [rad]: the contact geometry then errs by
@@ -155,13 +155,13 @@ class Samples(NamedTuple):
 # ------------------------------------------------------------------ compiled pieces
 
 
-@compiled
+@internal
 def _psi(V: VehicleArrays, b: int, y: np.ndarray, psi: np.ndarray) -> None:
     for i in range(NUM_WHEELS):
         psi[i] = y[6 + i] + V.offset[b, i]
 
 
-@compiled
+@internal
 def _phidot(m: KernelModel, V: VehicleArrays, b: int, y: np.ndarray, out: np.ndarray,
             work: np.ndarray) -> float:
     """Wheel speeds (4,) of state y into ``out``; returns its carrier energy [J]."""
@@ -171,7 +171,7 @@ def _phidot(m: KernelModel, V: VehicleArrays, b: int, y: np.ndarray, out: np.nda
     return carrier_energy_of(m, y[NU], out, omega_c)
 
 
-@compiled
+@internal
 def _step_to(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: int,
              y: np.ndarray, t0: float, h: float, end: np.ndarray, work: np.ndarray
              ) -> tuple[bool, float]:
@@ -189,7 +189,7 @@ def _step_to(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: i
     return True, span
 
 
-@compiled
+@internal
 def _crossed(half: float, psi0: np.ndarray, psi1: np.ndarray, out: np.ndarray) -> bool:
     """Which wheels crossed a roller end outward from psi0 to psi1 (into ``out``), any."""
     anyone = False
@@ -200,7 +200,7 @@ def _crossed(half: float, psi0: np.ndarray, psi1: np.ndarray, out: np.ndarray) -
     return anyone
 
 
-@compiled
+@internal
 def _accurate(m: KernelModel, V: VehicleArrays, b: int, st: np.ndarray, end: np.ndarray,
               work: np.ndarray) -> bool:
     """Whether the RK4 step from st to end keeps the work-energy balance within
@@ -215,7 +215,7 @@ def _accurate(m: KernelModel, V: VehicleArrays, b: int, st: np.ndarray, end: np.
     return abs(work - (e1 - e0)) <= STEP_ENERGY_TOLERANCE * scale
 
 
-@compiled
+@internal
 def _within_reach(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: int,
                   st: np.ndarray, t0: float, h: float, trial: np.ndarray, span: float,
                   psi0: np.ndarray, work: np.ndarray) -> tuple[int, float]:
@@ -259,7 +259,7 @@ def _within_reach(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays,
     return Status.OK, lo
 
 
-@compiled
+@internal
 def hermite_root(p0: float, p1: float, d0: float, d1: float, target: float,
                  guess: float) -> float:
     """Root in [0, 1] of the cubic Hermite interpolant of (p0, d0), (p1, d1) = target, by
@@ -279,7 +279,7 @@ def hermite_root(p0: float, p1: float, d0: float, d1: float, target: float,
     return x
 
 
-@compiled
+@internal
 def _locate(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: int,
             st: np.ndarray, end: np.ndarray, t0: float, h_max: float, psi0: np.ndarray,
             psi1: np.ndarray, crossed: np.ndarray, out: np.ndarray, work: np.ndarray
@@ -368,7 +368,7 @@ def _locate(m: KernelModel, src: TorqueSource, col: int, V: VehicleArrays, b: in
     return Status.UNORDERED, 0.0
 
 
-@compiled
+@internal
 def _commit(m: KernelModel, V: VehicleArrays, b: int, new: np.ndarray, old: np.ndarray,
             h: float, has_friction: bool, active_sets: np.ndarray) -> int:
     """Store a finished (sub-)step, with the friction update when there is friction."""
@@ -476,7 +476,7 @@ def handover_vehicle(m: KernelModel, V: VehicleArrays, b: int, turned: np.ndarra
         y[a] = nu_plus[a]
 
 
-@compiled
+@internal
 def _boundary(m: KernelModel, V: VehicleArrays, b: int, back: np.ndarray,
               psi_old: np.ndarray, J_n: np.ndarray, K_n: np.ndarray, K_o: np.ndarray,
               omega_o: np.ndarray, M_n: np.ndarray, momentum: np.ndarray,
@@ -525,7 +525,7 @@ def _boundary(m: KernelModel, V: VehicleArrays, b: int, back: np.ndarray,
         V.boundary[b] += 1
 
 
-@compiled
+@internal
 def step_views(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
                                           np.ndarray]:
     """The grid step's own scratch past :data:`SUB_STEP_WORK`: the start, trial and cut
@@ -537,7 +537,7 @@ def step_views(work: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np
             work[a + 3 * z + NUM_WHEELS:a + 3 * z + 2 * NUM_WHEELS])
 
 
-@compiled
+@internal
 def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool,
                  active_sets: np.ndarray, V: VehicleArrays, b: int, t_start: float,
                  dt: float, tau0: np.ndarray, tau_mid: np.ndarray, tau1: np.ndarray,
@@ -589,7 +589,7 @@ def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool
     return Status.CHATTER
 
 
-@compiled
+@internal
 def record_vehicle(m: KernelModel, V: VehicleArrays, b: int, k: int, tau: np.ndarray,
                    out: Samples, work: np.ndarray) -> None:
     """Sample k of vehicle b under torques tau (4,): pose, twist, wheels and the books
@@ -626,13 +626,15 @@ def record_vehicle(m: KernelModel, V: VehicleArrays, b: int, k: int, tau: np.nda
 
 
 @compiled
-def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
+def advance_batch(models: list[KernelModel], which: np.ndarray, src: TorqueSource,
+                  has_friction: bool,
                   active_sets: np.ndarray, V: VehicleArrays, vehicles: np.ndarray,
                   first: np.ndarray, origin: int, last: int, dt: float, grid: np.ndarray,
                   decimation: int, out: Samples, status: np.ndarray) -> None:
-    """Advance each vehicle b of ``vehicles`` over grid steps first[b] .. last - 1 (step s
-    from s dt), recording every ``decimation``-th end into ``out`` (sample (s + 1) /
-    decimation; decimation 0 records nothing).
+    """Advance each vehicle b of ``vehicles``, whose constants are models[which[b]], over
+    grid steps first[b] .. last - 1 (step s from s dt), recording every
+    ``decimation``-th end into ``out`` (sample (s + 1) / decimation; decimation 0 records
+    nothing).
 
     grid (2 (last - origin) + 1, Bt, 4) holds the torques at the grid times and midpoints
     from origin dt (Bt = 1 or B).
@@ -649,6 +651,7 @@ def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
     work = np.empty(STEP_WORK)
     flags = np.empty((2, NUM_WHEELS), dtype=np.bool_)
     for b in vehicles:
+        m = models[which[b]]
         col = b if multi else 0
         g = b if grid_multi else 0
         status[b] = Status.OK
@@ -671,7 +674,7 @@ def advance_batch(m: KernelModel, src: TorqueSource, has_friction: bool,
             first[b] = last
 
 
-@compiled
+@internal
 def _backup(V: VehicleArrays, b: int, saved_f: np.ndarray, saved_i: np.ndarray,
             restore: bool) -> None:
     """Copy vehicle b's mutable entries into saved_f, saved_i, or back (``restore``)."""
@@ -689,7 +692,7 @@ def _backup(V: VehicleArrays, b: int, saved_f: np.ndarray, saved_i: np.ndarray,
     _keep(V.boundary[b:b + 1], saved_i, j, restore)
 
 
-@compiled
+@internal
 def _keep(arr: np.ndarray, saved: np.ndarray, j: int, restore: bool) -> int:
     """Copy arr into saved[j:] or back; returns the next free index."""
     for k in range(arr.size):
@@ -701,13 +704,13 @@ def _keep(arr: np.ndarray, saved: np.ndarray, j: int, restore: bool) -> int:
 
 
 @compiled
-def record_batch(m: KernelModel, V: VehicleArrays, k: int, tau: np.ndarray,
-                 out: Samples) -> None:
-    """Sample k of every vehicle under torques tau (Bt, 4)."""
+def record_batch(models: list[KernelModel], which: np.ndarray, V: VehicleArrays, k: int,
+                 tau: np.ndarray, out: Samples) -> None:
+    """Sample k of every vehicle b (constants models[which[b]]) under torques tau (Bt, 4)."""
     multi = tau.shape[0] > 1
     work = np.empty(RHS_WORK)
     for b in range(V.y.shape[0]):
-        record_vehicle(m, V, b, k, tau[b if multi else 0], out, work)
+        record_vehicle(models[which[b]], V, b, k, tau[b if multi else 0], out, work)
 
 
 def samples(B: int, T: int) -> Samples:
@@ -730,15 +733,14 @@ class Integrator:
     batch of vehicles (each advanced by the compiled :func:`step_vehicle`).
 
     Attributes:
-      model, torques, rollers, state: The model, its torques, roller bookkeeping and state.
+      torques, rollers, state: The torques, roller bookkeeping (each vehicle's model
+        included) and state.
       friction: Axle friction dissipation so far, (B,) [J].
       impact: Hand-over losses so far, (B,) [J].
       boundary_events: Boundary impulses so far, (B,).
     """
 
-    def __init__(self, model: FiniteRollerModel, torques: Torques, rollers: Rollers,
-                 state: State) -> None:
-        self.model = model
+    def __init__(self, torques: Torques, rollers: Rollers, state: State) -> None:
         self.torques = torques
         self.rollers = rollers
         self.state = state
@@ -746,7 +748,7 @@ class Integrator:
         self.friction = np.zeros(B)
         self.impact = np.zeros(B)
         self.boundary_events = np.zeros(B, dtype=np.int64)
-        self.has_friction = bool(np.any(model.kernel.friction > 0))
+        self.has_friction = any(bool(np.any(k.friction > 0)) for k in rollers.kernels)
         self._info = np.zeros(B)
 
     @property
@@ -768,7 +770,7 @@ class Integrator:
         """
         B = self.state.y.shape[0]
         V = self.arrays
-        m = self.rollers.kernel
+        r = self.rollers
         status = np.zeros(B, dtype=np.int64)
         chunk = max(1, CALL_WORK // max(B, 1))
         for start in range(first_step, last_step, chunk):
@@ -776,9 +778,9 @@ class Integrator:
             first = np.full(B, start, dtype=np.int64)
             vehicles = np.arange(B, dtype=np.int64)
             while vehicles.size:
-                advance_batch(m, self.torques.source, self.has_friction, ACTIVE_SETS, V,
-                              vehicles, first, first_step, stop, dt, grid, decimation, out,
-                              status)
+                advance_batch(r.kernels, r.which, self.torques.source, self.has_friction,
+                              ACTIVE_SETS, V, vehicles, first, first_step, stop, dt, grid,
+                              decimation, out, status)
                 need = vehicles[status[vehicles] == Status.NEED_TORQUE]
                 failed = vehicles[(status[vehicles] != Status.OK)
                                   & (status[vehicles] != Status.NEED_TORQUE)]
@@ -802,7 +804,7 @@ class Integrator:
         if code == Status.NO_TRIAL:
             raise SimulationError(
                 f"finite-roller model: no trial step keeps the wheel angles within "
-                f"{self.model.kernel.reach:.6g} rad of a roller middle (vehicles {same});"
+                f"{self.rollers.kernel(b).reach:.6g} rad of a roller middle (vehicles {same});"
                 f" the state diverged")
         if code == Status.UNORDERED:
             raise SimulationError("could not order the roller hand-overs of one step "
@@ -821,4 +823,4 @@ class Integrator:
         for row, b in enumerate(np.asarray(ev, dtype=np.int64)):
             t = (np.zeros(NUM_WHEELS, dtype=np.bool_) if turned is None
                  else np.ascontiguousarray(turned[row], dtype=np.bool_))
-            handover_vehicle(self.rollers.kernel, V, b, t)
+            handover_vehicle(self.rollers.kernel(b), V, b, t)

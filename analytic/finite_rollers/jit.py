@@ -14,3 +14,9 @@ import numba
 compiled = numba.njit(cache=True, error_model="numpy", nogil=True)
 """The compilation of every kernel: cached on disk; floating-point errors follow numpy
 (a division by zero gives inf or nan instead of raising, as the numpy model did)."""
+
+internal = numba.njit(cache=True, error_model="numpy", nogil=True, no_cpython_wrapper=True,
+                      no_cfunc_wrapper=True)
+"""The compilation of the kernels that only compiled code calls: as :data:`compiled`,
+without the wrappers that convert Python objects to arguments, which a call from Python
+needs and which take a large share of each function's compile time."""

@@ -106,7 +106,7 @@ class FiniteRollerPlant:
     def wheels(self) -> tuple[np.ndarray, np.ndarray]:
         """Wheel angles and speeds (4,) each [rad, rad/s]."""
         st = self._integ.state
-        kin, _ = kinematics(self._integ.rollers.kernel, st.phi + self._integ.rollers.offset,
+        kin, _ = kinematics(self._integ.rollers.kernel(0), st.phi + self._integ.rollers.offset,
                             st.nu)
         return st.phi[0].copy(), kin.phidot[0].copy()
 

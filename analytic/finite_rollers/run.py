@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -15,7 +16,7 @@ from analytic.core.forcing import Forcing, TorqueInput
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.core.samples import Samples
 from analytic.finite_rollers.contact import check_roller_phases
-from analytic.finite_rollers.dynamics import Rollers, State, Torques, kinematics
+from analytic.finite_rollers.dynamics import Rollers, State, Torques
 from analytic.finite_rollers.integrator import Integrator, record_batch, samples
 from analytic.finite_rollers.model import (
     MODEL_NAME,
@@ -23,7 +24,7 @@ from analytic.finite_rollers.model import (
     RollerSpinStart,
     finite_roller_model,
 )
-from analytic.reduced.integrate import batch_inputs, step_count
+from analytic.reduced.integrate import batch_inputs, step_count, vehicle_list
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -72,7 +73,7 @@ class FiniteRollerRun:
       handovers: Number of hand-overs per wheel over the run, (B, 4) (or (4,)).
       boundary_impulses: Number of boundary impulses over the run (wheels that reached a
         roller boundary whose hand-over would have driven them back), (B,) (or ()).
-      model: The model constants.
+      models: Each vehicle's model constants, B of them (one when squeezed).
     """
 
     trajectory: Samples
@@ -81,7 +82,7 @@ class FiniteRollerRun:
     contact_roller: np.ndarray
     handovers: np.ndarray
     boundary_impulses: np.ndarray
-    model: FiniteRollerModel
+    models: tuple[FiniteRollerModel, ...]
 
     name = MODEL_NAME
 
@@ -110,11 +111,11 @@ class Recorder:
     def record_start(self, integ: Integrator, tau: np.ndarray) -> None:
         """Sample 0 at t = 0 under torques tau (Bt, 4)."""
         self.t[0] = 0.0
-        record_batch(integ.rollers.kernel, integ.arrays, 0,
+        record_batch(integ.rollers.kernels, integ.rollers.which, integ.arrays, 0,
                      np.ascontiguousarray(tau, dtype=float), self.samples)
 
 def simulate_finite_rollers(
-    params: VehicleParams = VehicleParams(),  # noqa: B008
+    params: VehicleParams | Sequence[VehicleParams] = VehicleParams(),  # noqa: B008
     torque: TorqueInput = None,
     *,
     t_end: float,
@@ -130,12 +131,13 @@ def simulate_finite_rollers(
 ) -> FiniteRollerRun:
     """Integrate the rigid finite-roller model (module doc) for a batch of B vehicles.
 
-    The vehicles share ``params``; torques, initial states and roller phases may differ
-    (length B or 1, broadcast).
+    Vehicles, torques, initial states and roller phases may differ (length B or 1,
+    broadcast); vehicles that differ run in the same compiled batch, each with its own
+    constants, and must share their roller count (the length of the spin arrays).
 
     Args:
-      params: The vehicle: roller count ``n_rollers``, roller mass ``m_roller`` and profile
-        (``gamma``, ``rho_mid``), masses and friction.
+      params: The vehicle, or one per run: roller count ``n_rollers``, roller mass
+        ``m_roller`` and profile (``gamma``, ``rho_mid``), masses and friction.
       torque: Wheel torques, any input :func:`analytic.simulate` takes: a
         :class:`TorqueProfile`, a callable t -> (4,) or (B, 4), a constant (4,) or (B, 4)
         [N m], or None.
@@ -161,18 +163,20 @@ def simulate_finite_rollers(
       SimulationError: the state diverged, or hand-overs chattered.
     """
     n_steps = step_count_checked(t_end, dt, decimation)  # the step bound before any work
-    model = finite_roller_model(params)
+    plist = vehicle_list(params)
+    distinct = {id(p): finite_roller_model(p) for p in plist}
+    models = [distinct[id(p)] for p in plist]
     if not isinstance(roller_spin, RollerSpinStart):
         raise ParameterError("roller_spin", roller_spin,
                              f"must be one of {', '.join(str(m) for m in RollerSpinStart)}")
-    ph = check_roller_phases(params, np.zeros(NUM_WHEELS) if phases is None else phases)
+    ph = check_roller_phases(plist[0], np.zeros(NUM_WHEELS) if phases is None else phases)
     forcing = Forcing(torque)
     B, vec = batch_inputs({"q0": (q0, 3), "qdot0": (qdot0, 3), "phi0": (phi0, NUM_WHEELS)},
-                          {"phases": ph.shape[0] if ph.ndim == 2 else None,
+                          {"params": len(plist), "phases": ph.shape[0] if ph.ndim == 2 else None,
                            "torque": forcing.batch}, batch=batch, squeeze=squeeze)
     q0a, qd0a, phi0a = np.array(vec["q0"]), vec["qdot0"], np.array(vec["phi0"])
     ph = np.broadcast_to(ph, (B, NUM_WHEELS))
-    integ = start_integrator(model, q0a, qd0a, phi0a, ph, roller_spin, forcing)
+    integ = start_integrator(models, q0a, qd0a, phi0a, ph, roller_spin, forcing)
     times = np.empty(2 * n_steps + 1)
     times[0::2] = np.arange(n_steps + 1) * dt
     times[1::2] = (np.arange(n_steps) + 0.5) * dt
@@ -183,38 +187,41 @@ def simulate_finite_rollers(
     rec.t[:] = (np.arange(rec.t.size) * decimation) * dt
     rec.record_start(integ, grid[0])
     integ.advance(0, n_steps, dt, grid, decimation, rec.samples)
-    return finish_run(rec, integ, model, B, float(dt), squeeze)
+    return finish_run(rec, integ, float(dt), squeeze)
 
 
-def start_integrator(model: FiniteRollerModel, q0: np.ndarray, qdot0: np.ndarray, phi0: np.ndarray,
-           phases: np.ndarray, roller_spin: RollerSpinStart, forcing: Forcing) -> Integrator:
-    """The integrator of B vehicles at poses q0 (B, 3), inertial velocities qdot0 (B, 3),
+def start_integrator(models: FiniteRollerModel | Sequence[FiniteRollerModel], q0: np.ndarray,
+                     qdot0: np.ndarray, phi0: np.ndarray, phases: np.ndarray,
+                     roller_spin: RollerSpinStart, forcing: Forcing) -> Integrator:
+    """The integrator of B vehicles (``models``: one, or one per vehicle) at poses q0 (B, 3),
+    inertial velocities qdot0 (B, 3),
     wheel angles phi0 (B, 4) and roller phases (B, 4), the rollers off the floor spinning as
     ``roller_spin`` says, under ``forcing``."""
     B = q0.shape[0]
     c, s = np.cos(q0[:, 2]), np.sin(q0[:, 2])
     nu0 = np.stack([c * qdot0[:, 0] + s * qdot0[:, 1], -s * qdot0[:, 0] + c * qdot0[:, 1],
                     qdot0[:, 2]], axis=-1)
-    rollers = Rollers(model, phases, phi0)
+    rollers = Rollers(models, phases, phi0)
     if roller_spin is RollerSpinStart.CONTACT_RATE:
-        kin, _ = kinematics(model, phi0 + rollers.offset, nu0)
+        kin = rollers.kinematics(phi0 + rollers.offset, nu0)
         rollers.spin[:] = kin.omega_c[:, :, None]
     elif roller_spin is RollerSpinStart.HUB:
         psi0 = phi0 + rollers.offset
-        kin, _ = kinematics(model, psi0, nu0)
+        kin = rollers.kinematics(psi0, nu0)
         rel = np.mod(np.arange(rollers.n)[None, None, :] - rollers.contact[:, :, None],
                      rollers.n)
-        psi_k = psi0[:, :, None] + model.kernel.pitch * rel  # as the free sums of Rollers count
-        g = model.params.gamma
-        rollers.spin[:] = (math.cos(g) * kin.phidot[:, :, None]
-                           + model.kernel.handedness[None, :, None] * math.sin(g) * np.sin(psi_k)
-                           * nu0[:, 2, None, None])
-    rollers.refresh(np.arange(B), model.kernel.A)
+        pitch = rollers.models[0].kernel.pitch  # 2 pi / n, the same for every vehicle
+        psi_k = psi0[:, :, None] + pitch * rel  # as the free sums of Rollers count
+        cos_g = np.array([math.cos(m.params.gamma) for m in rollers.models])[:, None, None]
+        sin_g = np.array([math.sin(m.params.gamma) for m in rollers.models])[:, None, None]
+        hand = np.array([m.kernel.handedness for m in rollers.models])[:, :, None]
+        rollers.spin[:] = (cos_g * kin.phidot[:, :, None]
+                           + hand * sin_g * np.sin(psi_k) * nu0[:, 2, None, None])
+    rollers.refresh(np.arange(B))
     state = State(nu0.copy(), q0.copy(), phi0.copy(), np.zeros(B))
-    return Integrator(model, Torques(forcing, B), rollers, state)
+    return Integrator(Torques(forcing, B), rollers, state)
 
-def finish_run(rec: Recorder, integ: Integrator, model: FiniteRollerModel, B: int, dt: float,
-         squeeze: bool) -> FiniteRollerRun:
+def finish_run(rec: Recorder, integ: Integrator, dt: float, squeeze: bool) -> FiniteRollerRun:
     smp = rec.samples
     th = smp.q[..., 2]
     c, s = np.cos(th), np.sin(th)
@@ -225,7 +232,8 @@ def finish_run(rec: Recorder, integ: Integrator, model: FiniteRollerModel, B: in
     books = {name: getattr(smp, name) for name in (
         "work", "kinetic_chassis", "kinetic_wheels", "kinetic_rollers", "friction", "impact")}
     rollers = integ.rollers
-    final = kinematics(model, integ.state.phi + rollers.offset, integ.state.nu)[0]
+    B = len(rollers.models)
+    final = rollers.kinematics(integ.state.phi + rollers.offset, integ.state.nu)
     spin = rollers.spin.copy()
     b_idx = np.arange(B)[:, None]
     spin[b_idx, np.arange(NUM_WHEELS)[None, :], rollers.contact] = final.omega_c
@@ -235,8 +243,7 @@ def finish_run(rec: Recorder, integ: Integrator, model: FiniteRollerModel, B: in
         arrays = {k: a[0] for k, a in arrays.items()}
         books = {k: a[0] for k, a in books.items()}
         spin, contact, handovers, boundary = spin[0], contact[0], handovers[0], boundary[0]
-    traj = Samples(t=rec.t, **arrays,
-                      params=(model.params,) * B, dt=dt)
+    traj = Samples(t=rec.t, **arrays, params=tuple(m.params for m in rollers.models), dt=dt)
     return FiniteRollerRun(trajectory=traj, energy=EnergyBooks(**books), roller_spin=spin,
                            contact_roller=contact, handovers=handovers,
-                           boundary_impulses=boundary, model=model)
+                           boundary_impulses=boundary, models=rollers.models)

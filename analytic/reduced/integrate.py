@@ -45,7 +45,7 @@ from analytic.reduced.forms import ModelForm, get_form
 from analytic.reduced.stepper import RECORD_ROWS, ReducedStepper
 from analytic.reduced.trajectory import Trajectory
 
-__all__ = ["batch_inputs", "simulate"]
+__all__ = ["batch_inputs", "simulate", "vehicle_list"]
 
 def _as_list(name: str, value: Any, kind: type, convert: Callable[[Any], Any]) -> list[Any]:
     if isinstance(value, (kind, str)):
@@ -59,6 +59,15 @@ def _params(value: Any) -> VehicleParams:
     if not isinstance(value, VehicleParams):
         raise ParameterError("params", type(value).__name__, "must be a VehicleParams")
     return value
+
+
+def vehicle_list(params: VehicleParams | Sequence[VehicleParams]) -> list[VehicleParams]:
+    """One vehicle, or a non-empty sequence of them (one per run of a batch), as a list.
+
+    Raises:
+      ParameterError: anything else (naming ``params``).
+    """
+    return _as_list("params", params, VehicleParams, _params)
 
 
 def batch_vectors(name: str, value: npt.ArrayLike | None, width: int) -> np.ndarray:
@@ -190,7 +199,7 @@ def simulate(
       SimulationError: the state became non-finite or diverged (time and vehicle given).
     """
     n_steps = step_count(t_end, dt, decimation)
-    plist = _as_list("params", params, VehicleParams, _params)
+    plist = vehicle_list(params)
     flist = _as_list("form", form, ModelForm, get_form)
     tq = Forcing(torque)
     B, vec = batch_inputs({"q0": (q0, 3), "qdot0": (qdot0, 3), "phi0": (phi0, NUM_WHEELS)},

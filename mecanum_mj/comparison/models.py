@@ -26,7 +26,7 @@ from analytic.finite_rollers import (
     simulate_finite_rollers,
 )
 from analytic.reduced.forms import FORMS, ModelForm
-from analytic.reduced.integrate import simulate
+from analytic.reduced.integrate import simulate, vehicle_list
 from mecanum_mj.model.geometry import wheel_geometry
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.records import Track, resample, track_of
@@ -112,9 +112,10 @@ def _form_label(form: ModelForm) -> str:
     return "custom"
 
 
-def finite_roller_runs(params: VehicleParams, setups: Sequence[tuple[ContactParams, Scenario]],
+def finite_roller_runs(params: VehicleParams | Sequence[VehicleParams],
+                       setups: Sequence[tuple[ContactParams, Scenario]],
                        grid: np.ndarray) -> tuple[list[Track], FiniteRollerRun]:
-    """The finite-roller model on B scenarios of one vehicle in one batched call, each as a
+    """The finite-roller model on B scenarios in one batched call, each as a
     :class:`Track` on ``grid`` (shape (T,), uniform from 0), and the batch's run.
 
     The rollers are the contact model's: its roller phases (``wheel_geometry(params,
@@ -126,7 +127,8 @@ def finite_roller_runs(params: VehicleParams, setups: Sequence[tuple[ContactPara
     time.
 
     Args:
-      params: The vehicle all scenarios share.
+      params: The vehicle all scenarios share, or one per scenario (sharing their roller
+        count: :func:`analytic.finite_rollers.simulate_finite_rollers`).
       setups: (contact settings, scenario) of each run; the scenarios' torque profiles must
         share their knot times (e.g. Table 2 modes).
       grid: Sample times [s].
@@ -137,6 +139,12 @@ def finite_roller_runs(params: VehicleParams, setups: Sequence[tuple[ContactPara
     if not setups:
         raise ParameterError("setups", [], "needs at least one (contact, scenario)")
     scenarios = [sc for _, sc in setups]
+    vehicles = vehicle_list(params)
+    if len(vehicles) == 1:
+        vehicles = vehicles * len(setups)
+    if len(vehicles) != len(setups):
+        raise ParameterError("params", len(vehicles),
+                             f"must give 1 vehicle or one per setup ({len(setups)})")
     knots = scenarios[0].torque.t
     for sc in scenarios[1:]:
         if not np.array_equal(sc.torque.t, knots):
@@ -147,10 +155,11 @@ def finite_roller_runs(params: VehicleParams, setups: Sequence[tuple[ContactPara
     samples = max(1, round(float(grid[-1]) / record))
     torque = TorqueProfile(knots, np.stack([sc.torque.tau for sc in scenarios]))
     run = simulate_finite_rollers(
-        params, torque, t_end=samples * record, dt=record / per_sample,
+        vehicles, torque, t_end=samples * record, dt=record / per_sample,
         q0=np.stack([sc.q0 for sc in scenarios]),
         qdot0=np.stack([sc.qdot0 for sc in scenarios]),
-        phases=np.array([wheel_geometry(params, contact).phases for contact, _ in setups]),
+        phases=np.array([wheel_geometry(vehicle, contact).phases
+                         for vehicle, (contact, _) in zip(vehicles, setups, strict=True)]),
         roller_spin=RollerSpinStart.HUB, decimation=per_sample, batch=len(setups))
     traj = run.trajectory
     # The run's times are the grid's to rounding (k dt decimation against k record).

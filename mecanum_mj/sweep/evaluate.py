@@ -209,7 +209,8 @@ def reduced_runs(setups: Mapping[str, PointSetup], models: Sequence[str]
     torque-knot times (e.g. all Table 2 modes) and all their reduced forms go into one
     batched ``simulate`` call. If that call fails (one point diverging stops a batch), its
     points are rerun one by one so only the culprit fails. The finite-roller model batches
-    the points of one vehicle the same way, on the :data:`RECORD_DT` grid.
+    the points of one roller count the same way, whatever their other vehicle parameters,
+    on the :data:`RECORD_DT` grid.
 
     Returns:
       point id -> {form: Track}, or the error of a point whose run failed.
@@ -231,24 +232,26 @@ def reduced_runs(setups: Mapping[str, PointSetup], models: Sequence[str]
 
 def _finite_roller_runs(setups: Mapping[str, PointSetup]) -> dict[str, Track | MecanumError]:
     """The finite-roller track of every point on the :data:`RECORD_DT` grid: one batched
-    call per vehicle and (duration, torque knots); a failed batch is rerun point by point."""
+    call per roller count and (duration, torque knots), over all the vehicles of those
+    points; a failed batch is rerun point by point."""
     groups: dict[tuple[object, ...], list[str]] = defaultdict(list)
     for pid, setup in setups.items():
-        groups[(setup.vehicle, *_reduced_key(setup))].append(pid)
+        groups[(setup.vehicle.n_rollers, *_reduced_key(setup))].append(pid)
     out: dict[str, Track | MecanumError] = {}
     for ids in groups.values():
-        first = setups[ids[0]]
-        grid = RECORD_DT * np.arange(max(1, round(float(first.scenario.duration)
+        grid = RECORD_DT * np.arange(max(1, round(float(setups[ids[0]].scenario.duration)
                                                   / RECORD_DT)) + 1)
         try:
             tracks, _ = finite_roller_runs(
-                first.vehicle, [(setups[i].contact, setups[i].scenario) for i in ids], grid)
+                [setups[i].vehicle for i in ids],
+                [(setups[i].contact, setups[i].scenario) for i in ids], grid)
             out.update(zip(ids, tracks, strict=True))
         except MecanumError:
             for pid in ids:
                 try:
                     out[pid] = finite_roller_runs(
-                        first.vehicle, [(setups[pid].contact, setups[pid].scenario)], grid)[0][0]
+                        setups[pid].vehicle, [(setups[pid].contact, setups[pid].scenario)],
+                        grid)[0][0]
                 except MecanumError as exc:
                     out[pid] = exc
     return out

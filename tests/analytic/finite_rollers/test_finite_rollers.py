@@ -199,7 +199,7 @@ def test_equations_match_a_full_lagrangian_reference() -> None:
     # moves nudot by 0.016.
     rollers.spin[:] = rng.normal(scale=3000.0, size=(1, 4, n))
     kin, _ = kinematics(model, phi[None] + rollers.offset, nu[None])
-    rollers.refresh(np.arange(1), model.kernel.A)
+    rollers.refresh(np.arange(1))
     st = State(nu[None].copy(), np.array([[0.0, 0.0, th]]), phi[None].copy(), np.zeros(1))
     ours = rhs(model, rollers, np.arange(1), st, tau[None]).nu[0]
     c, s = math.cos(th), math.sin(th)
@@ -268,10 +268,10 @@ def test_handover_impulse_obeys_carnot() -> None:
     rollers.offset[:] = phases  # psi = phi + phases: wheel 1 at +pi/n
     rng = np.random.default_rng(3)
     rollers.spin[:] = rng.normal(scale=200.0, size=(1, 4, P.n_rollers))
-    rollers.refresh(np.arange(1), model.kernel.A)
+    rollers.refresh(np.arange(1))
     nu = np.array([[0.6, -0.4, 1.5]])
     state = State(nu.copy(), np.zeros((1, 3)), phi.copy(), np.zeros(1))
-    integ = Integrator(model, Torques(Forcing(None), 1), rollers, state)
+    integ = Integrator(Torques(Forcing(None), 1), rollers, state)
     before, _ = kinematics(model, phi + rollers.offset, nu)
     arriving = rollers.spin[0, 0, (rollers.contact[0, 0] - 1) % P.n_rollers]
     integ._handover(np.arange(1))
@@ -455,6 +455,46 @@ def test_compiled_batch_equals_single_runs_and_closes_its_books(
     assert np.all(np.abs(e.residual[:, -1]) < 1e-6 * (e.work[:, -1] + e.kinetic[:, 0]))
 
 
+def test_a_batch_of_different_vehicles_equals_each_vehicle_alone() -> None:
+    """Vehicles that differ (masses, inertia, roller mass and profile, handedness,
+    friction) run in one compiled batch, each with its own constants: every run equals
+    the vehicle's single run bit for bit in one process, and its books close."""
+    mirrored = tuple(-h for h in P.handedness[:1]) + tuple(P.handedness[1:])
+    vehicles = [P, P.replace(m_b=1.3 * P.m_b, I_b=0.8 * P.I_b, f=(1.0, 2.0, 1.5, 0.5)),
+                P.replace(m_roller=0.5 * P.m_roller, rho_mid=1.1 * P.rho_mid),
+                P.replace(roller_handedness=mirrored, com_x=0.02)]
+    tau = np.stack([MODES[m].torque(0.5) for m in ("north_east", "rotate_cw", "west",
+                                                   "south")])
+    phases = np.array([[0.0, 0.1, 0.2, 0.3], [0.05, 0.0, 0.4, 0.1], [0.2, 0.2, 0.0, 0.0],
+                       [0.0, 0.0, 0.0, 0.0]])
+    batch = _run(tau, 0.4, params=vehicles, phases=phases, decimation=20,
+                 roller_spin=RollerSpinStart.HUB)
+    assert batch.trajectory.params == tuple(vehicles)
+    for b, vehicle in enumerate(vehicles):
+        one = _run(tau[b], 0.4, params=vehicle, phases=phases[b], decimation=20,
+                   roller_spin=RollerSpinStart.HUB, squeeze=True)
+        for name in ("q", "nu", "phi", "phidot"):
+            np.testing.assert_array_equal(getattr(batch.trajectory, name)[b],
+                                          getattr(one.trajectory, name), err_msg=name)
+        for name in ("work", "kinetic", "friction", "impact"):
+            np.testing.assert_array_equal(getattr(batch.energy, name)[b],
+                                          getattr(one.energy, name), err_msg=name)
+        np.testing.assert_array_equal(batch.roller_spin[b], one.roller_spin)
+    # The vehicles do differ: no two end in the same state.
+    ends = batch.trajectory.nu[:, -1]
+    assert len({tuple(row) for row in ends}) == len(vehicles)
+    e = batch.energy
+    # As test_compiled_batch_equals_single_runs_and_closes_its_books (RK4 at 2 ms).
+    assert np.all(np.abs(e.residual[:, -1]) < 1e-6 * e.work[:, -1])
+
+
+def test_a_batch_of_vehicles_shares_its_roller_count() -> None:
+    with pytest.raises(ParameterError, match=r"params.*\[8, 12\].*share n_rollers"):
+        _run(np.zeros((2, 4)), 0.1, params=[P, P.replace(n_rollers=8)])
+    with pytest.raises(ParameterError, match="params"):
+        _run(np.zeros((3, 4)), 0.1, params=[P, P])
+
+
 def test_torque_inputs_as_simulate_takes_them() -> None:
     tau = MODES["north_east"].torque(0.4)
     ramp = TorqueProfile(np.array([0.0, 0.1, 1.0]), np.stack([0 * tau, tau, tau]))
@@ -563,19 +603,20 @@ def _boundary_case() -> tuple[Integrator, np.ndarray]:
     rollers.offset[:] = phases
     rng = np.random.default_rng(5)
     rollers.spin[:] = rng.normal(scale=50.0, size=(1, 4, P.n_rollers))
-    rollers.refresh(np.arange(1), model.kernel.A)
+    rollers.refresh(np.arange(1))
     # u, w given; v such that wheel 1 turns outward at 0.2 rad/s on its old roller.
     u, w = -0.7, -1.08
     J = contact_constraint_rows(P, np.array([[H, 0.0, 0.0, 0.0]]))[0, 0]
     v = (0.2 - J[0] * u - J[2] * w) / J[1]
     nu = np.array([[u, v, w]])
     state = State(nu.copy(), np.zeros((1, 3)), phi.copy(), np.zeros(1))
-    return Integrator(model, Torques(Forcing(None), 1), rollers, state), nu[0]
+    return Integrator(Torques(Forcing(None), 1), rollers, state), nu[0]
 
 
 def test_boundary_impulse_is_the_projection_onto_both_contacts() -> None:
     integ, nu = _boundary_case()
-    model, rollers = integ.model, integ.rollers
+    rollers = integ.rollers
+    model = rollers.models[0]
     before, _ = kinematics(model, integ.state.phi + rollers.offset, nu[None])
     J_new = contact_constraint_rows(P, np.array([[-H, 0.0, 0.0, 0.0]]))[0, 0]
     assert before.phidot[0, 0] > 0 > J_new @ nu  # compressive: pushed back from both sides
