@@ -9,6 +9,9 @@ model's default 4 ms step with exact hand-over events):
 - first call, compile included: a fresh process with an empty numba cache
   (``NUMBA_CACHE_DIR`` a new temporary directory), import and first run timed;
 - first call, cache warm: a second fresh process on that same cache;
+- vehicles: ``--batch`` different vehicles (chassis mass and yaw inertia varied, as a
+  sweep over vehicle parameters varies them), in one call and in one call per vehicle,
+  side by side, in aggregate, best of ``--repeats``;
 - tour: the finite-roller part of the main job, the seed's 25 s tour with its friction
   (warm), in seconds.
 
@@ -85,6 +88,27 @@ def batch_factor(batch: int, repeats: int) -> float:
     return batch * DURATION / best
 
 
+def vehicle_factors(batch: int, repeats: int) -> tuple[float, float]:
+    """Aggregate real-time factors of ``batch`` different vehicles driving north: all in
+    one call, and one call per vehicle (best of ``repeats`` each)."""
+    base = VehicleParams()
+    vehicles = [base.replace(m_b=base.m_b * (1.0 + 0.3 * k / batch),
+                             I_b=base.I_b * (1.0 - 0.2 * k / batch)) for k in range(batch)]
+    tau = MODES["north"].torque(TORQUE)
+    steps = round(DURATION / 4e-3)
+    simulate_finite_rollers(base, tau, t_end=0.1)
+    together, apart = np.inf, np.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        simulate_finite_rollers(vehicles, tau, t_end=DURATION, decimation=steps)
+        t1 = time.perf_counter()
+        for vehicle in vehicles:
+            simulate_finite_rollers(vehicle, tau, t_end=DURATION, decimation=steps)
+        t2 = time.perf_counter()
+        together, apart = min(together, t1 - t0), min(apart, t2 - t1)
+    return batch * DURATION / together, batch * DURATION / apart
+
+
 def tour_seconds(repeats: int) -> float:
     """Wall time of the 25 s tour on the finite-roller model, warm (best of ``repeats``) [s]."""
     sc = tour()
@@ -114,7 +138,9 @@ def bench(batch: int, repeats: int) -> dict[str, float]:
     with tempfile.TemporaryDirectory(prefix="numba-cache-") as cache:
         compile_s, compile_import = first_call(cache)
         cached_s, cached_import = first_call(cache)
+    together, apart = vehicle_factors(batch, repeats)
     return {"single": single_factor(repeats), "batch": batch_factor(batch, repeats),
+            "vehicles_together": together, "vehicles_apart": apart,
             "tour": tour_seconds(repeats),
             "compile": compile_s, "cached": cached_s, "compile_import": compile_import,
             "cached_import": cached_import}
@@ -127,6 +153,10 @@ def report(result: dict[str, float], batch: int) -> str:
              f"{'>= ' + format(GOALS['single'], 'g'):>10s}",
              f"{f'batch of {batch}, aggregate (x real time)':38s} {result['batch']:10.1f} "
              f"{('>= ' + format(GOALS['batch'], 'g')) if batch == 100 else '':>10s}",
+             f"{f'{batch} vehicles, one call (x real time)':38s} "
+             f"{result['vehicles_together']:10.1f}",
+             f"{f'{batch} vehicles, a call each (x real time)':38s} "
+             f"{result['vehicles_apart']:10.1f}",
              f"{'first call, compiling (s)':38s} {result['compile']:10.2f} "
              f"{'< ' + format(FIRST_CALL_GOALS['compile'], 'g'):>10s}",
              f"{'  of which the import (s)':38s} {result['compile_import']:10.2f}",

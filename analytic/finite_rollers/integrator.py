@@ -71,6 +71,9 @@ NEWTON_ITERATIONS = 60
 Newton step leaves the bracket, take up to about 40 more)."""
 MAX_EVENTS_PER_STEP = 64
 """Hand-overs allowed in one step before the run counts as chattering."""
+MAX_SUB_STEPS = 4096
+"""Sub-steps (to events, or shortened by the work-energy tolerance) allowed in one step
+before the run counts as unresolvable: a step of 4 ms then still resolves 1 us."""
 MAX_SPEED = 1e6
 """|u|, |v| [m/s] or |w| [rad/s] beyond which a run counts as diverged."""
 
@@ -100,6 +103,8 @@ class Status(enum.IntEnum):
     DIVERGED = 5
     FRICTION = 6
     """No consistent stick/slip state; the KKT violation is in ``info``."""
+    SUB_STEPS = 7
+    """More than :data:`MAX_SUB_STEPS` sub-steps in one step."""
 
 
 class VehicleArrays(NamedTuple):
@@ -549,7 +554,8 @@ def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool
     remaining, now = dt, t_start
     st, trial, new, psi0, psi1 = step_views(work)
     crossed, turned = flags[0], flags[1]
-    for step in range(MAX_EVENTS_PER_STEP):
+    events = 0
+    for step in range(MAX_SUB_STEPS):
         copy_into(st, V.y[b])
         h = remaining
         if step == 0:
@@ -569,6 +575,9 @@ def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool
             if status != Status.OK:
                 return status
         else:
+            events += 1
+            if events > MAX_EVENTS_PER_STEP:
+                return Status.CHATTER
             status, h = _locate(m, src, col, V, b, st, trial, now, h, psi0, psi1, crossed,
                                 new, work)
             if status != Status.OK:
@@ -586,7 +595,7 @@ def step_vehicle(m: KernelModel, src: TorqueSource, col: int, has_friction: bool
         remaining -= h
         if remaining <= 1e-12 * dt:
             return Status.OK
-    return Status.CHATTER
+    return Status.SUB_STEPS
 
 
 @internal
@@ -801,6 +810,11 @@ class Integrator:
                 f"more than {MAX_EVENTS_PER_STEP} roller hand-overs in the step from "
                 f"t = {t_start:.6g} s (vehicles {same}): the contact chatters at a "
                 f"roller boundary; try a smaller dt")
+        if code == Status.SUB_STEPS:
+            raise SimulationError(
+                f"more than {MAX_SUB_STEPS} sub-steps in the step from t = {t_start:.6g} s "
+                f"(vehicles {same}) to keep its work-energy error within "
+                f"{STEP_ENERGY_TOLERANCE:g} of the vehicle's energy; try a smaller dt")
         if code == Status.NO_TRIAL:
             raise SimulationError(
                 f"finite-roller model: no trial step keeps the wheel angles within "
