@@ -1,5 +1,5 @@
-"""Regenerate ``models/`` (mecanum.xml, scene.xml, assets/, README.md and the rendered
-vehicle.png) from the default vehicle, or with ``--check`` exit 1 if the committed files
+"""Regenerate ``models/`` (mecanum.xml, scene.xml, mecanum.urdf, assets/, README.md and the
+rendered vehicle.png) from the default vehicle, or with ``--check`` exit 1 if the committed files
 differ from what would be generated (the picture: if its size differs, as its pixels depend
 on the GL driver)."""
 
@@ -16,7 +16,7 @@ from analytic.core.layout import RollerLayout
 from analytic.core.params import VehicleParams
 from analytic.core.rollers import roller_half_length, roller_offset, roller_profile
 from mecanum_mj import style
-from mecanum_mj.model import geometry, names
+from mecanum_mj.model import geometry, names, urdf
 from mecanum_mj.model import spec as model
 from mecanum_mj.model.params import MAX_TORQUE, ContactParams
 
@@ -192,6 +192,14 @@ def _pairs(params: VehicleParams, contact: ContactParams) -> str:
         for w in names.WHEEL_NAMES for k in range(params.n_rollers))
 
 
+def urdf_files(params: VehicleParams, contact: ContactParams) -> dict[str, bytes]:
+    """``mecanum<suffix>.urdf`` beside each ``mecanum<suffix>.xml``: the same vehicle for
+    ``robot_state_publisher`` and RViz (:mod:`mecanum_mj.model.urdf`)."""
+    return {f"mecanum{suffix}.urdf": urdf.urdf_text(params.replace(roller_layout=layout),
+                                                    contact).encode()
+            for suffix, layout in SCENES.items()}
+
+
 def generate(params: VehicleParams | None = None,
              contact: ContactParams | None = None) -> dict[str, bytes]:
     """All files of ``models/``, keyed by path relative to it (pure: writes nothing)."""
@@ -222,6 +230,7 @@ def generate(params: VehicleParams | None = None,
             friction=f"{soft.friction:.12g}", solref=_fmt(soft.solref),
             solimp=_fmt(soft.solimp), overview=names.OVERVIEW_CAMERA,
             pairs=_pairs(vehicle, contact)).encode()
+    files.update(urdf_files(params, contact))
     for name, data in model.mesh_assets(params, contact).items():
         files[f"assets/{name}"] = data
     files["README.md"] = _readme(params, contact).encode()
