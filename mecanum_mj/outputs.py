@@ -278,13 +278,7 @@ def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video:
                    live: LiveServer | None) -> dict[str, Path]:
     tracks = comparison.tracks
     save_arrays(out / RUN_ARRAYS, comparison)
-    # The writer measures every model's pose against the contact model itself; what it
-    # cannot know are the errors against finite_rollers, passed as extra signals.
-    errors = {}
-    for model, series in comparison.errors.items():
-        if model.endswith("_vs_finite_rollers"):
-            errors[f"{model}_dpos"] = (series["dpos"], "m")
-            errors[f"{model}_dtheta"] = (series["dtheta"], "rad")
+    errors = finite_roller_errors(comparison)
     scenario = comparison.scenario
     ordered = list(tracks.values())
     written = write_run_folder(
@@ -298,6 +292,18 @@ def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video:
         plots=plots, signals=energy_signals(comparison), live=live)
     write_json(out / SUMMARY, comparison.summary())
     return {"arrays": out / RUN_ARRAYS, **written, "summary": out / SUMMARY}
+
+
+def finite_roller_errors(comparison: Comparison) -> dict[str, tuple[np.ndarray, str]]:
+    """The errors against ``finite_rollers`` as extra error signals of a run's logs: name
+    -> (values on the contact model's times, unit). The writers measure every model's pose
+    against the contact model themselves; these they cannot know."""
+    errors = {}
+    for model, series in comparison.errors.items():
+        if model.endswith("_vs_finite_rollers"):
+            errors[f"{model}_dpos"] = (series["dpos"], "m")
+            errors[f"{model}_dtheta"] = (series["dtheta"], "rad")
+    return errors
 
 
 def write_run_folder(

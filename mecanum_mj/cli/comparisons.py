@@ -16,6 +16,7 @@ from tqdm import tqdm
 from analytic.core.bounds import check_samples, check_steps
 from analytic.core.errors import ParameterError
 from mecanum_mj import comparison, files
+from mecanum_mj.cli.exports import check_exports, finish_exports, write_exports
 from mecanum_mj.cli.options import contact_params, live_server, vehicle_params
 from mecanum_mj.cli.printing import pct, progress_bar, table
 from mecanum_mj.comparison import DEFAULT_FORMS, RECORD_DT, Comparison
@@ -113,7 +114,9 @@ def run_comparisons(args: argparse.Namespace, scenarios: Sequence[Scenario],
         args.out = f"runs/{args.command}"  # a video or a live view needs a folder to go to
     for scenario in scenarios:
         _check_work(args, scenario, contact)
+    check_exports(args)
     results = []
+    rrd_runs: list[Any] = []
     with output_folder(args.out or None) as out, live_server(args) as live:
         if preface is not None:
             preface()
@@ -135,7 +138,9 @@ def run_comparisons(args: argparse.Namespace, scenarios: Sequence[Scenario],
                                   single and args.video) as rendered:
                     write_outputs(result, folder, log_rate=args.log_rate, video=args.video,
                                   ghost=ghost, progress=rendered, live=live)
+            write_exports(args, result, several=len(scenarios) > 1, runs=rrd_runs)
             results.append(result)
+        finish_exports(args, rrd_runs)
         if out is not None and len(scenarios) > 1:
             files.write_json(out / "summary.json", {c.scenario.name: c.summary() for c in results})
     if args.json:

@@ -11,6 +11,7 @@ from typing import Any, NoReturn
 
 from analytic.core.layout import LAYOUT_NAMES
 from analytic.core.params import VehicleParams
+from mecanum_mj.cli.exports import add_export_options
 from mecanum_mj.comparison.models import MODEL_NAMES
 from mecanum_mj.lifecycle import ExitStatus
 from mecanum_mj.log.live import DEFAULT_HOST, DEFAULT_PORT, LiveOptions, LiveServer
@@ -83,6 +84,7 @@ def add_output_options(p: argparse.ArgumentParser, default_out: str | None) -> N
                    help="models to compare with the contact model: reduced-model forms and "
                    f"the rigid finite-roller model ({', '.join(MODEL_NAMES)}; default all)")
     g.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    add_export_options(g)
     add_live_options(p)
 
 

@@ -24,6 +24,27 @@ from mecanum_mj.log.writer import Compression, McapRunWriter
 from mecanum_mj.records import Track, resample
 
 
+def log_grid(tracks: Sequence[Track], rate_hz: float) -> np.ndarray:
+    """The logging times of a run: ``t_k = t_0 + k / rate_hz`` over the span common to all
+    ``tracks``, shape (N,) [s] (every logged output of a run shares them).
+
+    Raises:
+      ParameterError: no tracks, a rate that is not a finite number > 0, time spans that
+        do not overlap, or more samples than :mod:`analytic.core.bounds` allows.
+    """
+    if not tracks:
+        raise ParameterError("tracks", tracks, "needs at least one track")
+    if not (isinstance(rate_hz, int | float) and math.isfinite(rate_hz) and rate_hz > 0):
+        raise ParameterError("rate_hz", rate_hz, "must be a finite number > 0 [Hz]")
+    t0 = max(track.t[0] for track in tracks)
+    t1 = min(track.t[-1] for track in tracks)
+    if t1 < t0:
+        raise ParameterError("tracks", (t0, t1), "the tracks' time spans do not overlap")
+    check_samples("rate_hz", rate_hz, t1 - t0, rate_hz)
+    n = math.floor((t1 - t0) * rate_hz + 1e-9) + 1
+    return np.asarray(t0 + np.arange(n) / rate_hz)
+
+
 def write_run(
     path: str | os.PathLike[str],
     tracks: Sequence[Track],
@@ -44,8 +65,8 @@ def write_run(
     """Log a finished comparison to one MCAP file at a chosen rate.
 
     Every track is linearly resampled (:func:`mecanum_mj.records.resample`) onto
-    ``t_k = t_0 + k / rate_hz`` over the span common to all tracks; ``tracks[0]`` is the
-    reference (the contact model).
+    :func:`log_grid`, ``t_k = t_0 + k / rate_hz`` over the span common to all tracks;
+    ``tracks[0]`` is the reference (the contact model).
 
     Args:
       path: Output file ending in ``.mcap``.
@@ -70,17 +91,8 @@ def write_run(
     Returns:
       The path written.
     """
-    if not tracks:
-        raise ParameterError("tracks", tracks, "needs at least one track")
-    if not (isinstance(rate_hz, int | float) and math.isfinite(rate_hz) and rate_hz > 0):
-        raise ParameterError("rate_hz", rate_hz, "must be a finite number > 0 [Hz]")
-    t0 = max(track.t[0] for track in tracks)
-    t1 = min(track.t[-1] for track in tracks)
-    if t1 < t0:
-        raise ParameterError("tracks", (t0, t1), "the tracks' time spans do not overlap")
-    check_samples("rate_hz", rate_hz, t1 - t0, rate_hz)
-    n = math.floor((t1 - t0) * rate_hz + 1e-9) + 1
-    grid = t0 + np.arange(n) / rate_hz
+    grid = log_grid(tracks, rate_hz)
+    n = grid.size
     sampled = [resample(track, grid) for track in tracks]
     extra_units: dict[str, str] = {}
     extra_values = []
@@ -127,4 +139,4 @@ def write_run(
     return writer.path
 
 
-__all__ = ["write_run"]
+__all__ = ["log_grid", "write_run"]

@@ -3,7 +3,7 @@ others as ghosts, and a desired path as a line on the floor (``docs/mcap.md``)."
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -25,6 +25,20 @@ def set_time(stamp: Any, ns: int) -> None:
     stamp.seconds, stamp.nanos = divmod(ns, 1_000_000_000)
 
 
+def mesh_rgba(models: Sequence[str], keys: Iterable[str]) -> dict[tuple[str, str], style.RGBA]:
+    """The colour of every model's mesh of each frame suffix in ``keys``: the reference (the
+    first model) solid, the others translucent ghosts in their colours."""
+    colors = style.model_colors(models)
+    out = {}
+    for index, model in enumerate(models):
+        for key in keys:
+            if index == 0:
+                out[model, key] = style.SOLID_CHASSIS if key == CHASSIS else style.SOLID_WHEEL
+            else:
+                out[model, key] = (*colors[model], style.GHOST_ALPHA)
+    return out
+
+
 def scene_update(models: Sequence[str], meshes: Mapping[str, trimesh.Trimesh],
                  reference_path: np.ndarray | None, ns: int) -> bytes:
     """The ``foxglove.SceneUpdate`` of the meshes of every model, each mesh converted to a
@@ -38,9 +52,9 @@ def scene_update(models: Sequence[str], meshes: Mapping[str, trimesh.Trimesh],
       ns: The message's time [ns].
     """
     prims = {key: wire.triangles(mesh) for key, mesh in meshes.items()}
-    colors = style.model_colors(models)
+    rgba_of = mesh_rgba(models, meshes)
     update = SceneUpdate()
-    for index, model in enumerate(models):
+    for model in models:
         for key, prim in prims.items():
             entity = update.entities.add()
             set_time(entity.timestamp, ns)
@@ -49,11 +63,7 @@ def scene_update(models: Sequence[str], meshes: Mapping[str, trimesh.Trimesh],
             entity.frame_locked = True
             tri = entity.triangles.add()
             tri.CopyFrom(prim)
-            if index == 0:
-                rgba = style.SOLID_CHASSIS if key == CHASSIS else style.SOLID_WHEEL
-            else:
-                rgba = (*colors[model], style.GHOST_ALPHA)
-            tri.color.r, tri.color.g, tri.color.b, tri.color.a = rgba
+            tri.color.r, tri.color.g, tri.color.b, tri.color.a = rgba_of[model, key]
     if reference_path is not None:
         entity = update.entities.add()
         set_time(entity.timestamp, ns)
@@ -70,4 +80,5 @@ def scene_update(models: Sequence[str], meshes: Mapping[str, trimesh.Trimesh],
     return update.SerializeToString()
 
 
-__all__ = ["REFERENCE_LINE_HEIGHT", "REFERENCE_LINE_WIDTH", "scene_update", "set_time"]
+__all__ = ["REFERENCE_LINE_HEIGHT", "REFERENCE_LINE_WIDTH", "mesh_rgba", "scene_update",
+           "set_time"]
