@@ -18,7 +18,7 @@ import secrets
 import shutil
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 from rosbags.rosbag2 import StoragePlugin, Writer
@@ -33,7 +33,7 @@ from mecanum_mj.log.run import log_grid
 from mecanum_mj.model import names
 from mecanum_mj.records import Track, resample
 
-BAG_VERSION = 8
+BAG_VERSION: Literal[8] = 8
 """rosbag2 metadata version written: the format of ROS 2 Jazzy's ``rosbag2`` (later
 releases read it too)."""
 STORE = Stores.ROS2_JAZZY

@@ -46,7 +46,7 @@ def _num(value: float) -> str:
     return "0" if value == 0.0 else repr(value)
 
 
-def _vec(values: Sequence[float]) -> str:
+def _vec(values: Sequence[float] | np.ndarray) -> str:
     return " ".join(_num(v) for v in values)
 
 
@@ -70,11 +70,12 @@ def rpy(rotation: np.ndarray) -> tuple[float, float, float]:
     return math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])
 
 
-def _origin(pos: Sequence[float], rotation: np.ndarray) -> str:
+def _origin(pos: Sequence[float] | np.ndarray, rotation: np.ndarray) -> str:
     return f'<origin xyz="{_vec(pos)}" rpy="{_vec(rpy(rotation))}"/>'
 
 
-def _inertial(mass: float, com: Sequence[float], inertia: np.ndarray) -> list[str]:
+def _inertial(mass: float, com: Sequence[float] | np.ndarray, inertia: np.ndarray
+              ) -> list[str]:
     """The ``<inertial>`` of a link: mass [kg], centre of mass in the link frame [m] and the
     inertia tensor (3, 3) about it in the link frame [kg m^2]."""
     i = np.asarray(inertia, dtype=float)
@@ -115,7 +116,7 @@ def _material(name: str, rgba: Sequence[float]) -> list[str]:
     return [f'  <material name="{name}">', f'    <color rgba="{color}"/>', "  </material>"]
 
 
-def _mesh_visual(mesh_file: str, pos: Sequence[float], rotation: np.ndarray,
+def _mesh_visual(mesh_file: str, pos: Sequence[float] | np.ndarray, rotation: np.ndarray,
                  material: str) -> list[str]:
     return ["    <visual>", f"      {_origin(pos, rotation)}",
             f'      <geometry><mesh filename="{mesh_file}"/></geometry>',

@@ -202,7 +202,7 @@ def test_metadata_yaml_indexes_the_mcap_file(bag: Path, tracks: list[Track]) -> 
         reader = make_reader(stream)
         summary = reader.get_summary()
         assert summary is not None and summary.statistics is not None
-        counts = Counter()
+        counts: Counter[str] = Counter()
         for channel_id, count in summary.statistics.channel_message_counts.items():
             counts[summary.channels[channel_id].topic] += count
         types = {summary.channels[c].topic: summary.schemas[summary.channels[c].schema_id].name

@@ -10,6 +10,7 @@ import pytest
 import yourdfpy
 from tool_modules import load_tool
 
+from analytic.core.layout import RollerLayout
 from analytic.core.params import WHEEL_NAMES, VehicleParams
 from mecanum_mj.model import ContactParams, names
 from mecanum_mj.model.urdf import composite_inertia, rpy, urdf_text
@@ -175,6 +176,6 @@ def test_composite_inertia_of_two_points_is_the_parallel_axis_rule() -> None:
 
 
 def test_the_x_layout_urdf_differs_only_in_the_rollers() -> None:
-    text = urdf_text(VehicleParams(roller_layout="x"), ContactParams())
+    text = urdf_text(VehicleParams(roller_layout=RollerLayout.X), ContactParams())
     assert text == (URDF_FILE.parent / "mecanum_x.urdf").read_text()
     assert text != URDF_FILE.read_text()
