@@ -16,7 +16,7 @@ from tqdm import tqdm
 from analytic.core.bounds import check_samples, check_steps
 from analytic.core.errors import ParameterError
 from mecanum_mj import comparison, files
-from mecanum_mj.cli.exports import check_exports, finish_exports, write_exports
+from mecanum_mj.cli.exports import check_exports, finish_exports, write_comparison_exports
 from mecanum_mj.cli.options import contact_params, live_server, vehicle_params
 from mecanum_mj.cli.printing import pct, progress_bar, table
 from mecanum_mj.comparison import DEFAULT_FORMS, RECORD_DT, Comparison
@@ -138,7 +138,7 @@ def run_comparisons(args: argparse.Namespace, scenarios: Sequence[Scenario],
                                   single and args.video) as rendered:
                     write_outputs(result, folder, log_rate=args.log_rate, video=args.video,
                                   ghost=ghost, progress=rendered, live=live)
-            write_exports(args, result, several=len(scenarios) > 1, runs=rrd_runs)
+            write_comparison_exports(args, result, several=len(scenarios) > 1, runs=rrd_runs)
             results.append(result)
         finish_exports(args, rrd_runs)
         if out is not None and len(scenarios) > 1:

@@ -1,12 +1,14 @@
-"""The run in other tools' formats, options of the comparison commands: ``--ros2-bag DIR``
-(a ROS 2 bag, :mod:`mecanum_mj.log.ros2`) and ``--rrd FILE`` (a Rerun recording,
-:mod:`mecanum_mj.log.rrd`), checked before any run starts and written after each run."""
+"""The run in other tools' formats, options of the comparison commands and ``track``:
+``--ros2-bag DIR`` (a ROS 2 bag, :mod:`mecanum_mj.log.ros2`) and ``--rrd FILE`` (a Rerun
+recording, :mod:`mecanum_mj.log.rrd`), checked before any run starts and written after each
+run."""
 
 from __future__ import annotations
 
 import argparse
 import importlib.util
 import math
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -22,6 +24,7 @@ from mecanum_mj.model import names
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
 from mecanum_mj.outputs import finite_roller_errors, vehicle_meshes
+from mecanum_mj.records import Track
 
 
 def add_export_options(group: Any) -> None:
@@ -71,22 +74,41 @@ def check_exports(args: argparse.Namespace) -> None:
                                  "'mecanum-mj[rerun]'")
 
 
-def write_exports(args: argparse.Namespace, result: Comparison, *, several: bool,
+def write_exports(args: argparse.Namespace, *, name: str, tracks: Sequence[Track],
+                  params: VehicleParams, contact: ContactParams,
+                  errors: Mapping[str, tuple[Any, str]], several: bool,
                   runs: list[Any]) -> None:
-    """Write one run's ROS 2 bag (``DIR``, or ``DIR/<scenario>`` when ``several``) and
-    add its Rerun run to ``runs`` (all written by :func:`finish_exports`)."""
-    tracks = list(result.tracks.values())
+    """Write one run's ROS 2 bag (``DIR``, or ``DIR/<name>`` when ``several``) and add its
+    Rerun run to ``runs`` (all written by :func:`finish_exports`).
+
+    Args:
+      args: The parsed options (``--ros2-bag``, ``--rrd``, ``--log-rate``).
+      name: The run's name (the scenario, or a tracking run's design form).
+      tracks: One track per model, the reference first.
+      params: The vehicle.
+      contact: The contact model's settings (its meshes and camera).
+      errors: Further error signals of the recording, as for the MCAP file.
+      several: One of several runs of the command.
+      runs: The Rerun runs so far.
+    """
     if getattr(args, "ros2_bag", None) is not None:
         folder = Path(args.ros2_bag)
-        write_ros2_bag(folder / result.scenario.name if several else folder, tracks,
-                       params=result.params, rate_hz=args.log_rate)
+        write_ros2_bag(folder / name if several else folder, tracks, params=params,
+                       rate_hz=args.log_rate)
     if getattr(args, "rrd", None) is not None:
         from mecanum_mj.log.rrd import RrdRun
 
-        runs.append(RrdRun(result.scenario.name, tracks, result.params,
-                           meshes=vehicle_meshes(result.params, result.contact),
-                           errors=finite_roller_errors(result),
-                           camera=track_camera(result.params, result.contact)))
+        runs.append(RrdRun(name, list(tracks), params, meshes=vehicle_meshes(params, contact),
+                           errors=errors, camera=track_camera(params, contact)))
+
+
+def write_comparison_exports(args: argparse.Namespace, result: Comparison, *,
+                             several: bool, runs: list[Any]) -> None:
+    """:func:`write_exports` of a comparison: every model, the contact model first, with
+    the errors against ``finite_rollers``."""
+    write_exports(args, name=result.scenario.name, tracks=list(result.tracks.values()),
+                  params=result.params, contact=result.contact,
+                  errors=finite_roller_errors(result), several=several, runs=runs)
 
 
 def finish_exports(args: argparse.Namespace, runs: list[Any]) -> None:
@@ -118,4 +140,4 @@ def track_camera(params: VehicleParams, contact: ContactParams) -> Any:
 
 
 __all__ = ["add_export_options", "check_exports", "finish_exports", "track_camera",
-           "write_exports"]
+           "write_comparison_exports", "write_exports"]

@@ -22,6 +22,12 @@ from analytic.tracking.control import (
     SensorNoise,
 )
 from mecanum_mj import files
+from mecanum_mj.cli.exports import (
+    add_export_options,
+    check_exports,
+    finish_exports,
+    write_exports,
+)
 from mecanum_mj.cli.options import positive
 from mecanum_mj.cli.printing import progress_bar, table
 from mecanum_mj.model.params import ContactPreset
@@ -36,7 +42,7 @@ from mecanum_mj.tracking import (
     contact_for,
     run_tracking,
 )
-from mecanum_mj.tracking.outputs import write_track_outputs
+from mecanum_mj.tracking.outputs import ordered_tracks, write_track_outputs
 
 _TRACK_OPTIONS = {"t_end": "--duration", "control_rate": "--control-rate",
                   "torque_limit": "--torque-limit"}
@@ -91,6 +97,7 @@ def add_parser(sub: Any) -> None:
     g.add_argument("--log-rate", type=positive(), default=100.0, metavar="HZ",
                    help="MCAP logging rate [Hz] (default 100)")
     g.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    add_export_options(g)
 
 
 def _gains(kind: str, pairs: Sequence[str]) -> Any:
@@ -174,7 +181,9 @@ def run(args: argparse.Namespace) -> int:
         args.out = "runs/track"
     if args.out:  # the MCAP's samples, refused before the runs rather than after them
         check_samples("--log-rate", args.log_rate, specs[0].duration, args.log_rate)
+    check_exports(args)
     results = []
+    rrd_runs: list[Any] = []
     with output_folder(args.out or None) as out:
         for spec in specs:
             total = spec.duration * len(spec.plants)
@@ -184,7 +193,11 @@ def run(args: argparse.Namespace) -> int:
             if out is not None:
                 folder = out if len(specs) == 1 else out / spec.design_form
                 write_track_outputs(result, folder, log_rate=args.log_rate, video=args.video)
+            write_exports(args, name=spec.design_form, tracks=ordered_tracks(result),
+                          params=spec.params, contact=spec.contact, errors={},
+                          several=len(specs) > 1, runs=rrd_runs)
             results.append(result)
+        finish_exports(args, rrd_runs)
         if out is not None and len(specs) > 1:
             files.write_json(out / "summary.json",
                              {r.spec.design_form: r.summary() for r in results})

@@ -307,3 +307,19 @@ def test_a_command_writes_the_bag_of_the_run_it_saved(
     odom = messages[odometry_topic("contact")]
     np.testing.assert_array_equal([[m.ros_msg.pose.pose.position.z] for m in odom],
                                   contact.pos[:, 2:])
+
+
+def test_track_writes_one_bag_per_design_form(tmp_path: Path,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    """``track`` takes the option too: with two design forms, ``DIR/<design form>`` each,
+    every plant a model of the bag."""
+    status = cli.main(["track", "circle", "--duration", "0.2", "--plants", "lin_shih",
+                       "corrected", "--design-form", "corrected", "lin_shih",
+                       "--ros2-bag", str(tmp_path / "bags")])
+    capsys.readouterr()
+    assert status == 0
+    assert sorted(p.name for p in (tmp_path / "bags").iterdir()) == ["corrected", "lin_shih"]
+    messages = _messages(tmp_path / "bags" / "corrected")
+    assert {joint_state_topic("lin_shih"), joint_state_topic("corrected")} <= set(messages)
+    # 0.2 s at the default 100 Hz: 21 samples from t = 0.
+    assert len(messages[odometry_topic("corrected")]) == 21
