@@ -1,11 +1,14 @@
 """The ROS 2 bag: read back with a reader other than its writer (``mcap_ros2``'s own decoder
 of the schemas in the file), its values those of the run at float rounding, its frames and
 twist consistent with the pose, its ``metadata.yaml`` a valid rosbag2 index of the file, and
-no partial bag after bad input or an interrupt."""
+no partial bag (nor Rerun recording) after bad input or a signal."""
 
 from __future__ import annotations
 
 import math
+import signal
+import subprocess
+import sys
 from collections import Counter, defaultdict
 from pathlib import Path
 from typing import Any
@@ -323,3 +326,42 @@ def test_track_writes_one_bag_per_design_form(tmp_path: Path,
     assert {joint_state_topic("lin_shih"), joint_state_topic("corrected")} <= set(messages)
     # 0.2 s at the default 100 Hz: 21 samples from t = 0.
     assert len(messages[odometry_topic("corrected")]) == 21
+
+
+SIGNAL_DRIVER = """
+import importlib, os, signal, sys
+target, signame, nth, argv = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
+module, _, attr = target.partition(":")
+owner = importlib.import_module(module)
+*path, name = attr.split(".")
+for part in path:
+    owner = getattr(owner, part)
+original = getattr(owner, name)
+calls = []
+def hooked(*args, **kwargs):
+    calls.append(1)
+    if len(calls) == nth:
+        os.kill(os.getpid(), getattr(signal, signame))
+    return original(*args, **kwargs)
+setattr(owner, name, hooked)
+from mecanum_mj.cli import main
+sys.exit(main(argv))
+"""
+"""Runs the command line in a fresh process that signals itself at the n-th call of a
+function: an exact moment, no timing."""
+
+
+@pytest.mark.parametrize(("target", "nth", "signame", "option", "name"), [
+    ("rosbags.rosbag2:Writer.write", 50, "SIGINT", "--ros2-bag", "bag"),
+    ("mecanum_mj.log.rrd:_log_run", 1, "SIGTERM", "--rrd", "run.rrd"),
+])
+def test_a_signal_while_exporting_leaves_no_partial_output(
+        tmp_path: Path, target: str, nth: int, signame: str, option: str, name: str) -> None:
+    proc = subprocess.run(
+        [sys.executable, "-c", SIGNAL_DRIVER, target, signame, str(nth), *SHORT,
+         "--out", str(tmp_path / "out"), option, str(tmp_path / name)],
+        capture_output=True, text=True, timeout=300, start_new_session=True)
+    assert proc.returncode == 128 + getattr(signal, signame), proc.stderr
+    lines = [line for line in proc.stderr.splitlines() if line.startswith("mecanum-mj")]
+    assert lines == [f"mecanum-mj coast: interrupted by {signame}"], proc.stderr
+    assert sorted(p.name for p in tmp_path.rglob("*")) == []  # no bag, no run folder
