@@ -28,6 +28,7 @@ from analytic.core.errors import ParameterError
 from analytic.core.params import NUM_WHEELS, WHEEL_NAMES, VehicleParams
 from mecanum_mj.files import PartialFile, made_folder, output_set
 from mecanum_mj.log.frames import CHASSIS, WORLD_FRAME
+from mecanum_mj.log.metadata import run_metadata
 from mecanum_mj.log.poses import body_velocity, chassis_pose, wheel_rotations
 from mecanum_mj.log.run import log_grid
 from mecanum_mj.model import names
@@ -184,6 +185,12 @@ def write_ros2_bag(folder: str | os.PathLike[str], tracks: Sequence[Track], *,
             # zstd chunks inside the MCAP file (rosbag2's storage-level compression): an
             # eighth of the size on the tour (2.5 MB, not 21 MB), read by every MCAP reader.
             writer.set_compression(CompressionMode.STORAGE, CompressionFormat.ZSTD)
+            # The MCAP file's run record (models, reference, steps, last time) as the bag's
+            # custom data, each key prefixed with "mecanum_mj.".
+            record = run_metadata(interrupted=False, steps=grid.size,
+                                  t_last=float(grid[-1]), models=[t.name for t in tracks])
+            for key, value in record.items():
+                writer.set_custom_data(f"mecanum_mj.{key}", value)
             writer.open()
             try:
                 connections = [(writer.add_connection(topic, msgtype, typestore=store),

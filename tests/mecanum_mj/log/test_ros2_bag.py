@@ -201,6 +201,9 @@ def test_metadata_yaml_indexes_the_mcap_file(bag: Path, tracks: list[Track]) -> 
     assert info["version"] == BAG_VERSION
     assert info["storage_identifier"] == "mcap"
     assert info["relative_file_paths"] == ["circle.mcap"]
+    assert info["custom_data"]["mecanum_mj.models"] == ",".join(MODELS)
+    assert info["custom_data"]["mecanum_mj.reference"] == MODELS[0]
+    assert info["custom_data"]["mecanum_mj.status"] == "complete"
     with open(bag / "circle.mcap", "rb") as stream:
         reader = make_reader(stream)
         summary = reader.get_summary()
