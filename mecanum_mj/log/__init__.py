@@ -11,6 +11,9 @@
 - :mod:`~mecanum_mj.log.images`: encoded camera images and their buffer.
 - :mod:`~mecanum_mj.log.signals`: typed signal messages from named field lists.
 - :mod:`~mecanum_mj.log.live`: the Foxglove WebSocket live view.
+- :mod:`~mecanum_mj.log.ros2`: :func:`write_ros2_bag`, a finished run as a ROS 2 bag;
+  :mod:`~mecanum_mj.log.rrd`: :func:`write_rrd`, finished runs as a Rerun recording;
+  :mod:`~mecanum_mj.log.poses`: a run's frames and signals as whole arrays, for both.
 """
 
 from mecanum_mj.log.channels import LAYOUTS, ChannelLayout
@@ -19,7 +22,9 @@ from mecanum_mj.log.images import CameraView, ImageBuffer, ImageFormat, ImageRec
 from mecanum_mj.log.layout import ROW, RowLayout
 from mecanum_mj.log.live import LiveOptions, LiveServer
 from mecanum_mj.log.metadata import params_metadata, versions_metadata
-from mecanum_mj.log.run import write_run
+from mecanum_mj.log.ros2 import write_ros2_bag
+from mecanum_mj.log.rrd import FollowCamera, RrdRun, write_rrd
+from mecanum_mj.log.run import log_grid, write_run
 from mecanum_mj.log.signals import Field, FieldKind, SignalSchema, SignalSeries
 from mecanum_mj.log.writer import ENERGY_TOPIC, PHASE_TOPIC, Compression, McapRunWriter, ModelState
 
@@ -37,6 +42,7 @@ __all__ = [
     "Compression",
     "Field",
     "FieldKind",
+    "FollowCamera",
     "ImageBuffer",
     "ImageFormat",
     "ImageRecord",
@@ -45,9 +51,13 @@ __all__ = [
     "McapRunWriter",
     "ModelState",
     "RowLayout",
+    "RrdRun",
     "SignalSchema",
     "SignalSeries",
+    "log_grid",
     "params_metadata",
     "versions_metadata",
+    "write_ros2_bag",
+    "write_rrd",
     "write_run",
 ]
