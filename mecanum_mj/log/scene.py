@@ -29,9 +29,10 @@ def mesh_rgba(models: Sequence[str], keys: Iterable[str]) -> dict[tuple[str, str
     """The colour of every model's mesh of each frame suffix in ``keys``: the reference (the
     first model) solid, the others translucent ghosts in their colours."""
     colors = style.model_colors(models)
+    suffixes = list(keys)
     out = {}
     for index, model in enumerate(models):
-        for key in keys:
+        for key in suffixes:
             if index == 0:
                 out[model, key] = style.SOLID_CHASSIS if key == CHASSIS else style.SOLID_WHEEL
             else:
