@@ -179,3 +179,15 @@ def test_the_x_layout_urdf_differs_only_in_the_rollers() -> None:
     text = urdf_text(VehicleParams(roller_layout=RollerLayout.X), ContactParams())
     assert text == (URDF_FILE.parent / "mecanum_x.urdf").read_text()
     assert text != URDF_FILE.read_text()
+
+
+def test_its_meshes_load_and_the_wheels_reach_down_to_the_floor() -> None:
+    """With every mesh loaded (the MJCF's STL files, found relative to the URDF), the
+    vehicle's lowest point is the bottom roller's middle, on the wheel's envelope: r below
+    the axles, where the floor is when the chassis frame stands at height r."""
+    urdf = yourdfpy.URDF.load(str(URDF_FILE), load_meshes=True)
+    assert urdf.validate()
+    n = VehicleParams().n_rollers
+    assert len(urdf.scene.geometry) == 1 + len(WHEEL_NAMES) * (1 + n)
+    # STL stores float32: 6e-8 relative of a 0.066 m radius, 4e-9 m; 1e-8 m covers it.
+    assert urdf.scene.bounds[0, 2] == pytest.approx(-VehicleParams().r, abs=1e-8)
