@@ -14,6 +14,7 @@ import dataclasses
 import io
 import json
 import os
+import time
 import zipfile
 import zlib
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -25,7 +26,14 @@ import trimesh
 
 from analytic.core.errors import ParameterError
 from analytic.core.params import WHEEL_NAMES, VehicleParams
-from mecanum_mj.comparison import Comparison
+from mecanum_mj.comparison import (
+    FINITE_ROLLERS,
+    RECORD_DT,
+    Comparison,
+    ComparisonSoFar,
+    finite_roller_errors,
+    vs_finite_rollers,
+)
 from mecanum_mj.files import (
     atomic_path,
     claimed_folder,
@@ -44,13 +52,14 @@ from mecanum_mj.log import (
     SignalSeries,
     write_run,
 )
+from mecanum_mj.log.stream import RunLog
 from mecanum_mj.model import geometry
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.plots import plot_errors, plot_figure6, plot_figure7
 from mecanum_mj.provenance import contact_provenance, provenance
 from mecanum_mj.records import Track
-from mecanum_mj.scenarios import tour_pauses
-from mecanum_mj.sim import CONTACT
+from mecanum_mj.scenarios import Scenario, tour_pauses
+from mecanum_mj.sim import CONTACT, ContactRun, record_times
 from mecanum_mj.sim.audit import SERIES_FIELDS
 from mecanum_mj.style import DEFAULT_GHOST
 
@@ -60,6 +69,13 @@ ENERGY_SCHEMA = SignalSchema.numbers("ContactEnergy", SERIES_FIELDS)
 RUN_ARRAYS = "run.npz"
 SUMMARY = "summary.json"
 MCAP = "run.mcap"
+
+MCAP_ERROR_FIELDS = (("dpos", "m"), ("dtheta", "rad"))
+"""The pose errors against the finite-roller model that the MCAP's ``/errors`` carries
+beside those the writer measures against the contact model itself: (field, unit)."""
+STREAM_INTERVAL = 0.05
+"""Wall time between the writes of a streamed MCAP [s]: each builds the run so far, at a
+cost that grows with it, so not at every sample; 20 per second is smooth in the app."""
 
 
 @contextlib.contextmanager
@@ -260,31 +276,105 @@ def write_outputs(
     plots: bool = True,
     progress: Callable[[float], None] | None = None,
     live: LiveServer | None = None,
+    mcap: StreamedMcap | None = None,
 ) -> dict[str, Path]:
     """Write a comparison's files into ``out`` (see the module docstring), all or none
     (:func:`~mecanum_mj.files.output_set`); with ``live``, the MCAP's channels are also
-    served to the Foxglove app as they are written.
+    served to the Foxglove app as they are written; with ``mcap``, the MCAP streamed while
+    the comparison ran is finished instead (its server, not ``live``, serves it).
 
     Returns:
       Output kind -> path written.
     """
     with output_set(), made_folder(out, "--out") as folder:
         return _write_outputs(comparison, folder, log_rate=log_rate, video=video,
-                              ghost=ghost, plots=plots, progress=progress, live=live)
+                              ghost=ghost, plots=plots, progress=progress, live=live,
+                              mcap=mcap)
+
+
+def _mcap_error_names(models: Sequence[str]) -> list[tuple[str, str, str]]:
+    """(error series, field, unit) of the MCAP's further errors of a comparison of
+    ``models`` (track names, the contact model first)."""
+    if FINITE_ROLLERS not in models:
+        return []
+    return [(vs_finite_rollers(name), field, unit) for name in models
+            if name != FINITE_ROLLERS for field, unit in MCAP_ERROR_FIELDS]
+
+
+def mcap_errors(errors: Mapping[str, Mapping[str, np.ndarray]], models: Sequence[str]
+                ) -> dict[str, tuple[np.ndarray, str]]:
+    """The MCAP's further error signals (:func:`~mecanum_mj.log.write_run`'s ``errors``)
+    from a comparison's error series (:attr:`Comparison.errors`) of ``models``: the writer
+    measures every model against the contact model itself; what it cannot know are the
+    errors against ``finite_rollers``, :data:`MCAP_ERROR_FIELDS` of each."""
+    return {f"{series}_{field}": (errors[series][field], unit)
+            for series, field, unit in _mcap_error_names(models)}
+
+
+class StreamedMcap:
+    """A comparison's ``run.mcap`` written, and served live, while the comparison runs: the
+    file is open, its channels registered, before any model runs; :meth:`observe` is
+    :func:`~mecanum_mj.comparison.compare`'s ``observe``; :func:`write_outputs` with
+    ``mcap=`` writes the last rows and the frames, and finishes it. Its messages are those
+    of the same comparison written at once.
+
+    Args:
+      out: The run folder (made).
+      scenario: What runs.
+      params: The vehicle (before the scenario's friction).
+      contact: The contact model's settings.
+      models: The compared models (:data:`~mecanum_mj.comparison.MODEL_NAMES`).
+      log_rate: MCAP logging rate [Hz].
+      live: The server that serves it.
+    """
+
+    def __init__(self, out: Path, scenario: Scenario, params: VehicleParams,
+                 contact: ContactParams, models: Sequence[str], *, log_rate: float,
+                 live: LiveServer | None) -> None:
+        self.models = [CONTACT, *models]
+        grid = record_times(contact, scenario.duration, RECORD_DT)
+        vehicle = scenario.vehicle(params)
+        self.log = RunLog(
+            out / MCAP, models=self.models, span=(float(grid[0]), float(grid[-1])),
+            params=vehicle, rate_hz=log_rate, meshes=vehicle_meshes(vehicle, contact),
+            metadata=scenario.metadata() | contact_metadata(contact),
+            error_units={f"{series}_{field}": unit
+                         for series, field, unit in _mcap_error_names(self.models)},
+            phases=scenario.phase_starts(), signals=[(ENERGY_TOPIC, ENERGY_SCHEMA)],
+            live=live)
+        self._next = -np.inf
+
+    def observe(self, t: float, so_far: Callable[[], ComparisonSoFar]) -> None:
+        """Log the rows the contact run now covers, at most every :data:`STREAM_INTERVAL`
+        of wall time (``t``, the sample's time [s], is not needed)."""
+        now = time.monotonic()
+        if now < self._next:
+            return
+        self._next = now + STREAM_INTERVAL
+        partial = so_far()
+        tracks = partial.tracks
+        samples = partial.contact_run.t.size
+        # The errors against finite_rollers are on its whole grid; the log takes them on
+        # the contact model's samples so far.
+        errors = {name: (values[:samples], unit) for name, (values, unit)
+                  in mcap_errors(finite_roller_errors(tracks), self.models).items()}
+        self.log.write(list(tracks.values()), errors=errors,
+                       signals=energy_signals(partial.contact_run))
+
+    def __enter__(self) -> StreamedMcap:
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.log.__exit__(*exc)
 
 
 def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video: bool,
                    ghost: str, plots: bool, progress: Callable[[float], None] | None,
-                   live: LiveServer | None) -> dict[str, Path]:
+                   live: LiveServer | None, mcap: StreamedMcap | None = None
+                   ) -> dict[str, Path]:
     tracks = comparison.tracks
     save_arrays(out / RUN_ARRAYS, comparison)
-    # The writer measures every model's pose against the contact model itself; what it
-    # cannot know are the errors against finite_rollers, passed as extra signals.
-    errors = {}
-    for model, series in comparison.errors.items():
-        if model.endswith("_vs_finite_rollers"):
-            errors[f"{model}_dpos"] = (series["dpos"], "m")
-            errors[f"{model}_dtheta"] = (series["dtheta"], "rad")
+    errors = mcap_errors(comparison.errors, list(tracks))
     scenario = comparison.scenario
     ordered = list(tracks.values())
     written = write_run_folder(
@@ -295,7 +385,8 @@ def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video:
         ghost=ghost if ghost in tracks else next(n for n in tracks if n != CONTACT),
         progress=progress, phases=scenario.phase_starts(),
         pauses=tour_pauses() if scenario.kind == "tour" else [], plotted=ordered,
-        plots=plots, signals=energy_signals(comparison), live=live)
+        plots=plots, signals=energy_signals(comparison.contact_run), live=live,
+        mcap=None if mcap is None else mcap.log)
     write_json(out / SUMMARY, comparison.summary())
     return {"arrays": out / RUN_ARRAYS, **written, "summary": out / SUMMARY}
 
@@ -322,6 +413,7 @@ def write_run_folder(
     signals: Sequence[SignalSeries] = (),
     live: LiveServer | None = None,
     reference: Track | None = None,
+    mcap: RunLog | None = None,
 ) -> dict[str, Path]:
     """The files every run leaves in its folder ``out``, in this order: with ``video``,
     ``<name>.mp4`` and ``<name>.gif`` of the contact model (its frames also logged to the
@@ -352,6 +444,9 @@ def write_run_folder(
       signals: Further typed MCAP signals.
       live: Also serve the MCAP's channels live.
       reference: A desired path, drawn in the MCAP's scene and logged on ``/reference``.
+      mcap: The MCAP opened before the run and written while it ran
+        (:class:`StreamedMcap`): its last rows and the frames are written to it and it
+        is finished, in place of a new file (``live`` and ``reference`` then unused).
 
     Returns:
       Output kind -> path written.
@@ -367,10 +462,16 @@ def write_run_folder(
                                    gif=out / f"{name}.gif", progress=progress, phases=phases)
         written["video"] = out / f"{name}.mp4"
         written["gif"] = out / f"{name}.gif"
-    write_run(out / MCAP, list(tracks), params=params, meshes=vehicle_meshes(params, contact),
-              metadata=dict(metadata) | contact_metadata(contact), errors=errors,
-              rate_hz=log_rate, images=images.images, phases=phases, signals=signals,
-              live=live, reference=reference)
+    if mcap is not None:
+        with mcap:
+            mcap.write(list(tracks), errors=errors, signals=signals, images=images.images,
+                       final=True)
+    else:
+        write_run(out / MCAP, list(tracks), params=params,
+                  meshes=vehicle_meshes(params, contact),
+                  metadata=dict(metadata) | contact_metadata(contact), errors=errors,
+                  rate_hz=log_rate, images=images.images, phases=phases, signals=signals,
+                  live=live, reference=reference)
     written["mcap"] = out / MCAP
     if plots:
         written["figure6"] = Path(plot_figure6(tracks, out / "figure6.png", title=title,
@@ -380,9 +481,8 @@ def write_run_folder(
     return written
 
 
-def energy_signals(comparison: Comparison) -> list[SignalSeries]:
-    """The contact model's energy channel (:data:`ENERGY_TOPIC`), or none without books."""
-    run = comparison.contact_run
+def energy_signals(run: ContactRun) -> list[SignalSeries]:
+    """The contact run's energy channel (:data:`ENERGY_TOPIC`), or none without books."""
     if run.energy_series is None:
         return []
     return [SignalSeries(ENERGY_TOPIC, ENERGY_SCHEMA, run.t, run.energy_series)]

@@ -11,9 +11,12 @@ from mecanum_mj.comparison.comparison import (
     RECORD_DT,
     REDUCED_DT,
     Comparison,
+    ComparisonSoFar,
     TrackScores,
     compare,
+    finite_roller_errors,
     score_tracks,
+    vs_finite_rollers,
 )
 from mecanum_mj.comparison.directions import DirectionCheck, direction_check
 from mecanum_mj.comparison.energy_summary import (
@@ -49,6 +52,7 @@ __all__ = [
     "RECORD_DT",
     "REDUCED_DT",
     "Comparison",
+    "ComparisonSoFar",
     "DirectionCheck",
     "FormMetrics",
     "ModelRuns",
@@ -60,6 +64,7 @@ __all__ = [
     "energy_entry",
     "energy_summary",
     "finite_roller_energy",
+    "finite_roller_errors",
     "finite_roller_run",
     "finite_roller_runs",
     "flat_metrics",
@@ -70,4 +75,5 @@ __all__ = [
     "motions",
     "reduced_tracks",
     "score_tracks",
+    "vs_finite_rollers",
 ]

@@ -44,6 +44,7 @@ from mecanum_mj.comparison.models import (
     FINITE_ROLLERS,
     RECORD_DT,
     REDUCED_DT,
+    ModelRuns,
     check_models,
     model_tracks,
     reduced_tracks,
@@ -52,10 +53,11 @@ from mecanum_mj.model.params import ContactParams
 from mecanum_mj.provenance import provenance
 from mecanum_mj.records import Track, pose_errors
 from mecanum_mj.scenarios import Scenario
-from mecanum_mj.sim import CONTACT, ContactRun, simulate_contact
+from mecanum_mj.sim import CONTACT, ContactRun, RunSoFar, record_times, simulate_contact
 
-__all__ = ["BUDGET_STEPS", "DEFAULT_FORMS", "RECORD_DT", "REDUCED_DT", "Comparison", "TrackScores",
-           "compare", "reduced_tracks", "score_tracks"]
+__all__ = ["BUDGET_STEPS", "DEFAULT_FORMS", "RECORD_DT", "REDUCED_DT", "Comparison",
+           "ComparisonSoFar", "TrackScores", "compare", "finite_roller_errors", "reduced_tracks",
+           "score_tracks", "vs_finite_rollers"]
 
 DEFAULT_FORMS = ("lin_shih", "corrected", "corrected_rollers", FINITE_ROLLERS)
 """Models compared with the contact model by default: the reduced model as printed,
@@ -73,6 +75,42 @@ BUDGET_STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
 """The error budget: each step switches one more correction on, starting from the printed
 form. The fourth step is the ``corrected`` form, the fifth ``corrected_rollers``; the last
 adds the finite-roller kinematic correction, which ``corrected_rollers`` leaves out."""
+
+def vs_finite_rollers(name: str) -> str:
+    """The name of model ``name``'s pose errors against the finite-roller model."""
+    return f"{name}_vs_{FINITE_ROLLERS}"
+
+
+def finite_roller_errors(tracks: Mapping[str, Track]) -> dict[str, dict[str, np.ndarray]]:
+    """Every track's pose errors (``dpos`` [m], ``dtheta`` [rad]) against the finite-roller
+    track, on its times, under :func:`vs_finite_rollers` of its name, in the order of
+    ``tracks``; none when :data:`FINITE_ROLLERS` is not among them."""
+    if FINITE_ROLLERS not in tracks:
+        return {}
+    exact = tracks[FINITE_ROLLERS]
+    return {vs_finite_rollers(name): _pose_series(exact, tr) for name, tr in tracks.items()
+            if name != FINITE_ROLLERS}
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class ComparisonSoFar:
+    """A comparison while its contact model runs (:func:`compare`'s ``observe``).
+
+    Attributes:
+      compared: Model name -> its whole :class:`Track` on the recording grid (these models
+        run first).
+      contact_run: The contact model's samples so far, shape (m, ...) of each field.
+    """
+
+    compared: dict[str, Track]
+    contact_run: ContactRun
+
+    @property
+    def tracks(self) -> dict[str, Track]:
+        """Track name -> track, the contact model's (so far) first, as
+        :attr:`Comparison.tracks`."""
+        return {CONTACT: self.contact_run.track(), **self.compared}
+
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Comparison:
@@ -241,6 +279,7 @@ def compare(
     budget: bool = True,
     run: Callable[..., ContactRun] = simulate_contact,
     progress: Callable[[float], None] | None = None,
+    observe: Callable[[float, Callable[[], ComparisonSoFar]], None] | None = None,
 ) -> Comparison:
     """Run ``scenario`` on the contact model and on each model of ``models``; measure.
 
@@ -255,7 +294,14 @@ def compare(
       budget: Also run the error-budget forms (:data:`BUDGET_STEPS`).
       run: The contact-model runner (``simulate_contact``'s signature).
       progress: Called as the work advances with the simulated time done [s], counting
-        the contact model's run then the reduced models' (so it ends at twice the duration).
+        the contact model's run then the reduced models' (so it ends at twice the duration);
+        with ``observe``, the compared models' run first.
+      observe: Streams the comparison as the contact model computes it: the compared
+        models run first, on the grid the contact run will have
+        (:func:`~mecanum_mj.sim.record_times`), then the contact model, which calls this
+        after each recorded sample with its time [s] and a function building the
+        :class:`ComparisonSoFar` (``run`` gets it as its ``observe``). The results are
+        those of a run without it.
 
     Returns:
       The :class:`Comparison`.
@@ -266,14 +312,35 @@ def compare(
         raise ParameterError("record_dt", record_dt, "must be a positive multiple of 0.001 s")
     contact = contact or ContactParams()
     vehicle = scenario.vehicle(params)
-    crun = run(vehicle, contact, scenario.torque, scenario.duration, record_dt=record_dt,
-               q0=scenario.q0, qdot0=scenario.qdot0, progress=progress)
-    ref = crun.track()
     labelled = [(f"budget/{label}", form) for label, form in _budget_forms()] if budget else []
-    # One batched reduced-model call for the compared forms and the budget's steps.
-    runs = model_tracks(vehicle, contact, scenario, models, ref.t, extra_forms=labelled,
-                        progress=None if progress is None else
-                        (lambda t: progress(scenario.duration + t)))
+
+    def run_models(grid: np.ndarray, offset: float) -> ModelRuns:
+        # One batched reduced-model call for the compared forms and the budget's steps.
+        return model_tracks(vehicle, contact, scenario, models, grid, extra_forms=labelled,
+                            progress=None if progress is None else
+                            (lambda t: progress(offset + t)))
+
+    def run_contact(offset: float, **streaming: Any) -> ContactRun:
+        return run(vehicle, contact, scenario.torque, scenario.duration, record_dt=record_dt,
+                   q0=scenario.q0, qdot0=scenario.qdot0,
+                   progress=progress if progress is None or not offset else
+                   (lambda t: progress(offset + t)), **streaming)
+
+    if observe is None:
+        crun = run_contact(0.0)
+        runs = run_models(crun.t, scenario.duration)
+    else:
+        runs = run_models(record_times(contact, scenario.duration, record_dt), 0.0)
+        first = {name: runs.tracks[name] for name in models}
+
+        def observe_contact(t: float, so_far: RunSoFar) -> None:
+            observe(t, lambda: ComparisonSoFar(compared=first, contact_run=so_far()))
+
+        crun = run_contact(scenario.duration, observe=observe_contact)
+        if not np.array_equal(crun.t, record_times(contact, scenario.duration, record_dt)):
+            raise ParameterError("run", run, "recorded times other than record_times'; "
+                                 "the compared models ran on those")
+    ref = crun.track()
     compared = {name: runs.tracks[name] for name in models}
     tracks = {CONTACT: ref, **compared}
     scores = score_tracks(scenario, vehicle, tracks)
@@ -287,8 +354,7 @@ def compare(
         exact = tracks[FINITE_ROLLERS]
         budget_finite = [(label, form_metrics(label, exact, tr, planar=planar, yaw=yaw))
                          for label, tr in steps_of]
-        errors.update({f"{name}_vs_{FINITE_ROLLERS}": _pose_series(exact, tr)
-                       for name, tr in tracks.items() if name != FINITE_ROLLERS})
+    errors.update(finite_roller_errors(tracks))
     return Comparison(scenario=scenario, params=vehicle, contact=contact, tracks=tracks,
                       contact_run=crun, metrics=scores.metrics, budget=tuple(budget_rows),
                       directions=scores.directions, errors=errors,

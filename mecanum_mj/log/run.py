@@ -3,25 +3,21 @@
 
 from __future__ import annotations
 
-import itertools
-import math
 import os
 from collections.abc import Mapping, Sequence
 
-import numpy as np
 import numpy.typing as npt
 import trimesh
 
-from analytic.core.bounds import check_samples
 from analytic.core.errors import ParameterError
 from analytic.core.params import VehicleParams
 from mecanum_mj.log.channels import ChannelLayout
 from mecanum_mj.log.images import ImageRecord
-from mecanum_mj.log.layout import ROW
 from mecanum_mj.log.live import LiveServer
 from mecanum_mj.log.signals import SignalSeries
-from mecanum_mj.log.writer import Compression, McapRunWriter
-from mecanum_mj.records import Track, resample
+from mecanum_mj.log.stream import RunLog
+from mecanum_mj.log.writer import Compression
+from mecanum_mj.records import Track
 
 
 def write_run(
@@ -69,62 +65,21 @@ def write_run(
 
     Returns:
       The path written.
+
+    It is :class:`~mecanum_mj.log.stream.RunLog` writing the finished tracks at once.
     """
     if not tracks:
         raise ParameterError("tracks", tracks, "needs at least one track")
-    if not (isinstance(rate_hz, int | float) and math.isfinite(rate_hz) and rate_hz > 0):
-        raise ParameterError("rate_hz", rate_hz, "must be a finite number > 0 [Hz]")
-    t0 = max(track.t[0] for track in tracks)
-    t1 = min(track.t[-1] for track in tracks)
-    if t1 < t0:
-        raise ParameterError("tracks", (t0, t1), "the tracks' time spans do not overlap")
-    check_samples("rate_hz", rate_hz, t1 - t0, rate_hz)
-    n = math.floor((t1 - t0) * rate_hz + 1e-9) + 1
-    grid = t0 + np.arange(n) / rate_hz
-    sampled = [resample(track, grid) for track in tracks]
-    extra_units: dict[str, str] = {}
-    extra_values = []
-    ref_t = tracks[0].t
-    for name, (values, unit) in (errors or {}).items():
-        arr = np.asarray(values, dtype=float)
-        if arr.shape != ref_t.shape:
-            raise ParameterError(f"errors[{name!r}]", arr.shape, f"must have shape {ref_t.shape}")
-        extra_units[name] = unit
-        extra_values.append(np.interp(grid, ref_t, arr))
-    extra_rows = (np.column_stack(extra_values).tolist() if extra_values
-                  else [[] for _ in range(n)])
-    starts = [start for start, _ in phases]
-    if any(b <= a for a, b in itertools.pairwise(starts)):
-        raise ParameterError("phases", starts, "start times must increase")
-    index = np.searchsorted(np.asarray(starts, dtype=float), grid + 1e-12, side="right") - 1
-    labels = [phases[i][1] if i >= 0 else None for i in index.tolist()]
-    with McapRunWriter(path, models=[track.name for track in tracks], params=params,
-                       meshes=meshes, metadata=metadata, extra_errors=extra_units,
-                       layout=layout, compression=compression, live=live,
-                       reference=None if reference is None else reference.q) as writer:
-        per_model = [ROW.rows(track) for track in sampled]
-        ref_rows = (resample(reference, grid).q.tolist() if reference is not None
-                    else [None] * n)
-        series = [(writer.signal_channel(sig.topic, sig.schema), sig.rows(grid))
-                  for sig in signals]
-        pending = sorted(images, key=lambda im: im.t)
-        j = 0
-        for k, t in enumerate(grid.tolist()):
-            while j < len(pending) and pending[j].t <= t:
-                im = pending[j]
-                writer.add_image(im.t, im.data, im.format, topic=im.topic, frame_id=im.frame_id,
-                                 camera=im.camera)
-                j += 1
-            # The rows are laid out already: the writer's step path without
-            # write_step's per-model checks.
-            writer._write_rows(t, [rows[k] for rows in per_model], extra_rows[k], labels[k],
-                               ref_rows[k])
-            for channel, rows in series:
-                writer.write_signal(channel, t, rows[k])
-        for im in pending[j:]:
-            writer.add_image(im.t, im.data, im.format, topic=im.topic, frame_id=im.frame_id,
-                             camera=im.camera)
-    return writer.path
+    span = (max(float(track.t[0]) for track in tracks),
+            min(float(track.t[-1]) for track in tracks))
+    with RunLog(path, models=[track.name for track in tracks], span=span, params=params,
+                rate_hz=rate_hz, meshes=meshes, metadata=metadata,
+                error_units={name: unit for name, (_, unit) in (errors or {}).items()},
+                layout=layout, compression=compression, phases=phases,
+                signals=[(sig.topic, sig.schema) for sig in signals], live=live,
+                reference=reference) as log:
+        log.write(tracks, errors=errors, signals=signals, images=images, final=True)
+    return log.path
 
 
 __all__ = ["write_run"]

@@ -12,7 +12,7 @@ from mecanum_mj.sim.rollout import (
     run_contact_batch,
     structure_key,
 )
-from mecanum_mj.sim.run import TorqueInput, simulate_contact
+from mecanum_mj.sim.run import Observer, RunSoFar, TorqueInput, record_times, simulate_contact
 from mecanum_mj.sim.start import initial_data, initial_state
 
 __all__ = [
@@ -22,6 +22,8 @@ __all__ = [
     "ContactResult",
     "ContactRun",
     "ModelIndex",
+    "Observer",
+    "RunSoFar",
     "RunStatus",
     "TorqueInput",
     "contact_runs",
@@ -29,6 +31,7 @@ __all__ = [
     "initial_state",
     "model_index",
     "mujoco_warnings",
+    "record_times",
     "rollout_contact",
     "run_contact_batch",
     "simulate_contact",

@@ -37,6 +37,28 @@ TorqueInput = TorqueProfile | Callable[[float], npt.ArrayLike]
 PROGRESS_INTERVAL = 0.1
 """Simulated time between calls of ``simulate_contact``'s ``progress`` callback [s]."""
 
+RunSoFar = Callable[[], ContactRun]
+"""Builds the :class:`ContactRun` of the samples recorded so far (its cost grows with them)."""
+Observer = Callable[[float, RunSoFar], None]
+"""Called by :func:`simulate_contact` after each recorded sample with its time [s] and a
+:data:`RunSoFar` of the samples up to it (call it only when needed), e.g. to stream the run
+as it is computed."""
+
+
+def _grid_shape(contact: ContactParams, t_end: float, record_dt: float) -> tuple[int, int]:
+    """(steps between samples, recording intervals) of a run of ``t_end`` [s]."""
+    every = max(1, round(record_dt / contact.solver.timestep))
+    return every, max(1, round(t_end / (every * contact.solver.timestep)))
+
+
+def record_times(contact: ContactParams | None, t_end: float, record_dt: float = 0.01
+                 ) -> np.ndarray:
+    """The sample times [s] of :func:`simulate_contact`'s run, shape (T,), the very floats
+    its :class:`ContactRun` will hold (known before it runs)."""
+    contact = contact or ContactParams()
+    every, intervals = _grid_shape(contact, t_end, record_dt)
+    return np.arange(intervals + 1) * every * contact.solver.timestep
+
 
 def _torque_steps(torque: TorqueInput, times: np.ndarray) -> np.ndarray | None:
     if isinstance(torque, TorqueProfile):
@@ -101,6 +123,7 @@ def simulate_contact(
     q0: npt.ArrayLike = (0.0, 0.0, 0.0),
     qdot0: npt.ArrayLike = (0.0, 0.0, 0.0),
     progress: Callable[[float], None] | None = None,
+    observe: Observer | None = None,
 ) -> ContactRun:
     """Simulate the contact model from a settled start under wheel torques.
 
@@ -115,6 +138,9 @@ def simulate_contact(
       qdot0: Initial planar velocity in {I} (wheels and contact rollers set to match).
       progress: Called with the simulated time [s] about every
         :data:`PROGRESS_INTERVAL` simulated and once at the end (e.g. to drive a bar).
+      observe: Called after each recorded sample (:data:`Observer`), before the steps
+        that follow it; the runs it builds hold the samples so far (times
+        :func:`record_times`, energy series included; no energy books).
 
     Returns:
       The recorded :class:`ContactRun`, T = round(t_end / record_dt) + 1 samples, with its
@@ -131,13 +157,13 @@ def simulate_contact(
     dt = contact.solver.timestep
     if not (isinstance(record_dt, (int, float)) and math.isfinite(record_dt) and record_dt > 0):
         raise ParameterError("record_dt", record_dt, "must be a finite number > 0 s")
-    every = max(1, round(record_dt / dt))
+    every = _grid_shape(contact, t_end, record_dt)[0]
     if t_end < 0.5 * every * dt:
         raise ParameterError("t_end", t_end, f"must be at least one recording interval "
                              f"({every * dt:g} s)")
     check_steps("t_end", t_end, t_end, dt)
     check_samples("t_end", t_end, t_end, 1.0 / (every * dt))
-    intervals = max(1, round(t_end / (every * dt)))
+    intervals = _grid_shape(contact, t_end, record_dt)[1]
     nstep = intervals * every
     m = compiled_model(params, contact)
     idx = model_index(m, params)
@@ -159,6 +185,14 @@ def simulate_contact(
         contacts[j] = per.sum(axis=1)
         max_roller[j] = per.max()
         series[j] = audit.sample(d)
+        if observe is not None:
+            observe(j * every * dt, lambda: so_far(j + 1))
+
+    def so_far(n: int) -> ContactRun:
+        run = contact_runs(idx, states[None, :n], tau[None, :n], timestep=dt, every=every,
+                           contacts=contacts[None, :n],
+                           max_roller_contacts=max_roller[None, :n])[0]
+        return dataclasses.replace(run, energy_series=series[:n])
 
     with mujoco_warnings():
         for j in range(intervals):
