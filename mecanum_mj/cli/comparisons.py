@@ -5,22 +5,26 @@ the table of errors."""
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
 from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 from tqdm import tqdm
 
 from analytic.core.bounds import check_samples, check_steps
 from analytic.core.errors import ParameterError
+from analytic.core.params import VehicleParams
 from mecanum_mj import comparison, files
 from mecanum_mj.cli.options import contact_params, live_server, vehicle_params
 from mecanum_mj.cli.printing import pct, progress_bar, table
 from mecanum_mj.comparison import DEFAULT_FORMS, RECORD_DT, Comparison
+from mecanum_mj.log import LiveServer
 from mecanum_mj.model.params import ContactParams
-from mecanum_mj.outputs import output_folder, write_outputs
+from mecanum_mj.outputs import StreamedMcap, output_folder, write_outputs
 from mecanum_mj.scenarios import Scenario
 from mecanum_mj.style import DEFAULT_GHOST
 
@@ -104,17 +108,38 @@ def run_comparisons(args: argparse.Namespace, scenarios: Sequence[Scenario],
                     preface: Callable[[], None] | None = None) -> int:
     """Compare the models on each scenario, write the run folder(s) of ``--out`` and print
     the table (or JSON); returns the exit status. ``preface``, when given, prints what comes
-    before the table, once every option has been checked and before any run starts."""
+    before the table, once every option has been checked and before any run starts.
+
+    With ``--live`` the server starts first; each scenario's MCAP is opened, its channels
+    advertised, before its models run, and streamed while the contact model runs
+    (:class:`~mecanum_mj.outputs.StreamedMcap`); with ``--live-hold`` the server keeps
+    serving after the outputs are written and the table printed, until interrupted."""
     params = vehicle_params(args)
     contact = contact_params(args)
     forms = tuple(args.forms) if args.forms else DEFAULT_FORMS
-    ghost = DEFAULT_GHOST if DEFAULT_GHOST in forms else forms[-1]
+    if getattr(args, "live_hold", False):
+        args.live = True  # holding a live view implies serving one
     if (args.video or args.live) and not args.out:
         args.out = f"runs/{args.command}"  # a video or a live view needs a folder to go to
     for scenario in scenarios:
         _check_work(args, scenario, contact)
+    with live_server(args) as live:
+        results, out = _run_all(args, scenarios, preface, params, contact, forms, live)
+        status = _report(args, results, params, out)
+        if live is not None and getattr(args, "live_hold", False):
+            live.hold()
+    return status
+
+
+def _run_all(args: argparse.Namespace, scenarios: Sequence[Scenario],
+             preface: Callable[[], None] | None, params: VehicleParams,
+             contact: ContactParams, forms: tuple[str, ...],
+             live: LiveServer | None) -> tuple[list[Comparison], Path | None]:
+    """Run and write every scenario; returns the comparisons and the output folder, whose
+    files are committed when this returns."""
+    ghost = DEFAULT_GHOST if DEFAULT_GHOST in forms else forms[-1]
     results = []
-    with output_folder(args.out or None) as out, live_server(args) as live:
+    with output_folder(args.out or None) as out:
         if preface is not None:
             preface()
         progress = tqdm(scenarios, desc="runs", unit="run", file=sys.stderr,
@@ -122,22 +147,39 @@ def run_comparisons(args: argparse.Namespace, scenarios: Sequence[Scenario],
         for scenario in progress:
             progress.set_postfix_str(scenario.name)
             single = len(scenarios) == 1 and not args.json
-            with progress_bar(f"{scenario.name}: contact, then the other models",
-                              2 * scenario.duration,
-                              single and scenario.duration >= 5) as advance:
-                # Looked up on its package when called, like files.write_json below, so
-                # that a substitute put there (a run that fails) is the one called.
-                result = comparison.compare(params, contact, scenario, models=forms,
-                                            progress=advance)
-            if out is not None:
-                folder = out if len(scenarios) == 1 else out / scenario.name
-                with progress_bar(f"{scenario.name}: rendering", scenario.duration,
-                                  single and args.video) as rendered:
-                    write_outputs(result, folder, log_rate=args.log_rate, video=args.video,
-                                  ghost=ghost, progress=rendered, live=live)
+            folder = None if out is None else (out if len(scenarios) == 1
+                                               else out / scenario.name)
+            with contextlib.ExitStack() as stack:
+                streamed = None
+                if live is not None and folder is not None:
+                    made = stack.enter_context(files.made_folder(folder, "--out"))
+                    streamed = stack.enter_context(StreamedMcap(
+                        made, scenario, params, contact, forms, log_rate=args.log_rate,
+                        live=live))
+                order = ("contact, then the other models" if streamed is None
+                         else "the other models, then contact (streamed)")
+                with progress_bar(f"{scenario.name}: {order}", 2 * scenario.duration,
+                                  single and scenario.duration >= 5) as advance:
+                    # Looked up on its package when called, like files.write_json below, so
+                    # that a substitute put there (a run that fails) is the one called.
+                    result = comparison.compare(
+                        params, contact, scenario, models=forms, progress=advance,
+                        observe=None if streamed is None else streamed.observe)
+                if folder is not None:
+                    with progress_bar(f"{scenario.name}: rendering", scenario.duration,
+                                      single and args.video) as rendered:
+                        write_outputs(result, folder, log_rate=args.log_rate,
+                                      video=args.video, ghost=ghost, progress=rendered,
+                                      live=live, mcap=streamed)
             results.append(result)
         if out is not None and len(scenarios) > 1:
             files.write_json(out / "summary.json", {c.scenario.name: c.summary() for c in results})
+    return results, out
+
+
+def _report(args: argparse.Namespace, results: Sequence[Comparison], params: VehicleParams,
+            out: Path | None) -> int:
+    """Print the table (or JSON) of the comparisons; returns the exit status."""
     if args.json:
         print(json.dumps([{"scenario": c.scenario.name, **c.summary()} for c in results],
                          default=float, indent=1))

@@ -90,15 +90,21 @@ def add_live_options(p: argparse.ArgumentParser) -> None:
     """The options of the live view (:func:`live_server`)."""
     g = p.add_argument_group("live view (Foxglove app)")
     g.add_argument("--live", action="store_true",
-                   help="serve the run's channels to the Foxglove app over a WebSocket as "
-                   "they are logged (prints the link to open); without --out the files go to "
+                   help="serve the run's channels to the Foxglove app over a WebSocket "
+                   "(protocol foxglove.sdk.v1) while it runs: every channel is advertised "
+                   "before the first step, the contact model streams as it is computed "
+                   "(prints the link to open); without --out the files go to "
                    "runs/<command>")
     g.add_argument("--live-host", default=DEFAULT_HOST, metavar="ADDR",
                    help=f"address to bind (default {DEFAULT_HOST}, this machine only)")
     g.add_argument("--live-port", type=int, default=DEFAULT_PORT, metavar="PORT",
                    help=f"WebSocket port (default {DEFAULT_PORT})")
     g.add_argument("--live-speed", type=positive(), default=1.0, metavar="X",
-                   help="simulated seconds per wall-clock second (default 1: real time)")
+                   help="simulated seconds per wall-clock second at most (default 1: real "
+                   "time; a slower run streams as fast as it is computed)")
+    g.add_argument("--live-hold", action="store_true",
+                   help="--live, and keep serving after the run (outputs written, table "
+                   "printed) until Ctrl-C")
 
 
 @contextlib.contextmanager

@@ -1,7 +1,8 @@
 """MCAP logging of runs for Foxglove: the writer, its row layout and its wire encoding.
 
 - :mod:`~mecanum_mj.log.writer`: :class:`McapRunWriter`, the streaming writer of one file;
-  :mod:`~mecanum_mj.log.run`: :func:`write_run`, a finished run at a chosen rate.
+  :mod:`~mecanum_mj.log.stream`: :class:`RunLog`, a run at a chosen rate as its tracks
+  grow; :mod:`~mecanum_mj.log.run`: :func:`write_run`, a finished run.
 - :mod:`~mecanum_mj.log.frames`, :mod:`~mecanum_mj.log.scene`,
   :mod:`~mecanum_mj.log.channels`, :mod:`~mecanum_mj.log.metadata`: the file's frames and
   poses, its meshes, its per-step signals in either layout, its metadata records
@@ -21,7 +22,15 @@ from mecanum_mj.log.live import LiveOptions, LiveServer
 from mecanum_mj.log.metadata import params_metadata, versions_metadata
 from mecanum_mj.log.run import write_run
 from mecanum_mj.log.signals import Field, FieldKind, SignalSchema, SignalSeries
-from mecanum_mj.log.writer import ENERGY_TOPIC, PHASE_TOPIC, Compression, McapRunWriter, ModelState
+from mecanum_mj.log.stream import RunLog
+from mecanum_mj.log.writer import (
+    ENERGY_TOPIC,
+    PHASE_TOPIC,
+    SCENE_TOPIC,
+    Compression,
+    McapRunWriter,
+    ModelState,
+)
 
 __all__ = [
     "CHASSIS",
@@ -30,6 +39,7 @@ __all__ = [
     "LAYOUTS",
     "PHASE_TOPIC",
     "ROW",
+    "SCENE_TOPIC",
     "WHEEL_FRAMES",
     "WORLD_FRAME",
     "CameraView",
@@ -45,6 +55,7 @@ __all__ = [
     "McapRunWriter",
     "ModelState",
     "RowLayout",
+    "RunLog",
     "SignalSchema",
     "SignalSeries",
     "params_metadata",

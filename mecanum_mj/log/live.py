@@ -1,22 +1,31 @@
-"""A live view of a run in the Foxglove app, through foxglove-sdk's WebSocket server.
+"""A live view of a run in the Foxglove app, through foxglove-sdk's WebSocket server
+(protocol ``foxglove.sdk.v1``).
 
 :class:`LiveServer` serves on its own ``foxglove.Context`` (nothing else logged in the
 process reaches it). :meth:`LiveServer.tee` wraps the MCAP writer of
 :class:`~mecanum_mj.log.McapRunWriter`, so every schema, channel and message the file gets
-is served too, with the same bytes: the live view has exactly the MCAP's channels. Messages
-are paced: one at log time t [s] is sent no earlier than ``t / speed`` seconds of wall
-time after the first.
+is served too, with the same bytes: the live view has exactly the MCAP's channels, each
+advertised as the file registers it. Messages are paced: one at log time t [s] is sent no
+earlier than ``(t - t_a) / speed`` seconds of wall time after the anchor message at t_a,
+the first one, or the latest one that came late (a run computed slower than ``speed`` is
+sent as it comes, never faster afterwards to catch up). The latest message of each latched
+topic (:meth:`LiveServer.latch`: the scene, the phase) is sent again when a client
+subscribes to it, so a client that joins late sees them.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import socket
+import sys
+import threading
 import time
 import types
+from collections.abc import Iterable
 from typing import Any
 
 import foxglove
+from foxglove.websocket import ChannelView, Client, ServerListener
 
 from analytic.core.errors import ParameterError
 
@@ -60,6 +69,32 @@ def _check_host(host: str) -> None:
                              f"serve on ({reason})") from None
 
 
+class _Latched(ServerListener):
+    """The server's listener: sends the latest message of a latched topic again to a
+    client that subscribes to it (on the server's thread)."""
+
+    def __init__(self) -> None:
+        self.topics: set[str] = set()
+        self.latest: dict[str, tuple[foxglove.Channel, int, bytes]] = {}
+        self.lock = threading.Lock()
+
+    def on_subscribe(self, client: Client, channel: ChannelView) -> None:
+        with self.lock:
+            latest = self.latest.get(channel.topic)
+        if latest is not None:
+            target, log_time, data = latest
+            target.log(data, log_time=log_time)
+
+    def keep(self, topic: str, channel: foxglove.Channel, log_time: int, data: bytes) -> None:
+        if topic in self.topics:
+            with self.lock:
+                self.latest[topic] = (channel, log_time, data)
+
+    def clear(self) -> None:
+        with self.lock:
+            self.latest.clear()
+
+
 class LiveServer:
     """A Foxglove WebSocket server for one run (a context manager).
 
@@ -72,17 +107,20 @@ class LiveServer:
         self.options = options or LiveOptions()
         _check_host(self.options.host)
         self._context = foxglove.Context()
+        self._latched = _Latched()
         try:
             self._server = foxglove.start_server(name=name, host=self.options.host,
                                                  port=self.options.port,
-                                                 context=self._context)
+                                                 context=self._context,
+                                                 server_listener=self._latched)
         except Exception as exc:  # the SDK raises its own error types for a busy port
             raise ParameterError("--live-port", self.options.port,
                                  f"could not serve on {self.options.host} ({exc}); pick "
                                  "another port") from None
         self._schemas: dict[int, foxglove.Schema] = {}
         self._channels: dict[int, foxglove.Channel] = {}
-        self._start: tuple[float, int] | None = None
+        self._topics: dict[int, str] = {}
+        self._anchor: tuple[float, int] | None = None
 
     @property
     def port(self) -> int:
@@ -110,28 +148,62 @@ class LiveServer:
         self._channels[key] = foxglove.Channel(topic, schema=self._schemas.get(schema_id),
                                                message_encoding=message_encoding,
                                                context=self._context)
+        self._topics[key] = topic
         return key
 
+    def latch(self, topics: Iterable[str]) -> None:
+        """Send the latest message of each of ``topics`` again to every client that
+        subscribes to it later (a late joiner gets the scene and the current phase).
+
+        The SDK sends to all of a channel's subscribers, so one already subscribed gets
+        that message twice."""
+        self._latched.topics.update(topics)
+
     def log(self, channel_id: int, log_time: int, data: bytes) -> None:
-        """Send one message [log time in ns], after waiting for its turn at the set speed."""
+        """Send one message [log time in ns], after waiting for its turn at the set speed.
+
+        A message earlier than the anchor (a new run) or later than its turn (the run is
+        computed slower than the set speed) becomes the anchor and goes at once."""
         now = time.monotonic()
-        if self._start is None:
-            self._start = (now, log_time)
-        wall0, ns0 = self._start
+        if self._anchor is None or log_time < self._anchor[1]:
+            self._anchor = (now, log_time)
+        wall0, ns0 = self._anchor
         delay = wall0 + (log_time - ns0) * 1e-9 / self.options.speed - now
         if delay > 0:
             time.sleep(delay)
-        self._channels[channel_id].log(data, log_time=log_time)
+        elif delay < 0:
+            self._anchor = (now, log_time)
+        channel = self._channels[channel_id]
+        channel.log(data, log_time=log_time)
+        self._latched.keep(self._topics[channel_id], channel, log_time, data)
 
     def tee(self, writer: Any) -> _Tee:
         """``writer`` (an ``mcap.writer.Writer``) with every schema, channel and message
-        also served here."""
+        also served here; the channels of an earlier tee (the previous run of a command
+        that runs several) are closed first, so the app sees one run's channels."""
+        self._close_channels()
         return _Tee(writer, self)
+
+    def hold(self, poll_s: float = 0.5) -> None:
+        """Keep serving until interrupted (Ctrl-C, SIGTERM): the run's channels stay
+        advertised and a client joining now still gets the latched messages. Returns only
+        by the interrupt, which propagates."""
+        print(f"live view: still serving {self.url}; Ctrl-C to stop", file=sys.stderr,
+              flush=True)
+        while True:
+            time.sleep(poll_s)
+
+    def _close_channels(self) -> None:
+        for channel in self._channels.values():
+            channel.close()
+        self._channels.clear()
+        self._schemas.clear()
+        self._topics.clear()
+        self._latched.clear()
 
     def close(self) -> None:
         """Stop serving."""
-        for channel in self._channels.values():
-            channel.close()
+        self._close_channels()
         self._server.stop()
 
     def __enter__(self) -> LiveServer:

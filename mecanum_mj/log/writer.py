@@ -41,6 +41,9 @@ from mecanum_mj.log.signals import Field, FieldKind, SignalSchema
 ENERGY_TOPIC = "/contact/energy"
 """Topic of the contact model's energy books, cumulative from t = 0 (``mecanum_mj.outputs``
 writes it as a :class:`~mecanum_mj.log.signals.SignalSeries`)."""
+SCENE_TOPIC = "/scene"
+"""Topic of the vehicle's meshes (``foxglove.SceneUpdate``), one message before the first
+step."""
 PHASE_TOPIC = "/scenario/phase"
 """Topic of the scenario's phase (the tour's leg), one message when it changes."""
 PHASE_SCHEMA = SignalSchema("ScenarioPhase", (Field("name", "The phase (the tour's leg)",
@@ -120,7 +123,8 @@ class McapRunWriter:
         with it, :meth:`write_step` takes the desired pose of each step for
         ``/reference``. None: neither.
       live: Also serve every channel and message to the Foxglove app through this server
-        (:mod:`mecanum_mj.log.live`), paced at its speed.
+        (:mod:`mecanum_mj.log.live`), paced at its speed; :data:`SCENE_TOPIC` and
+        :data:`PHASE_TOPIC` latched, for clients that join late.
     """
 
     def __init__(
@@ -200,6 +204,8 @@ class McapRunWriter:
                                  compression=_COMPRESSION[Compression(compression)],
                                  index_types=IndexType.CHUNK | IndexType.MESSAGE
                                  | IndexType.METADATA)
+            if live is not None:
+                live.latch((SCENE_TOPIC, PHASE_TOPIC))
             self._writer: Any = mcap_writer if live is None else live.tee(mcap_writer)
             self._writer.start(profile="", library="mecanum-mj")
             self._channels = ChannelRegistry(self._writer)
@@ -232,7 +238,7 @@ class McapRunWriter:
     def _setup_channels(self) -> None:
         channels = self._channels
         self._tf_channel = channels.proto("/tf", FrameTransforms)
-        self._scene_channel = (channels.proto("/scene", SceneUpdate)
+        self._scene_channel = (channels.proto(SCENE_TOPIC, SceneUpdate)
                                if self._meshes or self._reference_path is not None else 0)
         self._reference_channel = (channels.proto("/reference", PoseInFrame)
                                    if self._reference_path is not None else 0)
@@ -439,5 +445,5 @@ class McapRunWriter:
             self._discard()
 
 
-__all__ = ["ENERGY_TOPIC", "PHASE_SCHEMA", "PHASE_TOPIC", "Compression", "McapRunWriter",
-           "ModelState"]
+__all__ = ["ENERGY_TOPIC", "PHASE_SCHEMA", "PHASE_TOPIC", "SCENE_TOPIC", "Compression",
+           "McapRunWriter", "ModelState"]
