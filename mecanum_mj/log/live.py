@@ -132,6 +132,11 @@ class LiveServer:
         """The WebSocket address, ``ws://host:port``."""
         return f"ws://{self.options.host}:{self.port}"
 
+    @property
+    def topics(self) -> tuple[str, ...]:
+        """The topics of the channels advertised now, in the order they were."""
+        return tuple(self._topics.values())
+
     def app_url(self) -> str:
         """The Foxglove app link that opens this server."""
         return str(self._server.app_url())
