@@ -114,6 +114,16 @@ async def _subscribe_all(ws: Any, topics: dict[int, str], wanted: set[str] | Non
     await ws.send(json.dumps({"op": "subscribe", "subscriptions": subs}))
 
 
+async def _retry_unknown(ws: Any, message: dict[str, Any]) -> None:
+    """Subscribe again to a channel the server did not know yet: foxglove-sdk 0.30 may
+    answer a subscription sent at once on an advertisement with "Unknown channel ID"."""
+    if message["op"] == "status" and "Unknown channel ID" in message.get("message", ""):
+        await asyncio.sleep(0.05)
+        cid = int(message["message"].split(":")[-1])
+        await ws.send(json.dumps({"op": "subscribe", "subscriptions": [
+            {"id": cid, "channelId": cid}]}))
+
+
 async def _late_client(url: str, stop: float) -> tuple[float, set[str]]:
     ws = await _connect(url, stop)
     joined = time.time()
@@ -127,6 +137,7 @@ async def _late_client(url: str, stop: float) -> tuple[float, set[str]]:
                 continue
             if isinstance(frame, str):
                 message = json.loads(frame)
+                await _retry_unknown(ws, message)
                 if message["op"] == "advertise":
                     new = {ch["id"]: ch["topic"] for ch in message["channels"]}
                     topics.update(new)
@@ -155,6 +166,7 @@ async def _watch(url: str, t_start: float, duration: float, timeout: float,
                 break
             if isinstance(frame, str):
                 message = json.loads(frame)
+                await _retry_unknown(ws, message)
                 if message["op"] == "advertise":
                     out["advertise"] = out["advertise"] or time.time()
                     new = {ch["id"]: ch["topic"] for ch in message["channels"]}
@@ -209,25 +221,35 @@ def bench_live(command: list[str], *, duration: float, timeout: float = 900.0) -
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "run"
         args = [*command, "--live", "--live-port", str(port), "--out", str(out)]
+        log = Path(tmp) / "stderr.txt"
         t_start = time.time()
-        child = subprocess.Popen([sys.executable, __file__, "--child", *args],
-                                 stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-        try:
-            seen = asyncio.run(_watch(f"ws://127.0.0.1:{port}", t_start, duration, timeout,
-                                      child))
-            _, err = child.communicate(timeout=timeout)
-        finally:
-            if child.poll() is None:
-                child.kill()
-                child.wait()
+        with open(log, "wb") as err:  # a file, not a pipe: the progress bars never block
+            child = subprocess.Popen([sys.executable, __file__, "--child", *args],
+                                     stdout=subprocess.DEVNULL, stderr=err)
+            try:
+                seen = asyncio.run(_watch(f"ws://127.0.0.1:{port}", t_start, duration,
+                                          timeout, child))
+                child.wait(timeout=timeout)
+            finally:
+                if child.poll() is None:
+                    child.kill()
+                    child.wait()
         first_step = entered = None
-        for line in err.decode(errors="replace").splitlines():
-            if line.startswith(STEP_MARK):
-                first_step = float(line.removeprefix(STEP_MARK)) - t_start
-            if line.startswith(MAIN_MARK):
-                entered = float(line.removeprefix(MAIN_MARK)) - t_start
+        for line in log.read_text(errors="replace").splitlines():
+            # A progress bar may share the line (it ends in no newline).
+            if STEP_MARK in line:
+                first_step = float(line.split(STEP_MARK)[1].split()[0]) - t_start
+            if MAIN_MARK in line:
+                entered = float(line.split(MAIN_MARK)[1].split()[0]) - t_start
         mcap = out / "run.mcap"
         same = _same(seen["received"], _mcap_messages(mcap)) if mcap.exists() else None
+        if same is False:
+            in_file = _mcap_messages(mcap)
+            for topic in sorted(set(in_file) | set(seen["received"])):
+                got, want = seen["received"].get(topic, []), in_file.get(topic, [])
+                if got != want:
+                    print(f"  {topic}: received {len(got)}, the MCAP holds {len(want)}",
+                          file=sys.stderr)
 
     def since(t: float | None) -> float | None:
         return None if t is None else t - t_start
@@ -254,13 +276,13 @@ def _child(argv: list[str]) -> int:
     def marked(*a: Any) -> Any:
         if not first:
             first.append(time.time())
-            print(f"{STEP_MARK}{first[0]!r}", file=sys.stderr, flush=True)
+            print(f"\n{STEP_MARK}{first[0]!r}", file=sys.stderr, flush=True)
         return step1(*a)
 
     mujoco.mj_step1 = marked
     from mecanum_mj.cli import main
 
-    print(f"{MAIN_MARK}{time.time()!r}", file=sys.stderr, flush=True)
+    print(f"\n{MAIN_MARK}{time.time()!r}", file=sys.stderr, flush=True)
     return main(argv)
 
 

@@ -70,20 +70,27 @@ def _check_host(host: str) -> None:
 
 
 class _Latched(ServerListener):
-    """The server's listener: sends the latest message of a latched topic again to a
-    client that subscribes to it (on the server's thread)."""
+    """The server's listener (called on the server's thread): sends the latest message of
+    a latched topic again to a client that subscribes to it, and counts the subscribers of
+    every topic."""
 
     def __init__(self) -> None:
         self.topics: set[str] = set()
         self.latest: dict[str, tuple[foxglove.Channel, int, bytes]] = {}
+        self.subscribed: set[tuple[int, str]] = set()
         self.lock = threading.Lock()
 
     def on_subscribe(self, client: Client, channel: ChannelView) -> None:
         with self.lock:
             latest = self.latest.get(channel.topic)
+            self.subscribed.add((client.id, channel.topic))
         if latest is not None:
             target, log_time, data = latest
             target.log(data, log_time=log_time)
+
+    def on_unsubscribe(self, client: Client, channel: ChannelView) -> None:
+        with self.lock:
+            self.subscribed.discard((client.id, channel.topic))
 
     def keep(self, topic: str, channel: foxglove.Channel, log_time: int, data: bytes) -> None:
         if topic in self.topics:
@@ -136,6 +143,15 @@ class LiveServer:
     def topics(self) -> tuple[str, ...]:
         """The topics of the channels advertised now, in the order they were."""
         return tuple(self._topics.values())
+
+    def subscribers(self) -> dict[str, int]:
+        """Topic -> number of clients subscribed to it now (topics with none left out)."""
+        with self._latched.lock:
+            pairs = list(self._latched.subscribed)
+        counts: dict[str, int] = {}
+        for _, topic in pairs:
+            counts[topic] = counts.get(topic, 0) + 1
+        return counts
 
     def app_url(self) -> str:
         """The Foxglove app link that opens this server."""
