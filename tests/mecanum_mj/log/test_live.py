@@ -102,3 +102,41 @@ def test_options_check_port_and_speed() -> None:
         LiveOptions(port=70000)
     with pytest.raises(ParameterError, match="speed"):
         LiveOptions(speed=0.0)
+
+
+STEP_S = 0.1
+"""Log-time step of the pacing test [s] (speed 1: as much wall time)."""
+
+
+def test_pacing_waits_each_turn_but_never_catches_up_after_a_late_message() -> None:
+    # Lower bounds only: a sleep never returns early (0.9 for the clock's granularity),
+    # while a loaded machine may make any step longer.
+    with LiveServer(LiveOptions(port=0, speed=1.0)) as live:
+        channel = live.register_channel("/x", "json",
+                                        live.register_schema("x", "jsonschema", b"{}"))
+        step_ns = round(STEP_S * 1e9)
+
+        def log_at(k: int) -> float:
+            start = time.monotonic()
+            live.log(channel, k * step_ns, b"{}")
+            return time.monotonic() - start
+
+        log_at(0)
+        assert log_at(1) >= 0.9 * STEP_S  # its turn, one step after the first
+        time.sleep(3 * STEP_S)  # the run computes slower than real time here
+        log_at(2)  # late: goes at once, and its time is the new anchor
+        assert log_at(3) >= 0.9 * STEP_S  # no burst to catch up with the first anchor
+        log_at(0)  # a new run (earlier log time) starts a new anchor
+        assert log_at(1) >= 0.9 * STEP_S
+
+
+def test_a_tee_replaces_the_channels_of_the_run_before(tmp_path: os.PathLike) -> None:
+    with LiveServer(LiveOptions(port=0, speed=1e6)) as live:
+        with McapRunWriter(os.path.join(tmp_path, "a.mcap"), models=["contact"],
+                           params=PARAMS, live=live):
+            first = live.topics
+        with McapRunWriter(os.path.join(tmp_path, "b.mcap"), models=["contact", "corrected"],
+                           params=PARAMS, live=live):
+            second = live.topics
+    assert "/corrected/state" not in first and "/corrected/state" in second
+    assert len(second) == len(set(second))  # each topic advertised once
