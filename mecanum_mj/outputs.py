@@ -73,9 +73,10 @@ MCAP = "run.mcap"
 MCAP_ERROR_FIELDS = (("dpos", "m"), ("dtheta", "rad"))
 """The pose errors against the finite-roller model that the MCAP's ``/errors`` carries
 beside those the writer measures against the contact model itself: (field, unit)."""
-STREAM_INTERVAL = 0.05
+STREAM_INTERVAL = 0.1
 """Wall time between the writes of a streamed MCAP [s]: each builds the run so far, at a
-cost that grows with it, so not at every sample; 20 per second is smooth in the app."""
+cost that grows with it (a few ms at the tour's 2,501 samples), so not at every sample; the
+rows of one write still go out one by one at their paced times."""
 
 
 @contextlib.contextmanager

@@ -76,6 +76,7 @@ BUDGET_STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
 form. The fourth step is the ``corrected`` form, the fifth ``corrected_rollers``; the last
 adds the finite-roller kinematic correction, which ``corrected_rollers`` leaves out."""
 
+
 def vs_finite_rollers(name: str) -> str:
     """The name of model ``name``'s pose errors against the finite-roller model."""
     return f"{name}_vs_{FINITE_ROLLERS}"
