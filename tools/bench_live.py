@@ -25,7 +25,6 @@ import asyncio
 import dataclasses
 import json
 import math
-import os
 import shlex
 import socket
 import struct
@@ -290,9 +289,10 @@ def _fmt(value: float | None) -> str:
     return "-" if value is None else f"{value:.2f} s"
 
 
-def main() -> None:
-    if len(sys.argv) > 1 and sys.argv[1] == "--child":
-        sys.exit(_child(sys.argv[2:]))
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else list(argv)
+    if args[:1] == ["--child"]:
+        return _child(args[1:])
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--command", default="tour --live-speed 1",
@@ -300,8 +300,7 @@ def main() -> None:
     p.add_argument("--duration", type=float, default=25.0,
                    help="its simulated duration [s] (default 25, the tour)")
     p.add_argument("--timeout", type=float, default=900.0, help="give up after [s]")
-    a = p.parse_args()
-    os.environ.setdefault("PYTHONUNBUFFERED", "1")
+    a = p.parse_args(args)
     r = bench_live(shlex.split(a.command), duration=a.duration, timeout=a.timeout)
     step_to_message = (None if r.first_step_s is None or r.first_contact_message_s is None
                        else r.first_contact_message_s - r.first_step_s)
@@ -317,7 +316,8 @@ def main() -> None:
           f"{', '.join(r.late_got) or 'nothing'} (goal: {', '.join(LATCHED)})")
     print(f"  messages equal the MCAP's      {r.same_as_mcap}")
     print(f"  exit status                    {r.exit_status}")
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    raise SystemExit(main())
