@@ -126,6 +126,7 @@ class LiveServer:
                                  "another port") from None
         self._schemas: dict[int, foxglove.Schema] = {}
         self._channels: dict[int, foxglove.Channel] = {}
+        self._pending: dict[int, tuple[str, str, foxglove.Schema | None]] = {}
         self._topics: dict[int, str] = {}
         self._anchor: tuple[float, int] | None = None
 
@@ -142,7 +143,7 @@ class LiveServer:
     @property
     def topics(self) -> tuple[str, ...]:
         """The topics of the channels advertised now, in the order they were."""
-        return tuple(self._topics.values())
+        return tuple(topic for key, topic in self._topics.items() if key in self._channels)
 
     def subscribers(self) -> dict[str, int]:
         """Topic -> number of clients subscribed to it now (topics with none left out)."""
@@ -164,13 +165,24 @@ class LiveServer:
         return key
 
     def register_channel(self, topic: str, message_encoding: str, schema_id: int) -> int:
-        """Advertise a channel; returns its id (as ``Writer.register_channel``)."""
-        key = len(self._channels) + 1
-        self._channels[key] = foxglove.Channel(topic, schema=self._schemas.get(schema_id),
-                                               message_encoding=message_encoding,
-                                               context=self._context)
+        """Keep a channel to advertise (:meth:`advertise`, or the first :meth:`log`);
+        returns its id (as ``Writer.register_channel``)."""
+        key = len(self._topics) + 1
+        self._pending[key] = (topic, message_encoding, self._schemas.get(schema_id))
         self._topics[key] = topic
         return key
+
+    def advertise(self) -> None:
+        """Advertise the channels registered since the last call, back to back.
+
+        One at a time, with a schema built between two, they would reach a client while
+        foxglove-sdk 0.30 may still refuse a subscription to the newest one ("Unknown
+        channel ID"), which a client subscribing at once on each advertisement meets."""
+        pending, self._pending = self._pending, {}
+        for key, (topic, encoding, schema) in pending.items():
+            self._channels[key] = foxglove.Channel(topic, schema=schema,
+                                                   message_encoding=encoding,
+                                                   context=self._context)
 
     def latch(self, topics: Iterable[str]) -> None:
         """Send the latest message of each of ``topics`` again to every client that
@@ -185,6 +197,8 @@ class LiveServer:
 
         A message earlier than the anchor (a new run) or later than its turn (the run is
         computed slower than the set speed) becomes the anchor and goes at once."""
+        if self._pending:
+            self.advertise()
         now = time.monotonic()
         if self._anchor is None or log_time < self._anchor[1]:
             self._anchor = (now, log_time)
@@ -218,6 +232,7 @@ class LiveServer:
         for channel in self._channels.values():
             channel.close()
         self._channels.clear()
+        self._pending.clear()
         self._schemas.clear()
         self._topics.clear()
         self._latched.clear()

@@ -13,7 +13,6 @@ from __future__ import annotations
 import itertools
 import math
 import os
-import sys
 import types
 from collections.abc import Mapping, Sequence
 
@@ -104,13 +103,10 @@ class RunLog:
         self._writer = McapRunWriter(path, models=self.models, params=params, meshes=meshes,
                                      metadata=metadata, extra_errors=self._error_units,
                                      layout=layout, compression=compression, live=live,
-                                     reference=None if reference is None else reference.q)
-        try:
-            self._series = [(topic, self._writer.signal_channel(topic, schema))
-                            for topic, schema in signals]
-        except BaseException:
-            self._writer.__exit__(*sys.exc_info())
-            raise
+                                     reference=None if reference is None else reference.q,
+                                     signals=signals)
+        self._series = [(topic, channel) for (topic, _), channel
+                        in zip(signals, self._writer.signal_channels, strict=True)]
         self._pending: list[ImageRecord] = []
         self.rows = 0
         """Rows of the grid written so far."""

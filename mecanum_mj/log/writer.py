@@ -124,7 +124,10 @@ class McapRunWriter:
         ``/reference``. None: neither.
       live: Also serve every channel and message to the Foxglove app through this server
         (:mod:`mecanum_mj.log.live`), paced at its speed; :data:`SCENE_TOPIC` and
-        :data:`PHASE_TOPIC` latched, for clients that join late.
+        :data:`PHASE_TOPIC` latched, for clients that join late. The channels set up here
+        are advertised together when the writer is made.
+      signals: (topic, schema) of typed signal channels to register with the others
+        (:meth:`signal_channel`); their ids are :attr:`signal_channels`, in order.
     """
 
     def __init__(
@@ -141,6 +144,7 @@ class McapRunWriter:
         layout: ChannelLayout | str = ChannelLayout.PER_MODEL,
         reference: npt.ArrayLike | None = None,
         live: LiveServer | None = None,
+        signals: Sequence[tuple[str, SignalSchema]] = (),
     ) -> None:
         self.path = os.fspath(path)
         if not self.path.endswith(".mcap"):
@@ -210,6 +214,10 @@ class McapRunWriter:
             self._writer.start(profile="", library="mecanum-mj")
             self._channels = ChannelRegistry(self._writer)
             self._setup_channels()
+            self.signal_channels = [self.signal_channel(topic, schema)
+                                    for topic, schema in signals]
+            if live is not None:
+                live.advertise()
             self._writer.add_metadata("params", params_metadata(params))
             self._writer.add_metadata("scenario", scenario)
             self._writer.add_metadata("versions", versions_metadata())
