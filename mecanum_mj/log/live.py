@@ -4,8 +4,9 @@
 :class:`LiveServer` serves on its own ``foxglove.Context`` (nothing else logged in the
 process reaches it). :meth:`LiveServer.tee` wraps the MCAP writer of
 :class:`~mecanum_mj.log.McapRunWriter`, so every schema, channel and message the file gets
-is served too, with the same bytes: the live view has exactly the MCAP's channels, each
-advertised as the file registers it. Messages are paced: one at log time t [s] is sent no
+is served too, with the same bytes: the live view has exactly the MCAP's channels,
+advertised together once the writer has set them up (one registered later, a camera's, with
+the next message). Messages are paced: one at log time t [s] is sent no
 earlier than ``(t - t_a) / speed`` seconds of wall time after the anchor message at t_a,
 the first one, or the latest one that came late (a run computed slower than ``speed`` is
 sent as it comes, never faster afterwards to catch up). The latest message of each latched
@@ -175,9 +176,10 @@ class LiveServer:
     def advertise(self) -> None:
         """Advertise the channels registered since the last call, back to back.
 
-        One at a time, with a schema built between two, they would reach a client while
-        foxglove-sdk 0.30 may still refuse a subscription to the newest one ("Unknown
-        channel ID"), which a client subscribing at once on each advertisement meets."""
+        Back to back because foxglove-sdk 0.30 now and then refuses ("Unknown channel ID")
+        a subscription sent at once on the advertisement of a channel made while a client
+        is connected; channels made one by one, with Python work between them, meet it
+        far more often than a burst."""
         pending, self._pending = self._pending, {}
         for key, (topic, encoding, schema) in pending.items():
             self._channels[key] = foxglove.Channel(topic, schema=schema,

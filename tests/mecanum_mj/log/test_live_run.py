@@ -41,9 +41,9 @@ WAIT_S = 60.0
 loaded machine."""
 LATCHED = (SCENE_TOPIC, PHASE_TOPIC)
 UNKNOWN = "Unknown channel ID"
-"""foxglove-sdk 0.30 may answer a subscription sent at once on a channel's advertisement
-with this status (its server advertises before it knows the channel); a client subscribing
-again shortly after gets it, so these clients do, as the app's later subscriptions do."""
+"""foxglove-sdk 0.30 now and then answers a subscription sent at once on a channel's
+advertisement with this status (the server's advertisements come in one burst, which makes
+it rare, not impossible); subscribing again shortly after succeeds, so these clients do."""
 RETRY_S = 0.05
 
 
