@@ -23,7 +23,7 @@ from mecanum_mj.log.ros2 import check_bag_folder, write_ros2_bag
 from mecanum_mj.model import names
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.model.spec import compiled_model
-from mecanum_mj.outputs import finite_roller_errors, vehicle_meshes
+from mecanum_mj.outputs import mcap_errors, vehicle_meshes
 from mecanum_mj.records import Track
 
 
@@ -108,7 +108,8 @@ def write_comparison_exports(args: argparse.Namespace, result: Comparison, *,
     the errors against ``finite_rollers``."""
     write_exports(args, name=result.scenario.name, tracks=list(result.tracks.values()),
                   params=result.params, contact=result.contact,
-                  errors=finite_roller_errors(result), several=several, runs=runs)
+                  errors=mcap_errors(result.errors, list(result.tracks)), several=several,
+                  runs=runs)
 
 
 def finish_exports(args: argparse.Namespace, runs: list[Any]) -> None:

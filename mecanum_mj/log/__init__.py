@@ -1,7 +1,8 @@
 """MCAP logging of runs for Foxglove: the writer, its row layout and its wire encoding.
 
 - :mod:`~mecanum_mj.log.writer`: :class:`McapRunWriter`, the streaming writer of one file;
-  :mod:`~mecanum_mj.log.run`: :func:`write_run`, a finished run at a chosen rate.
+  :mod:`~mecanum_mj.log.stream`: :class:`RunLog`, a run at a chosen rate as its tracks
+  grow; :mod:`~mecanum_mj.log.run`: :func:`write_run`, a finished run.
 - :mod:`~mecanum_mj.log.frames`, :mod:`~mecanum_mj.log.scene`,
   :mod:`~mecanum_mj.log.channels`, :mod:`~mecanum_mj.log.metadata`: the file's frames and
   poses, its meshes, its per-step signals in either layout, its metadata records
@@ -26,7 +27,15 @@ from mecanum_mj.log.ros2 import write_ros2_bag
 from mecanum_mj.log.rrd import FollowCamera, RrdRun, write_rrd
 from mecanum_mj.log.run import log_grid, write_run
 from mecanum_mj.log.signals import Field, FieldKind, SignalSchema, SignalSeries
-from mecanum_mj.log.writer import ENERGY_TOPIC, PHASE_TOPIC, Compression, McapRunWriter, ModelState
+from mecanum_mj.log.stream import RunLog
+from mecanum_mj.log.writer import (
+    ENERGY_TOPIC,
+    PHASE_TOPIC,
+    SCENE_TOPIC,
+    Compression,
+    McapRunWriter,
+    ModelState,
+)
 
 __all__ = [
     "CHASSIS",
@@ -35,6 +44,7 @@ __all__ = [
     "LAYOUTS",
     "PHASE_TOPIC",
     "ROW",
+    "SCENE_TOPIC",
     "WHEEL_FRAMES",
     "WORLD_FRAME",
     "CameraView",
@@ -52,6 +62,7 @@ __all__ = [
     "ModelState",
     "RowLayout",
     "RrdRun",
+    "RunLog",
     "SignalSchema",
     "SignalSeries",
     "log_grid",

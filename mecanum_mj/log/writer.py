@@ -41,6 +41,9 @@ from mecanum_mj.log.signals import Field, FieldKind, SignalSchema
 ENERGY_TOPIC = "/contact/energy"
 """Topic of the contact model's energy books, cumulative from t = 0 (``mecanum_mj.outputs``
 writes it as a :class:`~mecanum_mj.log.signals.SignalSeries`)."""
+SCENE_TOPIC = "/scene"
+"""Topic of the vehicle's meshes (``foxglove.SceneUpdate``), one message before the first
+step."""
 PHASE_TOPIC = "/scenario/phase"
 """Topic of the scenario's phase (the tour's leg), one message when it changes."""
 PHASE_SCHEMA = SignalSchema("ScenarioPhase", (Field("name", "The phase (the tour's leg)",
@@ -120,7 +123,11 @@ class McapRunWriter:
         with it, :meth:`write_step` takes the desired pose of each step for
         ``/reference``. None: neither.
       live: Also serve every channel and message to the Foxglove app through this server
-        (:mod:`mecanum_mj.log.live`), paced at its speed.
+        (:mod:`mecanum_mj.log.live`), paced at its speed; :data:`SCENE_TOPIC` and
+        :data:`PHASE_TOPIC` latched, for clients that join late. The channels set up here
+        are advertised together when the writer is made.
+      signals: (topic, schema) of typed signal channels to register with the others
+        (:meth:`signal_channel`); their ids are :attr:`signal_channels`, in order.
     """
 
     def __init__(
@@ -137,6 +144,7 @@ class McapRunWriter:
         layout: ChannelLayout | str = ChannelLayout.PER_MODEL,
         reference: npt.ArrayLike | None = None,
         live: LiveServer | None = None,
+        signals: Sequence[tuple[str, SignalSchema]] = (),
     ) -> None:
         self.path = os.fspath(path)
         if not self.path.endswith(".mcap"):
@@ -200,10 +208,16 @@ class McapRunWriter:
                                  compression=_COMPRESSION[Compression(compression)],
                                  index_types=IndexType.CHUNK | IndexType.MESSAGE
                                  | IndexType.METADATA)
+            if live is not None:
+                live.latch((SCENE_TOPIC, PHASE_TOPIC))
             self._writer: Any = mcap_writer if live is None else live.tee(mcap_writer)
             self._writer.start(profile="", library="mecanum-mj")
             self._channels = ChannelRegistry(self._writer)
             self._setup_channels()
+            self.signal_channels = [self.signal_channel(topic, schema)
+                                    for topic, schema in signals]
+            if live is not None:
+                live.advertise()
             self._writer.add_metadata("params", params_metadata(params))
             self._writer.add_metadata("scenario", scenario)
             self._writer.add_metadata("versions", versions_metadata())
@@ -232,7 +246,7 @@ class McapRunWriter:
     def _setup_channels(self) -> None:
         channels = self._channels
         self._tf_channel = channels.proto("/tf", FrameTransforms)
-        self._scene_channel = (channels.proto("/scene", SceneUpdate)
+        self._scene_channel = (channels.proto(SCENE_TOPIC, SceneUpdate)
                                if self._meshes or self._reference_path is not None else 0)
         self._reference_channel = (channels.proto("/reference", PoseInFrame)
                                    if self._reference_path is not None else 0)
@@ -439,5 +453,5 @@ class McapRunWriter:
             self._discard()
 
 
-__all__ = ["ENERGY_TOPIC", "PHASE_SCHEMA", "PHASE_TOPIC", "Compression", "McapRunWriter",
-           "ModelState"]
+__all__ = ["ENERGY_TOPIC", "PHASE_SCHEMA", "PHASE_TOPIC", "SCENE_TOPIC", "Compression",
+           "McapRunWriter", "ModelState"]
