@@ -78,6 +78,7 @@ ANALYTIC_LAYERS = {
     "analytic.finite_rollers": 2,
     "analytic.modes": 3,
     "analytic.tracking": 3,
+    "analytic.fit": 4,
 }
 """Layer of each part of ``analytic``: a module imports only from its own layer or lower
 ones. The ``analytic`` namespace itself sits above every layer."""
@@ -90,7 +91,7 @@ MECANUM_MJ_LAYERS = {
     "mecanum_mj.comparison": 4, "mecanum_mj.log": 4, "mecanum_mj.plots": 4,
     "mecanum_mj.render": 5,
     "mecanum_mj.outputs": 6,
-    "mecanum_mj.tracking": 7,
+    "mecanum_mj.tracking": 7, "mecanum_mj.fit": 7,
     "mecanum_mj.sweep": 8,
     "mecanum_mj.cli": 9,
 }

@@ -35,6 +35,8 @@ class RunData:
       phidot: Measured wheel speeds, shape (T, 4) [rad/s], or None.
       qdot0: Initial inertial velocity (xdot, ydot, thetadot), shape (3,) [m/s, rad/s];
         zeros (a run from rest) unless given.
+      qdot: Measured inertial velocity, shape (T, 3), or None; not fitted, only used to
+        score held-out runs.
 
     Raises:
       ParameterError: a shape, a non-finite entry, times that do not increase, a gap
@@ -47,6 +49,7 @@ class RunData:
     q: np.ndarray
     phidot: np.ndarray | None = None
     qdot0: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
+    qdot: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         where = f"{self.name}: "
@@ -55,7 +58,8 @@ class RunData:
             raise ParameterError(f"{where}samples", t.size if t.ndim == 1 else t.shape,
                                  f"a run needs at least {MIN_SAMPLES} samples")
         arrays = {"tau": (self.tau, NUM_WHEELS), "q": (self.q, 3),
-                  "phidot": (self.phidot, NUM_WHEELS), "qdot0": (self.qdot0, None)}
+                  "phidot": (self.phidot, NUM_WHEELS), "qdot0": (self.qdot0, None),
+                  "qdot": (self.qdot, 3)}
         checked: dict[str, np.ndarray | None] = {"t": t}
         for field, (value, width) in arrays.items():
             if value is None:

@@ -11,8 +11,8 @@ import numpy as np
 from analytic.core.params import VehicleParams
 from analytic.fit.data import RunData
 from analytic.fit.identifiability import Combination, pose_free_columns
-from analytic.fit.problem import FitProblem, NoiseModel, simulate_runs
 from analytic.fit.parameters import Selection
+from analytic.fit.problem import FitProblem, NoiseModel, simulate_runs
 from analytic.modes import MODES
 from analytic.reduced.forms import ModelForm
 

@@ -51,17 +51,25 @@ class NoiseModel:
       position: Of x and y [m] (default 1 mm: motion capture).
       heading: Of theta [rad] (default 0.5 degrees).
       wheel_speed: Of each wheel speed [rad/s] (default 0.05).
+      torque: Relative standard deviation of each logged torque sample [1] (default 0:
+        exact torques). Torque noise enters through the model, so its effect on the
+        residuals is correlated in time; the Gauss-Newton covariance takes it in by
+        :meth:`FitProblem.input_noise_information`.
     """
 
     position: float = 1e-3
     heading: float = math.radians(0.5)
     wheel_speed: float = 0.05
+    torque: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("position", "heading", "wheel_speed"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise ParameterError(f"noise {name}", value, "must be a finite number > 0")
+        if not (isinstance(self.torque, (int, float)) and math.isfinite(self.torque)
+                and 0 <= self.torque < 1):
+            raise ParameterError("noise torque", self.torque, "must lie in [0, 1)")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)
@@ -310,6 +318,41 @@ class FitProblem:
             j = names.index(name)
             jac[row + i, j] = self.scales[j] / prior.sigma
         return jac
+
+    def input_noise_information(self, x: np.ndarray, *, replicas: int = 64,
+                                seed: int = 0) -> np.ndarray:
+        """E[J^T e e^T J] for e, the change of the residuals that the logged torques' noise
+        makes, shape (n_unknowns, n_unknowns); zeros without torque noise.
+
+        By Monte Carlo: ``replicas`` copies of every run, each logged torque sample scaled
+        by 1 + N(0, noise.torque^2) (seeded), run as one batch at x; e is each copy's
+        residual change. The Gauss-Newton covariance is then the sandwich
+        (J^T J)^-1 (J^T J + this) (J^T J)^-1: pose noise white and as stated, torque noise
+        carried through the model to first order.
+        """
+        x = np.asarray(x, dtype=float)
+        n_runs = len(self.runs)
+        if self.noise.torque == 0:
+            return np.zeros((self.n_unknowns, self.n_unknowns))
+        rng = np.random.default_rng(seed)
+        copies = [dataclasses.replace(run, tau=run.tau * (1.0 + rng.normal(
+            0.0, self.noise.torque, run.tau.shape))) for _ in range(replicas) for run in self.runs]
+        vehicle = self.vehicle(x[:self.n_global])
+        noisy = simulate_runs(copies, [vehicle], dt=self.dt, placed=False)[0]
+        self.simulations += len(copies)
+        base = self._base(x[:self.n_global])
+        jac = self.jacobian(x)
+        rows = self.run_rows()
+        info = np.zeros((self.n_unknowns, self.n_unknowns))
+        for m in range(replicas):
+            e = np.zeros(self.n_residuals)
+            for k in range(n_runs):
+                pred = noisy[m * n_runs + k]
+                e[rows[k]] = (self._run_residuals(x, k, pred.q, pred.phidot)
+                              - self._run_residuals(x, k, *base[k]))
+            g = jac.T @ e
+            info += np.outer(g, g)
+        return info / replicas
 
     def run_rows(self) -> list[slice]:
         """The residual rows of each run."""

@@ -38,6 +38,10 @@ MAX_EVALUATIONS = 60
 """Most residual evaluations of one fit; a fit from the nominal vehicle converges in 4 to
 10 (Gauss-Newton steps on a nearly linear problem), so reaching it means a bad start."""
 
+REFIT_EVALUATIONS = 12
+"""Most residual evaluations of a leave-one-run-out refit: it starts at the full fit's
+optimum, a run's worth of data away, and converges in 2 to 5."""
+
 
 @dataclasses.dataclass(frozen=True)
 class Interval:
@@ -73,8 +77,11 @@ class ParameterEstimate:
       identified: Outside every combination the runs cannot separate, and its
         Gauss-Newton interval narrower than its own size (twice its half-width below the
         larger of |value| and its scale): only then is a value reported.
-      gauss_newton: The Gauss-Newton interval, value -+ z s_p, s_p^2 = s^2 (J^T J)^-1_pp with
-        s^2 the residuals' mean square (the noise level the fit itself measured).
+      gauss_newton: The Gauss-Newton interval, value -+ z s_p: s_p^2 = s^2 (J^T J)^-1_pp
+        with s^2 the residuals' mean square (the noise level the fit itself measured)
+        when the torques are exact, else the sandwich of
+        :meth:`~analytic.fit.problem.FitProblem.input_noise_information` with the noise
+        as stated.
       resampled: The leave-one-run-out (jackknife) interval, value -+ t_{n-1} s_jack, or
         None with fewer than three runs or without resampling.
     """
@@ -146,13 +153,14 @@ class FitResult:
         return tuple(e.name for e in self.estimates)
 
 
-def _solve(problem: FitProblem, x0: np.ndarray) -> scipy.optimize.OptimizeResult:
+def _solve(problem: FitProblem, x0: np.ndarray,
+           max_nfev: int = MAX_EVALUATIONS) -> scipy.optimize.OptimizeResult:
     lower, upper = problem.bounds()
     x0 = np.clip(x0, lower, upper)
     return scipy.optimize.least_squares(
         problem.residuals, x0, jac=problem.jacobian, bounds=(lower, upper), method="trf",
         x_scale="jac", ftol=TOLERANCE, xtol=TOLERANCE, gtol=TOLERANCE,
-        max_nfev=MAX_EVALUATIONS)
+        max_nfev=max_nfev)
 
 
 def _refusal(problem: FitProblem, ident: Identifiability, separating: Sequence[tuple[str, float]],
@@ -229,9 +237,14 @@ def fit_runs(runs: Sequence[RunData], *, form: str | ModelForm = "corrected_roll
     separating = _separating(problem, ident, x[:problem.n_global]) if ident.combinations \
         else ()
     r = solution.fun
-    dof = max(problem.n_residuals - problem.n_unknowns, 1)
-    s2 = float(r @ r) / dof
-    cov = s2 * np.linalg.pinv(jac.T @ jac, rcond=1e-15, hermitian=True)
+    h_inv = np.linalg.pinv(jac.T @ jac, rcond=1e-15, hermitian=True)
+    if noise.torque > 0:
+        # Noise as stated: white pose noise, torque noise through the model.
+        cov = h_inv @ (jac.T @ jac + problem.input_noise_information(x)) @ h_inv
+    else:
+        # Noise level measured by the fit itself: s^2, the residuals' mean square.
+        dof = max(problem.n_residuals - problem.n_unknowns, 1)
+        cov = float(r @ r) / dof * h_inv
     z = x[:problem.n_global]
     value = problem.physical(z)
     sd = problem.scales * np.sqrt(np.clip(np.diag(cov)[:problem.n_global], 0.0, None))
@@ -245,7 +258,8 @@ def fit_runs(runs: Sequence[RunData], *, form: str | ModelForm = "corrected_roll
                              selection=selection, noise=noise, dt=dt)
             poses = np.concatenate([x[problem.n_global + 3 * i: problem.n_global + 3 * i + 3]
                                     for i in keep])
-            rows.append(sub.physical(_solve(sub, np.concatenate([z, poses])).x[:sub.n_global]))
+            rows.append(sub.physical(_solve(sub, np.concatenate([z, poses]),
+                                            REFIT_EVALUATIONS).x[:sub.n_global]))
             problem.simulations += sub.simulations
             report((2 + k) / (1 + n_runs))
         loo = np.array(rows)

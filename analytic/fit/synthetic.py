@@ -34,7 +34,7 @@ class LogNoise:
 
 def synthetic_runs(manoeuvres: Sequence[str], *, params: VehicleParams,
                    form: str | ModelForm, torque: float = 0.5, duration: float = 2.0,
-                   rate: float = 100.0, noise: LogNoise | None = LogNoise(),  # noqa: B008
+                   rate: float = 100.0, noise: LogNoise | None = LogNoise(),
                    seed: int = 0) -> list[RunData]:
     """Runs of the named :data:`~analytic.fit.manoeuvres.MANOEUVRES` from rest, simulated
     on ``params`` in ``form`` at 1 ms steps and logged at ``rate`` [Hz] with ``noise``

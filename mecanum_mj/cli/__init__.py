@@ -4,7 +4,8 @@ models, tracking, sweeps and rendering.
 Commands: tour (the seed report's 25 s tour, the main job), modes (the ten Table 2 modes),
 coast (spin and translate with no torque), csv (a torque profile from a file), track
 (closed-loop tracking of a desired path by a controller designed on a reduced form), render
-(frames, video and GIF of a saved run) and sweep (batch parameter sweeps).
+(frames, video and GIF of a saved run), sweep (batch parameter sweeps) and fit (a
+reduced form's parameters identified from logged runs).
 
 Exit status, for every command (mecanum_mj.lifecycle): 2 for bad input (one line naming what
 and where), 1 for a failed run (when and where; a full disk is named as such), 130 for
@@ -18,7 +19,7 @@ import argparse
 from collections.abc import Callable, Sequence
 from types import ModuleType
 
-from mecanum_mj.cli import coast, modes, render, sweep, torque_csv, tour, track
+from mecanum_mj.cli import coast, fit, modes, render, sweep, torque_csv, tour, track
 from mecanum_mj.cli.options import Parser
 
 # The settings of parsed options under the names they had in the one-module command line.
@@ -28,7 +29,7 @@ from mecanum_mj.lifecycle import run_command
 
 _MODULES: dict[str, ModuleType] = {"tour": tour, "modes": modes, "coast": coast,
                                    "csv": torque_csv, "track": track, "render": render,
-                                   "sweep": sweep}
+                                   "sweep": sweep, "fit": fit}
 """The module of each command, in the order ``--help`` lists them: each adds its parser
 (``add_parser``) and runs it (``run``)."""
 

@@ -12,6 +12,7 @@ from typing import Any, NoReturn
 from analytic.core.layout import LAYOUT_NAMES
 from analytic.core.params import VehicleParams
 from mecanum_mj.comparison.models import MODEL_NAMES
+from mecanum_mj.fit.vehicle_file import read_vehicle
 from mecanum_mj.lifecycle import ExitStatus
 from mecanum_mj.log.live import DEFAULT_HOST, DEFAULT_PORT, LiveOptions, LiveServer
 from mecanum_mj.model.params import (
@@ -48,6 +49,9 @@ def add_vehicle_options(p: argparse.ArgumentParser) -> None:
     """The vehicle and contact-model options of the comparison commands
     (:func:`vehicle_params`, :func:`contact_params` read them)."""
     g = p.add_argument_group("vehicle and contact model")
+    g.add_argument("--vehicle", default=None, metavar="FILE",
+                   help="vehicle file (TOML, as `mecanum-mj fit` writes it; default the "
+                        "seed's vehicle); --rollers and --roller-layout apply on top")
     g.add_argument("--rollers", type=int, default=None, metavar="N",
                    help=f"rollers per wheel (default {VehicleParams().n_rollers})")
     g.add_argument("--roller-layout", choices=LAYOUT_NAMES, default=None,
@@ -116,8 +120,10 @@ def live_server(args: argparse.Namespace) -> Iterator[LiveServer | None]:
 
 
 def vehicle_params(args: argparse.Namespace) -> VehicleParams:
-    """The vehicle of ``--rollers`` and ``--roller-layout`` (defaults elsewhere)."""
-    params = VehicleParams()
+    """The vehicle of ``--vehicle`` (default the seed's) with ``--rollers`` and
+    ``--roller-layout`` on top."""
+    path = getattr(args, "vehicle", None)
+    params = VehicleParams() if path is None else read_vehicle(path)
     if getattr(args, "rollers", None) is not None:
         params = params.replace(n_rollers=args.rollers)
     if getattr(args, "roller_layout", None) is not None:

@@ -24,6 +24,7 @@ from analytic.tracking.control import (
 from mecanum_mj import files
 from mecanum_mj.cli.options import positive
 from mecanum_mj.cli.printing import progress_bar, table
+from mecanum_mj.fit.vehicle_file import read_vehicle
 from mecanum_mj.model.params import ContactPreset
 from mecanum_mj.outputs import output_folder
 from mecanum_mj.scenarios import TOUR_FRICTION
@@ -80,6 +81,9 @@ def add_parser(sub: Any) -> None:
                    "(default 2.6, the tour's)")
     p.add_argument("--rollers", type=int, default=None, metavar="N",
                    help=f"rollers per wheel (default {VehicleParams().n_rollers})")
+    p.add_argument("--vehicle", default=None, metavar="FILE",
+                   help="vehicle file (TOML, as `mecanum-mj fit` writes it); --friction and "
+                   "--rollers apply on top")
     p.add_argument("--duration", type=positive(), default=None, metavar="S",
                    help="run length [s] (default: the path's duration)")
     g = p.add_argument_group("outputs")
@@ -127,8 +131,10 @@ def _specs(args: argparse.Namespace) -> list[TrackSpec]:
     with parameters_named(_TRACK_OPTIONS):
         loop = LoopSettings(control_rate=args.control_rate, torque_limit=args.torque_limit,
                             noise=noise)
-    friction = float(TOUR_FRICTION if args.friction is None else args.friction)
-    params = VehicleParams().replace(f=(friction,) * NUM_WHEELS)
+    params = VehicleParams() if args.vehicle is None else read_vehicle(args.vehicle)
+    if args.vehicle is None or args.friction is not None:
+        friction = float(TOUR_FRICTION if args.friction is None else args.friction)
+        params = params.replace(f=(friction,) * NUM_WHEELS)
     if args.rollers is not None:
         params = params.replace(n_rollers=args.rollers)
     gains = _gains(args.controller, args.gain)

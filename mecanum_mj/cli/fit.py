@@ -1,0 +1,117 @@
+"""``mecanum-mj fit DATA... --form FORM --out DIR``: identify a reduced form's parameters
+from logged runs, with what the runs identify, Gauss-Newton and leave-one-run-out
+intervals, and held-out errors (docs/fit.md)."""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import math
+import sys
+from typing import Any
+
+from tqdm import tqdm
+
+from analytic.core.errors import ParameterError
+from analytic.fit import PARAMETERS, NoiseModel, Prior, Selection
+from analytic.reduced.forms import FORMS
+from mecanum_mj.cli.options import positive, vehicle_params
+from mecanum_mj.cli.printing import table
+from mecanum_mj.fit.run import fit_logs
+from mecanum_mj.lifecycle import ExitStatus
+
+DEFAULT_PARAMS = ("m_b", "I_b", "I_w")
+"""The parameters fitted unless ``--params`` names others."""
+
+
+def add_parser(sub: Any) -> None:
+    """Add the ``fit`` command to the subcommands ``sub``."""
+    p = sub.add_parser("fit", help="fit a reduced form's parameters to logged runs")
+    p.add_argument("data", nargs="+", metavar="DATA",
+                   help="run folders of this project (or a folder of them) or CSV logs "
+                        "t,tau1..tau4,x,y,theta[,phidot1..phidot4]")
+    p.add_argument("--form", choices=tuple(FORMS), default="corrected_rollers",
+                   help="reduced form fitted (default corrected_rollers)")
+    p.add_argument("--params", nargs="+", default=list(DEFAULT_PARAMS), metavar="NAME",
+                   choices=tuple(PARAMETERS),
+                   help=f"parameters to fit ({', '.join(PARAMETERS)}; default "
+                        f"{' '.join(DEFAULT_PARAMS)})")
+    p.add_argument("--prior", nargs=3, action="append", default=[],
+                   metavar=("NAME", "MEAN", "SIGMA"), help="a Gaussian prior on a fitted "
+                   "parameter (repeatable)")
+    p.add_argument("--bound", nargs=3, action="append", default=[],
+                   metavar=("NAME", "LOW", "HIGH"), help="bounds of a fitted parameter "
+                   "(repeatable)")
+    p.add_argument("--holdout", nargs="+", default=[], metavar="DATA",
+                   help="runs scored, not fitted (the held-out errors are always printed)")
+    p.add_argument("--track", default="contact",
+                   help="the model of a run folder to fit to (contact, finite_rollers, a "
+                        "form; default contact)")
+    p.add_argument("--noise-position", type=positive(), default=1e-3, metavar="M",
+                   help="pose noise of x and y [m] (default 0.001)")
+    p.add_argument("--noise-heading", type=positive(), default=math.radians(0.5),
+                   metavar="RAD", help="heading noise [rad] (default 0.5 deg)")
+    p.add_argument("--noise-torque", type=float, default=0.0, metavar="REL",
+                   help="relative torque noise of the logs (default 0)")
+    p.add_argument("--no-resample", action="store_true",
+                   help="skip the leave-one-run-out refits")
+    p.add_argument("--rollers", type=int, default=None, metavar="N",
+                   help="rollers per wheel of the starting vehicle")
+    p.add_argument("--vehicle", default=None, metavar="FILE",
+                   help="starting vehicle file (TOML, as fit writes)")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="output folder: vehicle.toml, summary.json, fit.png")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _number(option: str, text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ParameterError(option, text, "must be a number") from None
+    if not math.isfinite(value):
+        raise ParameterError(option, text, "must be finite")
+    return value
+
+
+def selection(args: argparse.Namespace) -> Selection:
+    """The freed parameters, priors and bounds of the options."""
+    priors = {n: Prior(_number("--prior", m), _number("--prior", s)) for n, m, s in args.prior}
+    bounds = {n: (_number("--bound", lo), _number("--bound", hi)) for n, lo, hi in args.bound}
+    return Selection(names=tuple(args.params), priors=priors, bounds=bounds)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the fit the options describe; print the parameters and the held-out errors."""
+    sel = selection(args)
+    noise = NoiseModel(position=args.noise_position, heading=args.noise_heading,
+                       torque=args.noise_torque)
+    with contextlib.ExitStack() as stack:
+        bar = stack.enter_context(tqdm(total=100, desc="fit", unit="%", file=sys.stderr,
+                                       leave=False, disable=args.no_progress))
+        outcome = fit_logs(args.data, form=args.form, selection=sel, holdout=args.holdout,
+                           params=vehicle_params(args), noise=noise, track=args.track,
+                           out=args.out, resample=not args.no_resample,
+                           progress=lambda f: bar.update(round(100 * f) - bar.n))
+    result = outcome.result
+    rows = []
+    for e in result.estimates:
+        if e.identified:
+            rows.append([e.name, e.unit, f"{e.start:.6g}", f"{e.value:.6g}",
+                         f"+-{e.gauss_newton.half_width:.2g}",
+                         f"+-{e.resampled.half_width:.2g}" if e.resampled else "-"])
+        else:
+            rows.append([e.name, e.unit, f"{e.start:.6g}", "not identified", "-", "-"])
+    print(table(rows, ["parameter", "unit", "start", "fitted", "GN 95 %", "LORO 95 %"]))
+    ident = result.identifiability
+    print(f"rank {ident.rank} of {len(ident.names)}, condition {ident.condition:.3g}, "
+          f"rms weighted residual {result.rms:.3g}")
+    for c, (name, _) in zip(ident.combinations, result.separating, strict=True):
+        print(f"not identified: {c.describe()}; a {name} run separates it")
+    for label, scored in (("fitted", outcome.training), ("held out", outcome.holdout)):
+        for name, m in scored:
+            print(f"{label} {name}: headline error {100 * m.headline:.3f} %")
+    if not outcome.holdout:
+        print("held out: none (give --holdout DATA to validate)")
+    print(f"outputs in {args.out}")
+    return ExitStatus.OK
