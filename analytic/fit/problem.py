@@ -117,6 +117,8 @@ def simulate_runs(runs: Sequence[RunData], vehicles: Sequence[tuple[VehicleParam
     Returns:
       out[s][k]: vehicle s's prediction of run k.
     """
+    if not runs:
+        return [[] for _ in vehicles]
     steps = max(math.ceil(run.duration / dt - 1e-9) for run in runs)
     grid = np.unique(np.concatenate([run.t for run in runs]))
     torque = np.stack([np.stack([np.interp(grid, run.t, run.tau[:, i])

@@ -20,7 +20,7 @@ import scipy.stats
 from analytic.core.errors import ParameterError
 from analytic.core.params import VehicleParams
 from analytic.fit.data import RunData
-from analytic.fit.identifiability import Identifiability, analyse
+from analytic.fit.identifiability import Combination, Identifiability, analyse
 from analytic.fit.manoeuvres import largest_torque, separating_manoeuvre
 from analytic.fit.parameters import Selection
 from analytic.fit.problem import FitProblem, NoiseModel
@@ -223,11 +223,24 @@ def fit_runs(runs: Sequence[RunData], *, form: str | ModelForm = "corrected_roll
     report(0.0)
     x0 = problem.start()
     if refuse_unidentified:
-        start_ident = analyse(problem.jacobian(x0), selection.names)
+        jac0 = problem.jacobian(x0)
+        start_ident = analyse(jac0, selection.names)
         unseen = [n for n in start_ident.unidentified() if n not in selection.priors]
         if unseen:
             raise _refusal(problem, start_ident, _separating(problem, start_ident,
                                                              x0[:problem.n_global]))
+        # Seen, but so weakly that the interval would be wider than the parameter's size
+        # at the stated noise: refused the same way, as that parameter alone.
+        sd = np.sqrt(np.clip(np.diag(np.linalg.pinv(jac0.T @ jac0, hermitian=True)),
+                             0.0, None))[:problem.n_global]
+        zq = float(scipy.stats.norm.ppf(0.5 + CONFIDENCE / 2))
+        weak = [j for j, n in enumerate(selection.names)
+                if 2 * zq * sd[j] > 1 and n not in selection.priors]
+        if weak:
+            combos = tuple(Combination(weights={selection.names[j]: 1.0},
+                                       singular_value=float("nan")) for j in weak)
+            ident = dataclasses.replace(start_ident, combinations=combos)
+            raise _refusal(problem, ident, _separating(problem, ident, x0[:problem.n_global]))
     solution = _solve(problem, x0)
     n_runs = len(problem.runs)
     report(1.0 / (1 + (n_runs if resample else 0)))

@@ -110,13 +110,19 @@ def test_translation_only_runs_cannot_separate_mass_yaw_and_wheel_inertia() -> N
         fit_runs(runs, form="corrected", selection=sel, resample=False)
 
 
-def test_a_log_too_short_for_its_parameters_is_refused() -> None:
-    t = np.linspace(0.0, 0.01, 10)
-    run = RunData(name="short", t=t, tau=np.zeros((10, 4)), q=np.zeros((10, 3)))
-    sel = Selection(names=("m_b", "I_b", "com_x", "com_y", "I_w", "f1", "f2", "f3", "f4",
-                           "m_roller"))
-    with pytest.raises(ParameterError, match="too short"):
-        fit_runs([run], form="corrected", selection=sel)
+def test_a_log_too_short_is_refused() -> None:
+    t = np.linspace(0.0, 0.01, 5)
+    with pytest.raises(ParameterError, match="at least 10 samples"):
+        RunData(name="short", t=t, tau=np.zeros((5, 4)), q=np.zeros((5, 3)))
+
+
+def test_a_run_too_short_to_show_a_parameter_is_refused() -> None:
+    # 0.1 s of north with exact torques: the vehicle does not turn, so the yaw inertia is
+    # not seen at all.
+    runs = synthetic_runs(["north"], params=VehicleParams(), form="corrected",
+                          duration=0.1, rate=100.0, noise=None)
+    with pytest.raises(ParameterError, match=r"\+1.00 I_b"):
+        fit_runs(runs, form="corrected", selection=Selection(names=("m_b", "I_b")))
 
 
 def test_a_log_with_a_gap_is_refused() -> None:
