@@ -47,10 +47,9 @@ def test_truth_recovered_within_one_percent_where_the_data_determine_it() -> Non
     determined = 0
     for est in result.estimates:
         truth = _truth(est.name)
-        # Every estimate lies inside its own 95 % interval of the truth...
-        assert est.gauss_newton.covers(truth), est
-        # ...and those the data determine to better than 1 % (95 % half-width below 1 %
-        # of the value) are within 1 % of it: the goal's bound, not a loosened one.
+        # Those the data determine to better than 1 % (95 % half-width below 1 % of the
+        # value) are within 1 % of it: the goal's bound, not a loosened one. (Whether the
+        # intervals cover the truth is a matter of many seeds: the coverage test.)
         if est.gauss_newton.half_width < 0.01 * abs(truth):
             determined += 1
             assert abs(est.value - truth) < 0.01 * abs(truth), est
