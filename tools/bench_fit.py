@@ -1,9 +1,18 @@
-"""Benchmark ``analytic.fit``: a fit of 20 synthetic runs of 2 s (the thirteen manoeuvres
+"""Benchmark ``analytic.fit`` and measure what it reaches.
+
+``--speed`` (default): a fit of 20 synthetic runs of 2 s (the thirteen manoeuvres
 of :data:`analytic.fit.MANOEUVRES` at 0.5 N m and seven at 0.2 N m, logged at 100 Hz with
 1 mm, 0.5 degree and 2 % torque noise) from the seed's vehicle to one 10 % heavier, 8 %
 lighter in yaw, with a 2 cm centre-of-mass offset; timed on one core (numpy's threads set
 to 1 by the caller's environment, e.g. OMP_NUM_THREADS=1), the fit alone and with its
-leave-one-run-out refits."""
+leave-one-run-out refits.
+
+``--reference``: the ``corrected_rollers`` form fitted to the rigid finite-roller model's
+Table 2 runs (2 s from rest, logged at 100 Hz, no noise), held out on two splits: fit on
+0.5 N m and test on 0.2 N m; fit on N, E and CCW (both torques) and test on the other
+modes. ``--contact DIR...``: the same form fitted to contact-model run folders (of
+``mecanum-mj modes --out``), split by torque level (folders given as
+``--contact FIT_DIR --contact-test TEST_DIR``)."""
 
 from __future__ import annotations
 
@@ -11,8 +20,15 @@ import argparse
 import os
 import time
 
+from collections.abc import Sequence
+
+import numpy as np
+
 from analytic.core.params import VehicleParams
-from analytic.fit import MANOEUVRES, NoiseModel, Selection, fit_runs, synthetic_runs
+from analytic.finite_rollers import simulate_finite_rollers
+from analytic.fit import MANOEUVRES, NoiseModel, RunData, Selection, fit_runs, synthetic_runs
+from analytic.modes import MODE_NAMES, MODES
+from mecanum_mj.fit import holdout_errors, read_logs
 
 TARGET_S = 30.0
 """Longest wanted time of the fit of 20 runs x 2 s [s]."""
@@ -40,11 +56,69 @@ def bench(*, resample: bool) -> dict[str, float]:
             "I_b_error": result.estimate("I_b").value / truth.I_b - 1}
 
 
+REFERENCE_PARAMS = ("I_b", "I_w", "m_roller")
+"""What the reference fits free: the yaw inertia, wheel and roller spin inertia (the
+chassis mass stays the seed's: N, E and CCW alone cannot separate it from the wheel
+inertia)."""
+
+
+def finite_roller_runs(torque: float, modes: Sequence[str] = MODE_NAMES) -> list[RunData]:
+    """The rigid finite-roller model's runs of Table 2 modes at ``torque`` [N m], 2 s from
+    rest, logged at 100 Hz (one batch)."""
+    params = VehicleParams()
+    taus = np.stack([MODES[m].torque(torque) for m in modes])
+    run = simulate_finite_rollers(params, taus, t_end=2.0, decimation=max(1, round(0.01 / 0.004)))
+    traj = run.trajectory
+    return [RunData(name=f"{m}@{torque:g}", t=traj.t, tau=traj.tau[k], q=traj.q[k],
+                    phidot=traj.phidot[k], qdot=traj.qdot[k]) for k, m in enumerate(modes)]
+
+
+def split_fit(name: str, fit: Sequence[RunData], test: Sequence[RunData],
+              params: Sequence[str] = REFERENCE_PARAMS) -> None:
+    """Fit ``corrected_rollers`` on ``fit``, print the parameters and the worst headline
+    on ``fit`` and on ``test``."""
+    start = time.perf_counter()
+    result = fit_runs(fit, form="corrected_rollers", selection=Selection(names=tuple(params)),
+                      resample=len(fit) >= 3)
+    wall = time.perf_counter() - start
+    nominal = VehicleParams()
+    trained = max(m.headline for m in holdout_errors(result, fit))
+    held = holdout_errors(result, test)
+    worst = max(held, key=lambda m: m.headline)
+    print(f"{name}: {len(fit)} runs fitted in {wall:.1f} s; worst headline fitted "
+          f"{100 * trained:.3f} %, held out {100 * worst.headline:.3f} %")
+    for e in result.estimates:
+        real = e.start if e.name != "I_b" else nominal.I_b
+        loo = f", LORO +-{e.resampled.half_width:.3g}" if e.resampled else ""
+        print(f"  {e.name} = {e.value:.6g} {e.unit} (seed's {real:.6g}; GN +-"
+              f"{e.gauss_newton.half_width:.3g}{loo})" if e.identified
+              else f"  {e.name}: not identified")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--resample", action="store_true",
                         help="also time the leave-one-run-out refits")
+    parser.add_argument("--reference", action="store_true",
+                        help="fit corrected_rollers to the finite-roller model, two splits")
+    parser.add_argument("--contact", nargs="+", default=None, metavar="DIR",
+                        help="contact-model run folders to fit")
+    parser.add_argument("--contact-test", nargs="+", default=[], metavar="DIR",
+                        help="contact-model run folders held out")
     args = parser.parse_args()
+    if args.reference:
+        high, low = finite_roller_runs(0.5), finite_roller_runs(0.2)
+        split_fit("finite_rollers, fit 0.5 N m / test 0.2 N m", high, low)
+        seen = ("north", "east", "rotate_ccw")
+        both = high + low
+        split_fit("finite_rollers, fit N, E, CCW / test the rest",
+                  [r for r in both if r.name.split("@")[0] in seen],
+                  [r for r in both if r.name.split("@")[0] not in seen])
+        return
+    if args.contact:
+        split_fit("contact, fit " + " ".join(args.contact), read_logs(args.contact),
+                  read_logs(args.contact_test))
+        return
     row = bench(resample=args.resample)
     threads = os.environ.get("OMP_NUM_THREADS", "unset")
     print(f"fit of {row['runs']} runs x 2 s (OMP_NUM_THREADS={threads}, resample="
