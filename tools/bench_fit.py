@@ -19,7 +19,6 @@ from __future__ import annotations
 import argparse
 import os
 import time
-
 from collections.abc import Sequence
 
 import numpy as np

@@ -70,10 +70,10 @@ class RunData:
             if arr.shape != want:
                 raise ParameterError(f"{where}{field}", arr.shape, f"must have shape {want}")
             checked[field] = arr
-        for field, arr in checked.items():
-            if arr is not None and not np.all(np.isfinite(arr)):
-                index = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
-                raise ParameterError(f"{where}{field}{list(index)}", float(arr[index]),
+        for field, value in checked.items():
+            if value is not None and not np.all(np.isfinite(value)):
+                index = tuple(int(i) for i in np.argwhere(~np.isfinite(value))[0])
+                raise ParameterError(f"{where}{field}{list(index)}", float(value[index]),
                                      "every entry must be finite (a missing value?)")
         step = np.diff(t)
         if np.any(step <= 0):
@@ -94,10 +94,10 @@ class RunData:
         q[:, 2] = np.unwrap(q[:, 2])
         checked["q"] = q
         checked["t"] = t - t[0]
-        for field, arr in checked.items():
-            if arr is not None:
-                arr.setflags(write=False)
-            object.__setattr__(self, field, arr)
+        for field, value in checked.items():
+            if value is not None:
+                value.setflags(write=False)
+            object.__setattr__(self, field, value)
 
     @property
     def duration(self) -> float:

@@ -88,7 +88,7 @@ def form_multiplier(field: str, description: str, *, low: float = 0.0,
     return FitParameter(
         name=field, unit="1", description=description,
         get=lambda p, f: float(getattr(f, field)),
-        set=lambda p, f, v: (p, dataclasses.replace(f, **{field: v})),
+        set=lambda p, f, v: (p, dataclasses.replace(f, **{field: v})),  # type: ignore[arg-type]
         limits=lambda p: (low, high), floor=1.0)
 
 

@@ -135,9 +135,10 @@ def simulate_runs(runs: Sequence[RunData], vehicles: Sequence[tuple[VehicleParam
                     dt=dt, q0=np.tile(q0, (n, 1)), qdot0=np.tile(qdot0, (n, 1)))
     index = []
     for run in runs:
-        k = np.rint(run.t / dt).astype(int)
-        index.append(k if np.allclose(k * dt, run.t, rtol=0, atol=1e-9) else None)
-    out = []
+        steps_at = np.rint(run.t / dt).astype(int)
+        index.append(steps_at if np.allclose(steps_at * dt, run.t, rtol=0, atol=1e-9)
+                     else None)
+    out: list[list[RunPrediction]] = []
     for s in range(n):
         per_run = []
         for k, run in enumerate(runs):
@@ -219,7 +220,7 @@ class FitProblem:
 
     def vehicle(self, z: np.ndarray) -> tuple[VehicleParams, ModelForm]:
         """The vehicle and form at the scaled unknowns z (P,)."""
-        return self.selection.apply(self.params, self.form, self.physical(z))
+        return self.selection.apply(self.params, self.form, self.physical(z).tolist())
 
     def start(self) -> np.ndarray:
         """The starting unknowns: z = 0 and each run's measured initial pose, (n_unknowns,)."""

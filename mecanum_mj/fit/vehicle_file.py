@@ -75,7 +75,7 @@ def read_vehicle(path: str | os.PathLike[str], name: str = "--vehicle") -> Vehic
     if unknown:
         raise ParameterError(name, os.fspath(path), f"has unknown field {unknown[0]!r}; "
                              f"valid: {', '.join(sorted(fields))}")
-    values = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
+    values: dict[str, Any] = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
     try:
         return VehicleParams(**values)
     except MecanumError as exc:

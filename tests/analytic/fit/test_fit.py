@@ -103,9 +103,10 @@ def test_translation_only_runs_cannot_separate_mass_yaw_and_wheel_inertia() -> N
     combo = next(c for c in ident.combinations if "I_w" in c.weights and "m_b" in c.weights)
     ratio = combo.weights["m_b"] / combo.weights["I_w"]
     p = VehicleParams()
-    # 1e-6: the forward-difference error of the columns (DIFFERENCE_STEP).
+    # 1e-4: the singular vector carries the columns' forward-difference error (about 1e-6
+    # relative, DIFFERENCE_STEP), ~1e-5 on the small m_b weight (0.13); ten times that.
     assert ratio == pytest.approx(-4 * p.I_w / p.r**2 / p.m_b, rel=1e-4)
-    with pytest.raises(ParameterError, match="cannot all be identified.*rotate_c?c?w run"):
+    with pytest.raises(ParameterError, match=r"cannot all be identified.*rotate_c?c?w run"):
         fit_runs(runs, form="corrected", selection=sel, resample=False)
 
 
