@@ -3,6 +3,7 @@ fitted to logged runs by simulation-error least squares, what the runs identify,
 intervals that say how sure the fit is (docs/fit.md)."""
 
 from analytic.fit.data import RunData
+from analytic.fit.design import Design, design_programme
 from analytic.fit.identifiability import Combination, Identifiability, analyse
 from analytic.fit.manoeuvres import MANOEUVRES, manoeuvre_runs, separating_manoeuvre
 from analytic.fit.parameters import (
@@ -22,6 +23,7 @@ __all__ = [
     "MANOEUVRES",
     "PARAMETERS",
     "Combination",
+    "Design",
     "FitParameter",
     "FitProblem",
     "FitResult",
@@ -35,6 +37,7 @@ __all__ = [
     "RunPrediction",
     "Selection",
     "analyse",
+    "design_programme",
     "fit_runs",
     "form_multiplier",
     "get_parameter",

@@ -13,12 +13,14 @@ from typing import Any
 from tqdm import tqdm
 
 from analytic.core.errors import ParameterError
-from analytic.fit import PARAMETERS, NoiseModel, Prior, Selection
+from analytic.fit import PARAMETERS, NoiseModel, Prior, Selection, design_programme
 from analytic.reduced.forms import FORMS
 from mecanum_mj.cli.options import positive, vehicle_params
 from mecanum_mj.cli.printing import table
+from mecanum_mj.files import claimed_folder, output_set, write_json
 from mecanum_mj.fit.run import fit_logs
 from mecanum_mj.lifecycle import ExitStatus
+from mecanum_mj.provenance import provenance
 
 DEFAULT_PARAMS = ("m_b", "I_b", "I_w")
 """The parameters fitted unless ``--params`` names others."""
@@ -27,7 +29,7 @@ DEFAULT_PARAMS = ("m_b", "I_b", "I_w")
 def add_parser(sub: Any) -> None:
     """Add the ``fit`` command to the subcommands ``sub``."""
     p = sub.add_parser("fit", help="fit a reduced form's parameters to logged runs")
-    p.add_argument("data", nargs="+", metavar="DATA",
+    p.add_argument("data", nargs="*", metavar="DATA",
                    help="run folders of this project (or a folder of them) or CSV logs "
                         "t,tau1..tau4,x,y,theta[,phidot1..phidot4]")
     p.add_argument("--form", choices=tuple(FORMS), default="corrected_rollers",
@@ -62,6 +64,16 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--out", required=True, metavar="DIR",
                    help="output folder: vehicle.toml, summary.json, fit.png")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    g = p.add_argument_group("excitation design (no DATA)")
+    g.add_argument("--design", action="store_true",
+                   help="propose the D-optimal programme of --segments runs from rest at "
+                        "--torque-limit for --design-duration in all (writes design.json)")
+    g.add_argument("--torque-limit", type=positive(), default=0.5, metavar="N_M",
+                   help="torque of the designed runs [N m] (default 0.5)")
+    g.add_argument("--design-duration", type=positive(), default=6.0, metavar="S",
+                   help="time budget of the programme [s] (default 6)")
+    g.add_argument("--segments", type=int, default=3, metavar="K",
+                   help="runs in the programme (default 3)")
 
 
 def _number(option: str, text: str) -> float:
@@ -81,9 +93,37 @@ def selection(args: argparse.Namespace) -> Selection:
     return Selection(names=tuple(args.params), priors=priors, bounds=bounds)
 
 
+def _design(args: argparse.Namespace, sel: Selection) -> int:
+    design, table2 = design_programme(selection=sel, params=vehicle_params(args),
+                                      form=args.form, torque=args.torque_limit,
+                                      duration=args.design_duration, segments=args.segments)
+    rows = [[name, "design: " + " ".join(d.segments), f"{d.log_det:.4g}",
+             " ".join(f"{n}={100 * s:.3g}%" for n, s in zip(sel.names, d.std, strict=True))]
+            for name, d in (("design", design), ("Table 2 only", table2))]
+    print(table([[r[0], r[1].split(": ")[1], r[2], r[3]] for r in rows],
+                ["programme", "segments", "log det", "1-sigma relative"]))
+    with claimed_folder(args.out) as folder, output_set():
+        write_json(folder / "design.json", {
+            "parameters": list(sel.names), "torque_limit": args.torque_limit,
+            "duration": args.design_duration, "segments": args.segments,
+            **{key: {"segments": list(d.segments), "log_det": d.log_det,
+                     "std_relative": d.std.tolist()}
+               for key, d in (("design", design), ("table2", table2))},
+            "provenance": provenance()})
+    print(f"outputs in {args.out}")
+    return ExitStatus.OK
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the fit the options describe; print the parameters and the held-out errors."""
     sel = selection(args)
+    if args.design:
+        if args.data:
+            raise ParameterError("DATA", " ".join(args.data), "--design takes no logs")
+        return _design(args, sel)
+    if not args.data:
+        raise ParameterError("DATA", "none", "give at least one run folder or CSV log "
+                             "(or --design)")
     noise = NoiseModel(position=args.noise_position, heading=args.noise_heading,
                        torque=args.noise_torque)
     with contextlib.ExitStack() as stack:

@@ -14,6 +14,7 @@ from analytic.fit import (
     RunData,
     Selection,
     analyse,
+    design_programme,
     fit_runs,
     synthetic_runs,
 )
@@ -138,3 +139,17 @@ def test_log_noise_is_the_stated_size() -> None:
     dev = noisy.q[:, 0] - exact.q[:, 0]
     # 201 samples: the sample deviation of a 1 mm normal is within 15 % at 3 sigma.
     assert np.std(dev) == pytest.approx(1e-3, rel=0.15)
+
+
+def test_designed_programme_beats_table_2_on_the_same_budget() -> None:
+    sel = Selection(names=("m_b", "I_b", "I_w"))
+    design, table2 = design_programme(selection=sel, duration=3.0, segments=3)
+    # Table 2's translations and rotations see two combinations of the three: whatever
+    # three modes, some parameter is left with a standard deviation above its own size.
+    assert np.max(table2.std) > 1.0
+    # A translation with a rotation sees the gyroscopic term and separates all three: at
+    # 1 mm / 0.5 degree noise in 1 s segments each to a few percent of its size at worst
+    # (the wheel inertia, 1.2 % measured), against more than 100 % from Table 2 alone.
+    assert any("+" in s for s in design.segments)
+    assert np.max(design.std) < 0.05
+    assert design.log_det > table2.log_det
