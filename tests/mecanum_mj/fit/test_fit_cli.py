@@ -3,6 +3,7 @@ fit writes a vehicle file that the commands read back."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -46,6 +47,10 @@ def test_fit_writes_a_vehicle_that_reads_back(logs: list[Path], tmp_path: Path,
     text = capsys.readouterr().out
     assert "held out east" in text
     assert {p.name for p in out.iterdir()} == {"vehicle.toml", "summary.json", "fit.png"}
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["holdout_errors"]["east"]["headline"] == summary["worst_holdout_headline"]
+    assert summary["parameters"]["m_b"]["gauss_newton_95"] is not None
+    assert {"numpy", "scipy"} <= set(summary["provenance"]["versions"])
     fitted = read_vehicle(out / "vehicle.toml")
     # 0.4 s logs with 1 mm noise: the mass to about 1 % (its GN interval is ~0.5 %).
     assert fitted.m_b == pytest.approx(10.0, rel=0.02)
@@ -98,3 +103,14 @@ def test_bad_input_exits_2_with_one_line_and_no_output(case: str, logs: list[Pat
     assert status == 2
     assert want in _one_error_line(capsys)
     assert not out.exists()
+
+
+def test_design_writes_the_programme(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "design"
+    assert main(["fit", "--design", "--params", "m_b", "I_b", "--design-duration", "1",
+                 "--segments", "2", "--out", str(out)]) == 0
+    design = json.loads((out / "design.json").read_text())
+    # Two segments for two parameters: a rotation is needed for the yaw inertia.
+    assert any("rotate" in s for s in design["design"]["segments"])
+    assert main(["fit", "--out", str(tmp_path / "none")]) == 2
+    assert "DATA" in _one_error_line(capsys)
