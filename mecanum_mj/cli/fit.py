@@ -12,7 +12,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from analytic.core.errors import ParameterError
+from analytic.core.errors import ParameterError, parameters_named
 from analytic.fit import PARAMETERS, NoiseModel, Prior, Selection, design_programme
 from analytic.reduced.forms import FORMS
 from mecanum_mj.cli.options import positive, vehicle_params
@@ -124,8 +124,9 @@ def run(args: argparse.Namespace) -> int:
     if not args.data:
         raise ParameterError("DATA", "none", "give at least one run folder or CSV log "
                              "(or --design)")
-    noise = NoiseModel(position=args.noise_position, heading=args.noise_heading,
-                       torque=args.noise_torque)
+    with parameters_named({"noise torque": "--noise-torque"}):
+        noise = NoiseModel(position=args.noise_position, heading=args.noise_heading,
+                           torque=args.noise_torque)
     with contextlib.ExitStack() as stack:
         bar = stack.enter_context(tqdm(total=100, desc="fit", unit="%", file=sys.stderr,
                                        leave=False, disable=args.no_progress))
