@@ -22,7 +22,7 @@ from mecanum_mj.fit.run import fit_logs
 from mecanum_mj.lifecycle import ExitStatus
 from mecanum_mj.provenance import provenance
 
-DEFAULT_PARAMS = ("m_b", "I_b", "I_w")
+DEFAULT_PARAMS = ("m_b", "I_b")
 """The parameters fitted unless ``--params`` names others."""
 
 
