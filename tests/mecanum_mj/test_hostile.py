@@ -295,6 +295,19 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
     (["track", "circle", "--log-rate", "1e12", "--out", "{dir}/never"], BAD, "--log-rate"),
     (["track", "circle", "--out", "{dir}/a_file"], BAD, "--out"),
     (["track", "circle", "--out", "{dir}/" + "o" * 300], BAD, "--out"),
+    (["fit", "{dir}/header.csv"], BAD, "--out"),
+    (["fit", "--out", "{dir}/f"], BAD, "DATA"),
+    (["fit", "{dir}/latin1.csv", "--out", "{dir}/f"], BAD, "is not UTF-8 text"),
+    (["fit", "{dir}/fifo.csv", "--out", "{dir}/f"], BAD, "is a FIFO"),
+    (["fit", "{dir}/empty.csv", "--out", "{dir}/f"], BAD, "is empty"),
+    (["fit", "{dir}/header.csv", "--out", "{dir}/f"], BAD, "a CSV log needs t,tau1"),
+    (["fit", "{dir}/emptyrun", "--out", "{dir}/f"], BAD, "without run.npz"),
+    (["fit", "{dir}/header.csv", "--params", "bogus", "--out", "{dir}/f"], BAD,
+     "invalid choice"),
+    (["fit", "{dir}/header.csv", "--noise-torque", "2", "--out", "{dir}/f"], BAD,
+     "--noise-torque"),
+    (["fit", "{dir}/header.csv", "--params", "m_b", "m_b", "--out", "{dir}/f"], BAD,
+     "names a parameter twice"),
 ]
 
 
