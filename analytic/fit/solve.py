@@ -292,9 +292,8 @@ def fit_runs(runs: Sequence[RunData], *, form: str | ModelForm = "corrected_roll
             identified=ident.identified[j] and not wide, gauss_newton=gn,
             resampled=resampled))
     fitted, fitted_form = problem.vehicle(z)
-    residuals = tuple(r[rows][:problem.runs[k].samples * (r[rows].size // problem.runs[k].samples)]
-                      .reshape(problem.runs[k].samples, -1)[:, :3]
-                      for k, rows in enumerate(problem.run_rows()))
+    residuals = tuple(r[rows].reshape(run.samples, -1)[:, :3]
+                      for run, rows in zip(problem.runs, problem.run_rows(), strict=True))
     report(1.0)
     return FitResult(
         form=form, params=fitted, fitted_form=fitted_form, estimates=tuple(estimates),
