@@ -83,7 +83,8 @@ def plot_fit(result: FitResult, runs: Sequence[RunData], path: Path) -> Path:
         ax = fig.add_subplot(grid[k, 0])
         ax.plot(run.q[:, 0], run.q[:, 1], ".", ms=2, label="data")
         ax.plot(track.q[:, 0], track.q[:, 1], "-", label=result.form.name)
-        ax.set(title=run.name, xlabel="x [m]", ylabel="y [m]", aspect="equal")
+        ax.set(title=run.name, xlabel="x [m]", ylabel="y [m]")
+        ax.set_aspect("equal", adjustable="datalim")  # a straight run stays readable
         ax.legend(fontsize=7)
         ax = fig.add_subplot(grid[k, 1:])
         res = result.residuals[k]
