@@ -47,6 +47,7 @@ from analytic.reduced.kinematics import (
     rotation_rate,
     yaw_levers,
 )
+from analytic.reduced.roller_memory import MemoryModel, memory_model
 from analytic.reduced.roller_terms import (
     all_roller_spin_mass,
     averaged_roller_spin_mass,
@@ -110,6 +111,9 @@ class BodyModel:
       A: J M^-1 J^T, shape (4, 4), rank 3: wheel-speed change per unit wheel impulse.
       P: J (J^T J)^-1, shape (4, 3): least-norm wheel torques giving a generalized force.
       null: Unit vector spanning the null space of J^T, shape (4,) (internal wheel fighting).
+      memory: The roller-memory terms of a memory form (``form.memory``; the store's states
+        are integrated by :class:`analytic.reduced.memory_stepper.MemoryStepper`), else None.
+        M and J are then the vehicle's without the store.
     """
 
     params: VehicleParams
@@ -123,6 +127,7 @@ class BodyModel:
     A: np.ndarray
     P: np.ndarray
     null: np.ndarray
+    memory: MemoryModel | None = None
 
     def __post_init__(self) -> None:
         for name in ("J", "M", "M_rot", "M_inv", "friction", "G", "A", "P", "null"):
@@ -230,8 +235,12 @@ def _body_model(params: VehicleParams, form: ModelForm) -> BodyModel:
     J = body_jacobian(params, lateral_scale=scale)
     gram = jacobian_gram(params, lateral_scale=scale)  # J^T J, diagonal for named layouts
     M_rb = rigid_mass_matrix(params, form)
-    M = M_rb + params.I_w * gram
-    if form.roller_inertia:
+    memory = memory_model(params, form, M_rb) if form.memory else None
+    if memory is not None:
+        M, M_rb = memory.M, memory.M_c
+    else:
+        M = M_rb + params.I_w * gram
+    if form.roller_inertia and memory is None:
         M = M + (all_roller_spin_mass(params) if form.roller_spin == "all"
                  else averaged_roller_spin_mass(params))
     M_rot = M_rb if form.gyroscopic else M
@@ -240,7 +249,8 @@ def _body_model(params: VehicleParams, form: ModelForm) -> BodyModel:
     fs = friction_system(J[None], M[None], friction[None], M_inv=M_inv[None], gram=gram[None],
                          null=internal_mode(params, lateral_scale=scale)[None])
     return BodyModel(params=params, form=form, J=J, M=M, M_rot=M_rot.copy(), M_inv=M_inv,
-                     friction=friction, G=fs.G[0], A=fs.A[0], P=fs.P[0], null=fs.null[0])
+                     friction=friction, G=fs.G[0], A=fs.A[0], P=fs.P[0], null=fs.null[0],
+                     memory=memory)
 
 
 def body_model(params: VehicleParams, form: str | ModelForm = "corrected") -> BodyModel:

@@ -16,11 +16,11 @@ from analytic.core.errors import ParameterError
 
 YawInertia = Literal["lin_shih", "exact"]
 ComConvention = Literal["printed", "physical"]
-RollerSpin = Literal["contact", "all"]
+RollerSpin = Literal["contact", "all", "memory"]
 
 YAW_INERTIAS: tuple[str, ...] = ("lin_shih", "exact")
 COM_CONVENTIONS: tuple[str, ...] = ("printed", "physical")
-ROLLER_SPINS: tuple[str, ...] = ("contact", "all")
+ROLLER_SPINS: tuple[str, ...] = ("contact", "all", "memory")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -53,6 +53,18 @@ class ModelForm:
         energy. The contact model bears this out (a strafe with free rollers stores n times
         the contact roller's spin energy). It over-counts on a wheel that does not turn (the
         undriven wheels of a diagonal mode), where only the contact roller spins.
+        ``"memory"``: the contact roller in the generalized mass, and every roller off the
+        floor in a spin store per wheel, extra states integrated with the vehicle
+        (:mod:`analytic.reduced.roller_memory`; docs/roller_memory.md): rollers leave the
+        floor with their contact spin and re-enter through a momentum-conserving impulse.
+      sweep_ends: With ``roller_spin="memory"``: rollers leave with the spin of the sweep's
+        end (the contact rows at psi = +-pi/n) and re-enter to the spin of its start;
+        False uses the sweep-mean row both ways.
+      lever_loss: With ``roller_spin="memory"``: the loss of the lever jump at every
+        hand-over (the contact point jumps x_c -> -x_c along the axle), a drag
+        proportional to |phidot_i| w^2.
+      store_compartments: Compartments per wheel of the memory store; 0 means one per
+        roller off the floor (n - 1).
       roller_kinematics: Use the sweep-averaged finite-roller Jacobian (along-axle velocity
         divided by kappa = sin(pi/n)/(pi/n)) for wheel speeds, generalized forces and spin
         energy alike.
@@ -64,6 +76,9 @@ class ModelForm:
     roller_inertia: bool = False
     roller_kinematics: bool = False
     roller_spin: RollerSpin = "all"
+    sweep_ends: bool = False
+    lever_loss: bool = False
+    store_compartments: int = 0
 
     def __post_init__(self) -> None:
         if self.yaw_inertia not in YAW_INERTIAS:
@@ -75,9 +90,30 @@ class ModelForm:
         if self.roller_spin not in ROLLER_SPINS:
             raise ParameterError("roller_spin", self.roller_spin,
                                  f"must be one of {', '.join(map(repr, ROLLER_SPINS))}")
-        for name in ("gyroscopic", "roller_inertia", "roller_kinematics"):
+        for name in ("gyroscopic", "roller_inertia", "roller_kinematics", "sweep_ends",
+                     "lever_loss"):
             if not isinstance(getattr(self, name), bool):
                 raise ParameterError(name, getattr(self, name), "must be True or False")
+        count = self.store_compartments
+        if isinstance(count, bool) or not isinstance(count, int) or count < 0:
+            raise ParameterError("store_compartments", count,
+                                 "must be an integer >= 0 (0: one per roller off the floor)")
+        if not self.memory:
+            for name in ("sweep_ends", "lever_loss"):
+                if getattr(self, name):
+                    raise ParameterError(name, True, "needs roller_inertia=True with "
+                                         "roller_spin='memory'")
+            if count:
+                raise ParameterError("store_compartments", count, "needs roller_inertia=True "
+                                     "with roller_spin='memory'")
+        if self.memory and not self.gyroscopic:
+            raise ParameterError("gyroscopic", False, "must be True with roller_spin='memory' "
+                                 "(the store is a non-holonomic model)")
+
+    @property
+    def memory(self) -> bool:
+        """Whether this form carries the roller spin store (extra states)."""
+        return self.roller_inertia and self.roller_spin == "memory"
 
     @property
     def name(self) -> str:
@@ -91,6 +127,12 @@ class ModelForm:
             parts.append(f"roller-inertia-{self.roller_spin}")
         if self.roller_kinematics:
             parts.append("roller-kinematics")
+        if self.sweep_ends:
+            parts.append("sweep-ends")
+        if self.lever_loss:
+            parts.append("lever-loss")
+        if self.store_compartments:
+            parts.append(f"store-{self.store_compartments}")
         return "+".join(parts)
 
 
@@ -98,10 +140,14 @@ FORMS: Mapping[str, ModelForm] = types.MappingProxyType({
     "lin_shih": ModelForm(yaw_inertia="lin_shih", gyroscopic=False, com_convention="printed"),
     "corrected": ModelForm(),
     "corrected_rollers": ModelForm(roller_inertia=True, roller_spin="all"),
+    "roller_memory": ModelForm(roller_inertia=True, roller_spin="memory", sweep_ends=True,
+                               lever_loss=True, roller_kinematics=True),
 })
 """Named presets: ``lin_shih`` (as printed, errata 1 and 4 applied), ``corrected``
 (errata 2, 3 and 5 too), ``corrected_rollers`` (corrected plus the spin inertia of all
-rollers, the best match to the contact model). The finite-roller kinematic correction
+rollers, the best match to the contact model), ``roller_memory`` (corrected plus a spin store
+of the rollers off the floor, their re-entry impulses, the lever-jump loss and the averaged
+finite-roller kinematics: the closest to ``finite_rollers``, docs/roller_memory.md). The finite-roller kinematic correction
 (``roller_kinematics``) stays a switch: against the contact model it makes strafe and yaw
 worse (by about 1 and 0.5 points at 0.5 N m), because the contact model's roller handover
 loses more than the averaged Jacobian gains (see the error budget of docs/trust.md)."""

@@ -28,6 +28,7 @@ and ends a step exactly at rest keeps its pose exactly.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
@@ -40,12 +41,13 @@ from analytic.core.coefficients import column
 from analytic.core.errors import ParameterError, check_integer, float_array, keywords_checked
 from analytic.core.forcing import Forcing, TorqueInput
 from analytic.core.params import NUM_WHEELS, VehicleParams
-from analytic.reduced.dynamics import body_model
+from analytic.reduced.dynamics import BodyModel, body_model
 from analytic.reduced.forms import ModelForm, get_form
-from analytic.reduced.stepper import RECORD_ROWS, ReducedStepper
+from analytic.reduced.memory_stepper import MemoryBooks, MemoryStepper, memory_books
+from analytic.reduced.stepper import RECORD_ROWS, ReducedStepper, records_trajectory
 from analytic.reduced.trajectory import Trajectory
 
-__all__ = ["batch_inputs", "simulate"]
+__all__ = ["MemoryRun", "batch_inputs", "simulate", "simulate_roller_memory"]
 
 def _as_list(name: str, value: Any, kind: type, convert: Callable[[Any], Any]) -> list[Any]:
     if isinstance(value, (kind, str)):
@@ -200,11 +202,69 @@ def simulate(
     plist = plist * B if len(plist) == 1 else plist
     flist = flist * B if len(flist) == 1 else flist
     models = [body_model(p, f) for p, f in zip(plist, flist, strict=True)]
-    stepper = ReducedStepper(models, float(dt))
     with np.errstate(over="ignore", invalid="ignore"):  # non-finite states are checked
-        rec = _integrate(stepper, tq, q0a, qd0a, n_steps, decimation, progress)
+        rec, _ = _integrate(models, float(dt), tq, q0a, qd0a, n_steps, decimation, progress)
     t = (np.arange(n_steps // decimation + 1) * decimation) * float(dt)
-    return stepper.trajectory(rec, q0a, phi0a, t, squeeze=squeeze)
+    return records_trajectory(models, float(dt), rec, q0a, phi0a, t, squeeze=squeeze)
+
+
+@dataclasses.dataclass(frozen=True, eq=False)
+class MemoryRun:
+    """A run of roller-memory forms (:func:`simulate_roller_memory`).
+
+    Attributes:
+      trajectory: The sampled run, as :func:`simulate` returns it.
+      energy: The energy books on the same samples (:class:`MemoryBooks`; (T,) squeezed).
+    """
+
+    trajectory: Trajectory
+    energy: MemoryBooks
+
+
+@keywords_checked
+def simulate_roller_memory(
+    params: VehicleParams | Sequence[VehicleParams] = VehicleParams(),  # noqa: B008
+    form: str | ModelForm | Sequence[str | ModelForm] = "roller_memory",
+    torque: TorqueInput = None,
+    *,
+    t_end: float,
+    dt: float = 1e-3,
+    q0: npt.ArrayLike | None = None,
+    qdot0: npt.ArrayLike | None = None,
+    decimation: int = 1,
+    squeeze: bool = False,
+) -> MemoryRun:
+    """:func:`simulate` for memory forms only (``ModelForm.memory``), with the energy books
+    of the store (:class:`MemoryBooks`). Arguments as :func:`simulate` (wheel angles from 0).
+
+    Raises:
+      ParameterError: invalid input, or a form without the store.
+    """
+    n_steps = step_count(t_end, dt, decimation)
+    plist = _as_list("params", params, VehicleParams, _params)
+    flist = _as_list("form", form, ModelForm, get_form)
+    for f in flist:
+        if not f.memory:
+            raise ParameterError("form", f.name, "must carry the roller store "
+                                 "(roller_inertia=True, roller_spin='memory')")
+    tq = Forcing(torque)
+    B, vec = batch_inputs({"q0": (q0, 3), "qdot0": (qdot0, 3)},
+                          {"params": len(plist), "form": len(flist), "torque": tq.batch},
+                          batch=None, squeeze=squeeze)
+    plist = plist * B if len(plist) == 1 else plist
+    flist = flist * B if len(flist) == 1 else flist
+    models = [body_model(p, f) for p, f in zip(plist, flist, strict=True)]
+    with np.errstate(over="ignore", invalid="ignore"):
+        rec, books = _integrate(models, float(dt), tq, vec["q0"], vec["qdot0"], n_steps,
+                                decimation, None)
+    t = (np.arange(n_steps // decimation + 1) * decimation) * float(dt)
+    traj = records_trajectory(models, float(dt), rec, vec["q0"], np.zeros((B, NUM_WHEELS)), t,
+                              squeeze=squeeze)
+    energy = memory_books(books)
+    if squeeze:
+        energy = MemoryBooks(**{k.name: getattr(energy, k.name)[0]
+                                for k in dataclasses.fields(MemoryBooks)})
+    return MemoryRun(trajectory=traj, energy=energy)
 
 
 _BLOCK_VALUES = 1 << 22
@@ -215,19 +275,68 @@ PROGRESS_INTERVAL = 0.1
 """Simulated time between calls of ``simulate``'s ``progress`` callback [s]."""
 
 
-def _integrate(stepper: ReducedStepper, tq: Forcing, q0: np.ndarray, qdot0: np.ndarray,
-               n_steps: int, decimation: int,
-               progress: Callable[[float], None] | None = None) -> np.ndarray:
-    """Run ``stepper`` from q0, qdot0 (B, 3); returns the records
-    (:meth:`ReducedStepper.record`, shape (14, T, B))."""
-    B, h, G = stepper.batch, stepper.h, stepper.G
-    state = stepper.start(q0, qdot0)
-    rec = np.empty((RECORD_ROWS, n_steps // decimation + 1, B))
+Stepping = ReducedStepper | MemoryStepper
+
+
+def _steppers(models: Sequence[BodyModel], h: float) -> list[tuple[Stepping, np.ndarray]]:
+    """The steppers of a batch and the vehicles each takes: one :class:`ReducedStepper` for
+    the forms without the roller store, one :class:`MemoryStepper` per store size."""
+    plain = np.array([b for b, m in enumerate(models) if m.memory is None], dtype=int)
+    groups: list[tuple[Stepping, np.ndarray]] = []
+    if plain.size:
+        groups.append((ReducedStepper([models[b] for b in plain], h), plain))
+    sizes = sorted({m.memory.compartments for m in models if m.memory is not None})
+    for size in sizes:
+        idx = np.array([b for b, m in enumerate(models)
+                        if m.memory is not None and m.memory.compartments == size], dtype=int)
+        groups.append((MemoryStepper([models[b] for b in idx], h), idx))
+    return groups
+
+
+def _forces_of(table: np.ndarray, idx: np.ndarray, whole: bool) -> Any:
+    """The a_F rows of vehicles ``idx`` from a table (2 ns + 1, 3, 1 or B): Python floats
+    for a shared table or a single vehicle, as :class:`ReducedStepper` takes them."""
+    if table.shape[2] == 1:
+        return table[:, :, 0].tolist()
+    if idx.size == 1:
+        return table[:, :, int(idx[0])].tolist()
+    return table if whole else table[:, :, idx]
+
+
+def _integrate(models: Sequence[BodyModel], h: float, tq: Forcing, q0: np.ndarray,
+               qdot0: np.ndarray, n_steps: int, decimation: int,
+               progress: Callable[[float], None] | None = None
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Run the vehicles ``models`` from q0, qdot0 (B, 3); returns the records
+    (:meth:`ReducedStepper.record`, shape (14, T, B)) and the memory books
+    (:meth:`MemoryStepper.book_rows`, (7, T, B), zero for the vehicles without a store)."""
+    B = len(models)
+    groups = _steppers(models, h)
+    G = np.stack([m.G for m in models])
+    states: list[Any] = [st.start(q0[idx], qdot0[idx]) for st, idx in groups]
+    n_rec = n_steps // decimation + 1
+    rec = np.empty((RECORD_ROWS, n_rec, B))
+    books = np.zeros((7, n_rec, B))
     t_batch = 1 if tq.batch is None else B
     f_batch = B if t_batch > 1 or any(not isinstance(column(G[:, j, i]), float)
                                       for j in range(3) for i in range(NUM_WHEELS)) else 1
     block = max(1, _BLOCK_VALUES // (2 * (NUM_WHEELS * t_batch + 3 * f_batch)))
     report = max(1, round(PROGRESS_INTERVAL / h))
+    whole = len(groups) == 1
+
+    def store(k: int, tau_k: np.ndarray) -> None:
+        for (st, idx), state in zip(groups, states, strict=True):
+            tau_g = tau_k if tau_k.shape[1] == 1 else tau_k[:, idx]
+            if whole:
+                st.record(rec, k, state, tau_g)
+            else:
+                part = np.empty((RECORD_ROWS, 1, idx.size))
+                st.record(part, 0, state, tau_g)
+                rec[:, k, idx] = part[:, 0]
+            if isinstance(st, MemoryStepper):
+                books[:, k, idx] = st.book_rows(state)
+
+    tau = np.zeros((1, NUM_WHEELS, 1))
     for start in range(0, n_steps, block):
         ns = min(block, n_steps - start)
         times = np.empty(2 * ns + 1)
@@ -236,17 +345,19 @@ def _integrate(stepper: ReducedStepper, tq: Forcing, q0: np.ndarray, qdot0: np.n
         first = (-start) % decimation
         record = np.arange(2 * first, 2 * ns + 1, 2 * decimation)
         table, tau = tq.tabulate(times, G, record)  # (2 ns + 1, 3, .), (R, 4, Bt)
-        forces: Any = table[:, :, 0].tolist() if table.shape[2] == 1 else table
+        forces = [_forces_of(table, idx, whole) for _, idx in groups]
         for s in range(ns):
             n = start + s
             if n % decimation == 0:
-                stepper.record(rec, n // decimation, state, tau[(s - first) // decimation])
-            state = stepper.step(state, forces[2 * s], forces[2 * s + 1], forces[2 * s + 2],
-                                 (n + 1) * h)
+                store(n // decimation, tau[(s - first) // decimation])
+            for g, (st, _) in enumerate(groups):
+                fg = forces[g]
+                states[g] = st.step(states[g], fg[2 * s], fg[2 * s + 1], fg[2 * s + 2],
+                                    (n + 1) * h)
             if progress is not None and (n + 1) % report == 0:
                 progress((n + 1) * h)
     # The last block always records its end, t_end (decimation divides n_steps).
-    stepper.record(rec, n_steps // decimation, state, tau[-1])
+    store(n_steps // decimation, tau[-1])
     if progress is not None:
         progress(n_steps * h)
-    return rec
+    return rec, books

@@ -200,6 +200,26 @@ def roller_spin_rows(params: VehicleParams, psi: npt.ArrayLike) -> np.ndarray:
     return _rows(params, psi)[1]
 
 
+def _hub_spin_rows(J: np.ndarray, contact: RollerContact) -> np.ndarray:
+    """G_i: the hub's spin about the contact roller's axis Omega_hub,i . a_i = G_i nu,
+    (..., 4, 3), with Omega_hub . a = (e_a . a) phidot + a_z w and phidot = J nu."""
+    e_a = AXLE_SIGN[:, None] * np.array([1.0, 0.0, 0.0])
+    ea_dot_a = np.sum(e_a * contact.axis, axis=-1)
+    G = ea_dot_a[..., None] * J
+    G[..., 2] += contact.axis[..., 2]
+    return G
+
+
+def absolute_spin_rows(params: VehicleParams, psi: npt.ArrayLike) -> np.ndarray:
+    """K_i(psi): the contact roller's absolute spin about its axis omega_i = K_i nu,
+    (..., 4, 3): the relative spin W_i (:func:`roller_spin_rows`) plus the hub's G_i.
+
+    These are the finite-roller model's K rows (``analytic.finite_rollers``, eq. C).
+    """
+    J, W, contact = _rows(params, psi)
+    return W + _hub_spin_rows(J, contact)
+
+
 def roller_spin_mass(params: VehicleParams, psi: npt.ArrayLike = 0.0) -> np.ndarray:
     """Generalized mass of the four contact rollers' extra spin energy at psi, (..., 3, 3).
 
@@ -208,10 +228,7 @@ def roller_spin_mass(params: VehicleParams, psi: npt.ArrayLike = 0.0) -> np.ndar
     """
     J, W, contact = _rows(params, psi)
     I_ax = roller_mass_properties(params).I_axial
-    e_a = AXLE_SIGN[:, None] * np.array([1.0, 0.0, 0.0])
-    ea_dot_a = np.sum(e_a * contact.axis, axis=-1)
-    G = ea_dot_a[..., None] * J
-    G[..., 2] += contact.axis[..., 2]
+    G = _hub_spin_rows(J, contact)
     WG = np.einsum("...ij,...ik->...jk", W, G)
     return I_ax * (np.einsum("...ij,...ik->...jk", W, W) + WG + np.swapaxes(WG, -1, -2))
 

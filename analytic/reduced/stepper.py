@@ -25,7 +25,8 @@ from analytic.reduced.dynamics import BodyModel
 from analytic.reduced.rk4 import make_stepper
 from analytic.reduced.trajectory import Trajectory
 
-__all__ = ["MAX_SPEED", "RECORD_ROWS", "ReducedStepper", "quadratic_coefficients"]
+__all__ = ["MAX_SPEED", "RECORD_ROWS", "ReducedStepper", "check_speeds",
+           "quadratic_coefficients", "records_trajectory"]
 
 MAX_SPEED = 1e6
 """|u|, |v| [m/s] or |w| [rad/s] beyond which a run counts as diverged: far above any
@@ -141,26 +142,9 @@ class ReducedStepper:
     def trajectory(self, rec: np.ndarray, q0: np.ndarray, phi0: np.ndarray, t: np.ndarray,
                    *, squeeze: bool) -> Trajectory:
         """The :class:`Trajectory` of records ``rec`` (:data:`RECORD_ROWS`, T, B) at times
-        ``t`` (T,) of a run from poses q0 (B, 3) and wheel angles phi0 (B, 4):
-        qdot = R^T nu, phidot = J nu and phi = phi0 + J (s_u, s_v, theta - theta_0)."""
-        u, v, w, zx, zy, x, y, th, su, sv = (rec[i].T for i in range(10))  # each (B, T)
-        tau = np.moveaxis(rec[10:RECORD_ROWS], 0, -1).transpose(1, 0, 2)  # (B, T, 4)
-        J = np.stack([m.J for m in self.models])  # (B, 4, 3)
-        sw = th - q0[:, 2:3]
-        phi = np.empty((*u.shape, NUM_WHEELS))
-        phidot = np.empty((*u.shape, NUM_WHEELS))
-        for i in range(NUM_WHEELS):
-            j0, j1, j2 = (J[:, i, k][:, None] for k in range(3))
-            phi[..., i] = phi0[:, i:i + 1] + (j0 * su + j1 * sv + j2 * sw)
-            phidot[..., i] = j0 * u + j1 * v + j2 * w
-        q = np.stack([x, y, th], axis=-1)
-        nu = np.stack([u, v, w], axis=-1)
-        qdot = np.stack([zx * u - zy * v, zy * u + zx * v, w], axis=-1)
-        arrays = {"q": q, "qdot": qdot, "nu": nu, "phi": phi, "phidot": phidot, "tau": tau}
-        if squeeze:
-            arrays = {k: a[0] for k, a in arrays.items()}
-        return Trajectory(t=t, **arrays, forms=tuple(m.form for m in self.models),
-                          params=tuple(m.params for m in self.models), dt=self.h)
+        ``t`` (T,) of a run from poses q0 (B, 3) and wheel angles phi0 (B, 4)
+        (:func:`records_trajectory`)."""
+        return records_trajectory(self.models, self.h, rec, q0, phi0, t, squeeze=squeeze)
 
     def _apply_friction(self, state: State, before: State, time: float) -> State:
         """Friction update of the velocities of ``state`` (after a smooth step from
@@ -188,23 +172,58 @@ class ReducedStepper:
 
     def _check(self, state: State, time: float) -> None:
         """Raise unless every |u|, |v|, |w| is at most :data:`MAX_SPEED` (NaN fails)."""
-        u, v, w = state[0:3]
-        if isinstance(u, float) and isinstance(v, float) and isinstance(w, float):
-            if abs(u) <= MAX_SPEED and abs(v) <= MAX_SPEED and abs(w) <= MAX_SPEED:
-                return
-        else:
-            with np.errstate(invalid="ignore"):
-                if max(float(np.max(np.abs(u))), float(np.max(np.abs(v))),
-                       float(np.max(np.abs(w)))) <= MAX_SPEED:
-                    return
-        arr = np.empty((self.batch, 3))
-        for j in range(3):
-            arr[:, j] = state[j]
+        check_speeds(self.models, state[0:3], time)
+
+
+def check_speeds(models: Sequence[BodyModel], nu: Sequence[Row], time: float) -> None:
+    """Raise unless every |u|, |v|, |w| of the rows ``nu`` (u, v, w, each a float or an
+    array (B,)) of vehicles ``models`` is at most :data:`MAX_SPEED` (NaN fails).
+
+    Raises:
+      SimulationError: naming the time [s], the first bad vehicle, its form and nu.
+    """
+    u, v, w = nu
+    if isinstance(u, float) and isinstance(v, float) and isinstance(w, float):
+        if abs(u) <= MAX_SPEED and abs(v) <= MAX_SPEED and abs(w) <= MAX_SPEED:
+            return
+    else:
         with np.errstate(invalid="ignore"):
-            bad_rows = ~np.all(np.abs(arr) <= MAX_SPEED, axis=1)
-        bad = int(np.flatnonzero(bad_rows)[0])
-        what = "became non-finite" if not np.all(np.isfinite(arr[bad])) else (
-            f"diverged (a speed beyond {MAX_SPEED:g})")
-        raise SimulationError(
-            f"reduced model {what} at t = {time:.6g} s in vehicle {bad} "
-            f"({self.models[bad].form.name}): nu = {arr[bad].tolist()}")
+            if max(float(np.max(np.abs(u))), float(np.max(np.abs(v))),
+                   float(np.max(np.abs(w)))) <= MAX_SPEED:
+                return
+    arr = np.empty((len(models), 3))
+    for j in range(3):
+        arr[:, j] = nu[j]
+    with np.errstate(invalid="ignore"):
+        bad_rows = ~np.all(np.abs(arr) <= MAX_SPEED, axis=1)
+    bad = int(np.flatnonzero(bad_rows)[0])
+    what = "became non-finite" if not np.all(np.isfinite(arr[bad])) else (
+        f"diverged (a speed beyond {MAX_SPEED:g})")
+    raise SimulationError(
+        f"reduced model {what} at t = {time:.6g} s in vehicle {bad} "
+        f"({models[bad].form.name}): nu = {arr[bad].tolist()}")
+
+def records_trajectory(models: Sequence[BodyModel], h: float, rec: np.ndarray, q0: np.ndarray,
+                       phi0: np.ndarray, t: np.ndarray, *, squeeze: bool) -> Trajectory:
+    """The :class:`Trajectory` of records ``rec`` (:data:`RECORD_ROWS`, T, B) of B vehicles
+    with body models ``models`` stepped at h [s], at times ``t`` (T,), from poses q0 (B, 3)
+    and wheel angles phi0 (B, 4): qdot = R^T nu, phidot = J nu and
+    phi = phi0 + J (s_u, s_v, theta - theta_0)."""
+    u, v, w, zx, zy, x, y, th, su, sv = (rec[i].T for i in range(10))  # each (B, T)
+    tau = np.moveaxis(rec[10:RECORD_ROWS], 0, -1).transpose(1, 0, 2)  # (B, T, 4)
+    J = np.stack([m.J for m in models])  # (B, 4, 3)
+    sw = th - q0[:, 2:3]
+    phi = np.empty((*u.shape, NUM_WHEELS))
+    phidot = np.empty((*u.shape, NUM_WHEELS))
+    for i in range(NUM_WHEELS):
+        j0, j1, j2 = (J[:, i, k][:, None] for k in range(3))
+        phi[..., i] = phi0[:, i:i + 1] + (j0 * su + j1 * sv + j2 * sw)
+        phidot[..., i] = j0 * u + j1 * v + j2 * w
+    q = np.stack([x, y, th], axis=-1)
+    nu = np.stack([u, v, w], axis=-1)
+    qdot = np.stack([zx * u - zy * v, zy * u + zx * v, w], axis=-1)
+    arrays = {"q": q, "qdot": qdot, "nu": nu, "phi": phi, "phidot": phidot, "tau": tau}
+    if squeeze:
+        arrays = {k: a[0] for k, a in arrays.items()}
+    return Trajectory(t=t, **arrays, forms=tuple(m.form for m in models),
+                      params=tuple(m.params for m in models), dt=h)

@@ -57,7 +57,7 @@ from mecanum_mj.sim import CONTACT, ContactRun, simulate_contact
 __all__ = ["BUDGET_STEPS", "DEFAULT_FORMS", "RECORD_DT", "REDUCED_DT", "Comparison", "TrackScores",
            "compare", "reduced_tracks", "score_tracks"]
 
-DEFAULT_FORMS = ("lin_shih", "corrected", "corrected_rollers", FINITE_ROLLERS)
+DEFAULT_FORMS = ("lin_shih", "corrected", "corrected_rollers", "roller_memory", FINITE_ROLLERS)
 """Models compared with the contact model by default: the reduced model as printed,
 corrected, corrected plus rollers, and the rigid finite-roller model (the reference of the
 three-way comparison)."""
@@ -69,10 +69,18 @@ BUDGET_STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("+ centre-of-mass sign (erratum 5)", {"com_convention": "physical"}),
     ("+ roller spin inertia, all rollers", {"roller_inertia": True, "roller_spin": "all"}),
     ("+ finite-roller kinematics", {"roller_kinematics": True}),
+    ("corrected_rollers + roller store", {"roller_kinematics": False, "roller_spin": "memory"}),
+    ("+ re-entry at the sweep ends", {"sweep_ends": True}),
+    ("+ lever-jump loss", {"lever_loss": True}),
+    ("+ force factor 1/kappa (roller_memory)", {"roller_kinematics": True}),
 )
 """The error budget: each step switches one more correction on, starting from the printed
 form. The fourth step is the ``corrected`` form, the fifth ``corrected_rollers``; the last
-adds the finite-roller kinematic correction, which ``corrected_rollers`` leaves out."""
+adds the finite-roller kinematic correction, which ``corrected_rollers`` leaves out. The
+roller-memory steps follow from ``corrected_rollers``: the spin store of the rollers off the
+floor (re-entering to the sweep-mean spin), re-entry at the sweep ends' rows, the lever-jump
+loss, and the force factor 1/kappa, which makes ``roller_memory``
+(docs/roller_memory.md)."""
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Comparison:
@@ -222,7 +230,8 @@ def score_tracks(scenario: Scenario, vehicle: VehicleParams,
                        directions=directions)
 
 
-def _budget_forms() -> list[tuple[str, ModelForm]]:
+def budget_forms() -> list[tuple[str, ModelForm]]:
+    """(label, form) of every step of :data:`BUDGET_STEPS`, each cumulative on the last."""
     form = get_form("lin_shih")
     out = []
     for label, change in BUDGET_STEPS:
@@ -269,7 +278,7 @@ def compare(
     crun = run(vehicle, contact, scenario.torque, scenario.duration, record_dt=record_dt,
                q0=scenario.q0, qdot0=scenario.qdot0, progress=progress)
     ref = crun.track()
-    labelled = [(f"budget/{label}", form) for label, form in _budget_forms()] if budget else []
+    labelled = [(f"budget/{label}", form) for label, form in budget_forms()] if budget else []
     # One batched reduced-model call for the compared forms and the budget's steps.
     runs = model_tracks(vehicle, contact, scenario, models, ref.t, extra_forms=labelled,
                         progress=None if progress is None else
