@@ -116,6 +116,7 @@ MODEL_COLORS: dict[str, RGB] = {
     "lin_shih": (0.839, 0.153, 0.157),
     "corrected": (0.173, 0.627, 0.173),
     "corrected_rollers": (0.25, 0.55, 1.0),
+    "roller_memory": (0.0, 0.75, 0.75),
     "finite_rollers": (0.58, 0.33, 0.78),
     "desired": (1.0, 0.6, 0.0),
 }

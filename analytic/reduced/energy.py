@@ -72,6 +72,10 @@ def energy_balance(traj: Trajectory, *, rule: str = "simpson") -> EnergyBalance:
         raise ParameterError("traj", type(traj).__name__,
                              "must be a reduced-form Trajectory (a finite-roller run keeps its "
                              "energy books in FiniteRollerRun.energy)")
+    if any(f.memory for f in traj.forms):
+        raise ParameterError("traj", "a roller-memory run",
+                             "keeps the store's energy and losses in its own books: use "
+                             "analytic.reduced.integrate.simulate_roller_memory(...).energy")
     if rule not in ("simpson", "trapezoid"):
         raise ParameterError("rule", rule, "must be one of 'simpson', 'trapezoid'")
     # Imported here, not at the top: scipy.integrate takes about 0.5 s to import, which

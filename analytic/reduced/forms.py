@@ -147,10 +147,11 @@ FORMS: Mapping[str, ModelForm] = types.MappingProxyType({
 (errata 2, 3 and 5 too), ``corrected_rollers`` (corrected plus the spin inertia of all
 rollers, the best match to the contact model), ``roller_memory`` (corrected plus a spin store
 of the rollers off the floor, their re-entry impulses, the lever-jump loss and the averaged
-finite-roller kinematics: the closest to ``finite_rollers``, docs/roller_memory.md). The finite-roller kinematic correction
-(``roller_kinematics``) stays a switch: against the contact model it makes strafe and yaw
-worse (by about 1 and 0.5 points at 0.5 N m), because the contact model's roller handover
-loses more than the averaged Jacobian gains (see the error budget of docs/trust.md)."""
+finite-roller kinematics: the closest to ``finite_rollers``, docs/roller_memory.md). The
+finite-roller kinematic correction (``roller_kinematics``) stays a switch of the other
+forms: against the contact model it makes strafe and yaw worse (by about 1 and 0.5 points at
+0.5 N m), because the contact model's roller handover loses more than the averaged Jacobian
+gains (see the error budget of docs/trust.md)."""
 
 
 def get_form(form: str | ModelForm) -> ModelForm:

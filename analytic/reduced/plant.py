@@ -4,7 +4,8 @@
 chooses the torques from the state it samples, so :class:`ReducedPlant` takes the same step
 (:class:`analytic.reduced.stepper.ReducedStepper`: RK4, then the implicit Coulomb update)
 with the torques held constant over the steps it is asked for (a zero-order hold). It
-implements :class:`analytic.tracking.plant.Plant`.
+implements :class:`analytic.tracking.plant.Plant`. A memory form (``roller_memory``) steps
+with its spin store (:class:`analytic.reduced.memory_stepper.MemoryStepper`).
 """
 
 from __future__ import annotations
@@ -17,7 +18,8 @@ from analytic.core.errors import ParameterError, check_positive
 from analytic.core.params import NUM_WHEELS, VehicleParams
 from analytic.reduced.dynamics import BodyModel, body_model
 from analytic.reduced.forms import ModelForm
-from analytic.reduced.stepper import RECORD_ROWS, ReducedStepper, State
+from analytic.reduced.memory_stepper import MemoryStepper
+from analytic.reduced.stepper import RECORD_ROWS, ReducedStepper, State, records_trajectory
 from analytic.reduced.trajectory import Trajectory
 
 
@@ -41,7 +43,9 @@ class ReducedPlant:
         check_positive("dt", dt, "s")
         self.model: BodyModel = body_model(params, form)
         self.dt = float(dt)
-        self._stepper = ReducedStepper([self.model], self.dt)
+        self._stepper: ReducedStepper | MemoryStepper = (
+            MemoryStepper([self.model], self.dt) if self.model.memory is not None
+            else ReducedStepper([self.model], self.dt))
         self.reset(q0, qdot0)
 
     @property
@@ -59,10 +63,10 @@ class ReducedPlant:
             if arr.shape != (3,) or not np.all(np.isfinite(arr)):
                 raise ParameterError(name, arr.tolist(), "must be 3 finite numbers")
         self._q0 = q.copy()
-        self._state: State = self._stepper.start(q[None], qd[None])
+        self._state: State | np.ndarray = self._stepper.start(q[None], qd[None])
         self.steps = 0
         self._times: list[float] = []
-        self._records: list[tuple[State, np.ndarray]] = []
+        self._records: list[tuple[State | np.ndarray, np.ndarray]] = []
         self._held = np.zeros(NUM_WHEELS)
 
     @property
@@ -70,20 +74,25 @@ class ReducedPlant:
         """Simulated time [s]."""
         return self.steps * self.dt
 
+    def _rows(self, start: int, stop: int) -> np.ndarray:
+        """Rows start..stop of the state as floats, shape (stop - start,)."""
+        return np.array([float(np.asarray(x).reshape(-1)[0])
+                         for x in self._state[start:stop]])
+
     @property
     def q(self) -> np.ndarray:
         """Pose (x, y, theta), shape (3,)."""
-        return np.array(self._state[5:8])
+        return self._rows(5, 8)
 
     @property
     def nu(self) -> np.ndarray:
         """Robot-frame velocity (u, v, w), shape (3,)."""
-        return np.array(self._state[0:3])
+        return self._rows(0, 3)
 
     @property
     def qdot(self) -> np.ndarray:
         """Inertial velocity (xdot, ydot, thetadot), shape (3,)."""
-        u, v, w, zx, zy = self._state[0:5]
+        u, v, w, zx, zy = self._rows(0, 5)
         return np.array([zx * u - zy * v, zy * u + zx * v, w])
 
     @property
@@ -123,5 +132,6 @@ class ReducedPlant:
         rec = np.empty((RECORD_ROWS, len(records), 1))
         for k, (state, tau) in enumerate(records):
             self._stepper.record(rec, k, state, tau[:, None])
-        return self._stepper.trajectory(rec, self._q0[None], np.zeros((1, NUM_WHEELS)),
-                                        np.array([*self._times, self.t]), squeeze=True)
+        return records_trajectory([self.model], self.dt, rec, self._q0[None],
+                                  np.zeros((1, NUM_WHEELS)), np.array([*self._times, self.t]),
+                                  squeeze=True)

@@ -26,7 +26,8 @@ from mecanum_mj.log.writer import ENERGY_TOPIC, PHASE_TOPIC
 
 LAYOUT_FILE = pathlib.Path(__file__).with_name("foxglove_layout.json")
 """The shipped layout (``mecanum_mj/log/foxglove_layout.json``)."""
-DEFAULT_MODELS = ("contact", "lin_shih", "corrected", "corrected_rollers", "finite_rollers")
+DEFAULT_MODELS = ("contact", "lin_shih", "corrected", "corrected_rollers", "roller_memory",
+                  "finite_rollers")
 """The contact model and the models compared with it by default (``mecanum_mj.comparison``)."""
 ENERGY_SERIES = (("motor_work", "motor work"), ("kinetic_energy_change", "kinetic energy"),
                  ("contact_normal", "contact normal"),

@@ -16,7 +16,12 @@ def _torque(t: float) -> np.ndarray:
                      -0.6 * math.sin(t + 1)])
 
 
-@pytest.mark.parametrize("form", list(FORMS))
+CLOSED_FORMS = [name for name, f in FORMS.items() if not f.memory]
+"""The forms whose energy is 1/2 nu^T M nu alone (the roller store keeps its own books:
+tests/analytic/reduced/test_roller_memory.py)."""
+
+
+@pytest.mark.parametrize("form", CLOSED_FORMS)
 def test_work_equals_kinetic_energy_change(form: str) -> None:
     tr = simulate(OFFSET, form, _torque, t_end=2.0, qdot0=[0.4, -0.3, 2.0], squeeze=True)
     bal = energy_balance(tr)
@@ -27,7 +32,7 @@ def test_work_equals_kinetic_energy_change(form: str) -> None:
     assert np.abs(bal.work).max() > 0.1 * scale  # the torques did real work
 
 
-@pytest.mark.parametrize("form", list(FORMS))
+@pytest.mark.parametrize("form", CLOSED_FORMS)
 def test_coasting_keeps_kinetic_energy(form: str) -> None:
     tr = simulate(OFFSET, form, None, t_end=3.0, qdot0=[1.0, 0.0, 2.0], squeeze=True)
     ke = kinetic_energy(OFFSET, form, tr.nu)

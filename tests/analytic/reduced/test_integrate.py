@@ -14,7 +14,7 @@ from analytic.reduced.dynamics import body_model, inertial_acceleration
 PARAMS = VehicleParams()
 
 
-@pytest.mark.parametrize("form", list(FORMS))
+@pytest.mark.parametrize("form", [name for name, f in FORMS.items() if not f.memory])
 @pytest.mark.parametrize("mode", ["north", "east", "south_west"])
 def test_constant_torque_translation_closed_form(form: str, mode: str) -> None:
     tau = get_mode(mode).torque(0.7)
@@ -94,7 +94,7 @@ def _random_case(rng: np.random.Generator, friction: bool) -> tuple[
         com_x=rng.uniform(-0.05, 0.05), com_y=rng.uniform(-0.05, 0.05),
         f=tuple(rng.uniform(4.0, 12.0, size=4)) if friction else (0.0,) * 4,
         n_rollers=int(rng.choice([8, 10, 12])), m_roller=0.01)
-    form = str(rng.choice(list(FORMS)))
+    form = str(rng.choice([name for name, f in FORMS.items() if not f.memory]))
     q0 = rng.normal(size=3)
     qdot0 = rng.normal(size=3) * [0.5, 0.5, 1.0]
     tau = rng.normal(size=(6, 4)) * 0.8
