@@ -33,6 +33,7 @@ from analytic import (
 )
 from analytic.finite_rollers import DEFAULT_DT
 from analytic.reduced.dynamics import body_model
+from analytic.reduced.forms import FORMS, ModelForm
 
 THROUGHPUT_TARGET = 1e7
 """Trajectory-steps per second wanted at batch 10,000."""
@@ -73,8 +74,8 @@ class Throughput:
 
 
 def measure_throughput(batch: int, t_end: float, *, per_vehicle: bool,
-                       dt: float = 1e-3) -> Throughput:
-    """Time one simulate() call of ``batch`` vehicles over ``t_end`` seconds."""
+                       dt: float = 1e-3, form: str | ModelForm = "corrected") -> Throughput:
+    """Time one simulate() call of ``batch`` vehicles of ``form`` over ``t_end`` seconds."""
     base = VehicleParams()
     profile = seed_like_profile(t_end)
     if per_vehicle:
@@ -89,7 +90,7 @@ def measure_throughput(batch: int, t_end: float, *, per_vehicle: bool,
         params, torque, q0 = base, profile, np.zeros(3)
     steps = round(t_end / dt)
     start = time.perf_counter()
-    simulate(params, "corrected", torque, t_end=steps * dt, dt=dt, q0=q0,
+    simulate(params, form, torque, t_end=steps * dt, dt=dt, q0=q0,
              decimation=steps // 25 if steps % 25 == 0 else 1, batch=batch)
     seconds = time.perf_counter() - start
     return Throughput("per-vehicle" if per_vehicle else "shared", batch, steps, seconds)
@@ -234,6 +235,34 @@ def measure_finite_rollers(modes: Sequence[str], *, torque: float = 0.5, t_end: 
     return FiniteRollerCost(label, len(modes), steps, best, events)
 
 
+MEMORY_COST_TARGET = 3.0
+"""Cost per step of ``roller_memory`` over ``corrected_rollers`` wanted at batch 10,000."""
+
+
+def form_costs(*, batch: int = 10_000, t_end: float = 0.5, repeats: int = 2) -> str:
+    """Cost per step of ``roller_memory`` against ``corrected_rollers``, side by side, at
+    ``batch`` vehicles (shared vehicle and profile), best of ``repeats``."""
+    lines = [f"cost per step at batch {batch} (RK4, dt = 1 ms, {t_end:g} s, best of {repeats})",
+             f"{'form':<18} {'wall [s]':>9} {'us/step':>9} {'traj-steps/s':>14}  ratio"]
+    best: dict[str, Throughput] = {}
+    forms: dict[str, str | ModelForm] = {
+        "corrected_rollers": "corrected_rollers", "roller_memory": "roller_memory",
+        "  with n - 1 comp.": dataclasses.replace(FORMS["roller_memory"], store_compartments=0)}
+    for label, form in forms.items():
+        runs = [measure_throughput(batch, t_end, per_vehicle=False, form=form)
+                for _ in range(repeats)]
+        best[label] = min(runs, key=lambda m: m.seconds)
+    base = best["corrected_rollers"].seconds
+    for form, m in best.items():
+        ratio = m.seconds / base
+        verdict = "" if form != "roller_memory" else (
+            f"  (target <= {MEMORY_COST_TARGET:g}x: "
+            f"{'ok' if ratio <= MEMORY_COST_TARGET else 'MISSED'})")
+        lines.append(f"{form:<18} {m.seconds:>9.3f} {1e6 * m.seconds / m.steps:>9.0f} "
+                     f"{m.rate:>14.3e}  {ratio:.2f}x{verdict}")
+    return "\n".join(lines)
+
+
 def benchmark(*, quick: bool = False, batches: Sequence[int] = (1, 100, 10_000)) -> str:
     """Run every measurement; return the report as text."""
     t_end = 2.5 if quick else 25.0
@@ -247,6 +276,7 @@ def benchmark(*, quick: bool = False, batches: Sequence[int] = (1, 100, 10_000))
             verdict = ("  ok" if m.rate >= THROUGHPUT_TARGET else "  MISSED") if target else ""
             lines.append(f"{m.scenario:<12} {b:>7} {m.seconds:>9.3f} {m.rate:>14.3e}  "
                          f"{target}{verdict}")
+    lines += ["", form_costs(t_end=0.25 if quick else 0.5)]
     lines += ["", f"analytic.simulate_finite_rollers (RK4, dt = {DEFAULT_DT * 1e3:g} ms, exact "
               "hand-overs, 2 s from rest at 0.5 N m)",
               f"{'runs':<12} {'batch':>7} {'wall [s]':>9} {'traj-steps/s':>14} "
@@ -279,8 +309,11 @@ def main(argv: list[str] | None = None) -> int:
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true",
                         help="2.5 s instead of 25 s of simulated time (and a shorter race)")
+    parser.add_argument("--forms", action="store_true",
+                        help="only the cost per step of roller_memory against "
+                        "corrected_rollers at batch 10,000")
     args = parser.parse_args(argv)
-    print(benchmark(quick=args.quick))
+    print(form_costs() if args.forms else benchmark(quick=args.quick))
     return 0
 
 

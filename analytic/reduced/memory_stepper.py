@@ -2,11 +2,12 @@
 
 The state of a vehicle is the reduced model's ten rows (u, v, w, z_x, z_y, x, y, theta, s_u,
 s_v; :mod:`analytic.reduced.integrate`), then its spin store S (4 wheels x m compartments,
-wheel-major) and four energy books (motor work, re-entry, lever and mixing losses), one
-array y of shape (:attr:`MemoryStepper.size`, B). The right-hand side is that of
-:mod:`analytic.reduced.roller_memory`; a step is classic RK4 on all of y at once (every
-operation elementwise in the vehicle index, so a vehicle's result does not depend on its
-batch), then, when any wheel has friction, the implicit Coulomb update of
+wheel-major) and four energy books (motor work, re-entry, lever and mixing losses), one row
+y of :attr:`MemoryStepper.size` floats per vehicle (a batch's state is (B, size)). The
+right-hand side is that of :mod:`analytic.reduced.roller_memory`. A step is classic RK4 on
+all of y, compiled with numba as a loop over the vehicles, so a vehicle's result does not
+depend on its batch (numpy on arrays of B x 4 m would cost 10 to 15 times the reduced
+step); then, when any wheel has friction, the implicit Coulomb update of
 :mod:`analytic.core.friction` with the vehicle's M and J (its kinetic-energy drop booked as
 friction), then the check of :func:`analytic.reduced.stepper.check_speeds`.
 """
@@ -18,6 +19,7 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+import numba
 import numpy as np
 
 from analytic.core.forcing import force_table
@@ -62,24 +64,127 @@ class MemoryBooks:
     residual: np.ndarray
 
 
-def _stack(values: Sequence[np.ndarray], shared: bool) -> np.ndarray:
-    """Per-vehicle constants batch-last: the first one if ``shared``, else stacked on a last
-    axis of length B."""
-    return np.asarray(values[0], dtype=float) if shared else np.stack(values, axis=-1)
+_compiled = numba.njit(cache=True, error_model="numpy", nogil=True)
+"""The compilation of the step, as ``analytic.finite_rollers``' kernels: cached on disk,
+floating-point errors as numpy's."""
 
 
-def _rows_times(R: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """R x for rows R (k, 3) or (k, 3, B) and vectors x (3, B): (k, B)."""
-    if R.ndim == 2:
-        return R @ x
-    return np.einsum("ijb,jb->ib", R, x)
+def _force_rows(force: Any) -> np.ndarray:
+    """a_F rows (3 floats, or (3, B)) as a contiguous (3, 1 or B) array."""
+    arr = np.asarray(force, dtype=float)
+    return np.ascontiguousarray(arr.reshape(3, -1))
 
 
-def _rows_t_times(R: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """R^T c for rows R (k, 3) or (k, 3, B) and weights c (k, B): (3, B)."""
-    if R.ndim == 2:
-        return R.T @ c
-    return np.einsum("ijb,ib->jb", R, c)
+@_compiled
+def _rhs_vehicle(y: np.ndarray, aF: np.ndarray, J: np.ndarray, Kp: np.ndarray,
+                 Km: np.ndarray, Kmid: np.ndarray, dJ: np.ndarray, M: np.ndarray,
+                 M_inv: np.ndarray, M_rot: np.ndarray, A: float, half_I_s: float,
+                 rate: float, per: float, m: int, out: np.ndarray) -> None:
+    """dy/dt of one vehicle (state y, size 10 + 4 m + 4) under a_F (3,) into ``out``: the
+    equations of :mod:`analytic.reduced.roller_memory`."""
+    u, v, w, zx, zy = y[0], y[1], y[2], y[3], y[4]
+    inv_per = 1.0 / per
+    q0 = 0.0
+    q1 = 0.0
+    q2 = 0.0
+    reentry = 0.0
+    lever = 0.0
+    mixing = 0.0
+    for i in range(4):
+        phidot = J[i, 0] * u + J[i, 1] * v + J[i, 2] * w
+        rp = rate * phidot if phidot > 0.0 else 0.0
+        rm = -rate * phidot if phidot < 0.0 else 0.0
+        wp = Kp[i, 0] * u + Kp[i, 1] * v + Kp[i, 2] * w
+        wm = Km[i, 0] * u + Km[i, 1] * v + Km[i, 2] * w
+        base = 10 + i * m
+        ea = y[base + m - 1] - wm
+        eb = y[base] - wp
+        cm = A * rp * ea
+        cp = A * rm * eb
+        cmid = -A * (rp - rm) * (wp - wm)
+        dj = dJ[i, 0] * u + dJ[i, 1] * v + dJ[i, 2] * w
+        drag = -(rp + rm) * half_I_s * dj
+        q0 += Km[i, 0] * cm + Kp[i, 0] * cp + Kmid[i, 0] * cmid + dJ[i, 0] * drag
+        q1 += Km[i, 1] * cm + Kp[i, 1] * cp + Kmid[i, 1] * cmid + dJ[i, 1] * drag
+        q2 += Km[i, 2] * cm + Kp[i, 2] * cp + Kmid[i, 2] * cmid + dJ[i, 2] * drag
+        reentry += rp * ea * ea + rm * eb * eb
+        lever -= drag * dj
+        # Upwind transport: left_j = S_j-1 - S_j (S_-1 = K_+ nu), right_j = S_j+1 - S_j
+        # (S_m = K_- nu).
+        prev = wp
+        for j in range(m):
+            s_j = y[base + j]
+            nxt = y[base + j + 1] if j < m - 1 else wm
+            left = prev - s_j
+            right = nxt - s_j
+            out[base + j] = (rp * left + rm * right) * inv_per
+            mixing += rp * left * left + rm * right * right
+            prev = s_j
+    p0 = M_rot[0, 0] * u + M_rot[0, 1] * v + M_rot[0, 2] * w
+    p1 = M_rot[1, 0] * u + M_rot[1, 1] * v + M_rot[1, 2] * w
+    g0 = q0 + w * p1
+    g1 = q1 - w * p0
+    g2 = q2 - (u * p1 - v * p0)
+    for k in range(3):
+        out[k] = aF[k] + M_inv[k, 0] * g0 + M_inv[k, 1] * g1 + M_inv[k, 2] * g2
+    out[3] = -w * zy
+    out[4] = w * zx
+    out[5] = zx * u - zy * v
+    out[6] = zy * u + zx * v
+    out[7] = w
+    out[8] = u
+    out[9] = v
+    k = 10 + 4 * m
+    power = 0.0
+    for a in range(3):
+        f = M[a, 0] * aF[0] + M[a, 1] * aF[1] + M[a, 2] * aF[2]
+        power += y[a] * f
+    out[k] = power
+    out[k + 1] = 0.5 * A * reentry
+    out[k + 2] = lever
+    out[k + 3] = 0.5 * A * mixing
+
+
+@_compiled
+def _step_batch(Y: np.ndarray, F1: np.ndarray, Fm: np.ndarray, F2: np.ndarray,
+                J: np.ndarray, Kp: np.ndarray, Km: np.ndarray, Kmid: np.ndarray,
+                dJ: np.ndarray, M: np.ndarray, M_inv: np.ndarray, M_rot: np.ndarray,
+                A: np.ndarray, half_I_s: np.ndarray, rate: np.ndarray, per: np.ndarray,
+                m: int, h: float) -> np.ndarray:
+    """One classic RK4 step of every vehicle (rows of Y, (B, size)) under a_F rows F1,
+    Fm, F2 (3, 1 or B) at the step's start, middle and end; the constants (1 or B, ...)
+    as :attr:`MemoryStepper._kernel`. Each vehicle alone, so its result does not depend on
+    the batch."""
+    B, size = Y.shape
+    out = np.empty_like(Y)
+    y = np.empty(size)
+    stage = np.empty(size)
+    k1 = np.empty(size)
+    k2 = np.empty(size)
+    k3 = np.empty(size)
+    k4 = np.empty(size)
+    for b in range(B):
+        c = 0 if J.shape[0] == 1 else b
+        f = 0 if F1.shape[1] == 1 else b
+        for r in range(size):
+            y[r] = Y[b, r]
+        _rhs_vehicle(y, F1[:, f], J[c], Kp[c], Km[c], Kmid[c], dJ[c], M[c], M_inv[c],
+                     M_rot[c], A[c], half_I_s[c], rate[c], per[c], m, k1)
+        for r in range(size):
+            stage[r] = y[r] + 0.5 * h * k1[r]
+        _rhs_vehicle(stage, Fm[:, f], J[c], Kp[c], Km[c], Kmid[c], dJ[c], M[c], M_inv[c],
+                     M_rot[c], A[c], half_I_s[c], rate[c], per[c], m, k2)
+        for r in range(size):
+            stage[r] = y[r] + 0.5 * h * k2[r]
+        _rhs_vehicle(stage, Fm[:, f], J[c], Kp[c], Km[c], Kmid[c], dJ[c], M[c], M_inv[c],
+                     M_rot[c], A[c], half_I_s[c], rate[c], per[c], m, k3)
+        for r in range(size):
+            stage[r] = y[r] + h * k3[r]
+        _rhs_vehicle(stage, F2[:, f], J[c], Kp[c], Km[c], Kmid[c], dJ[c], M[c], M_inv[c],
+                     M_rot[c], A[c], half_I_s[c], rate[c], per[c], m, k4)
+        for r in range(size):
+            out[b, r] = y[r] + (h / 6.0) * (k1[r] + 2.0 * (k2[r] + k3[r]) + k4[r])
+    return out
 
 
 class MemoryStepper:
@@ -106,20 +211,22 @@ class MemoryStepper:
         self.size = BASE_ROWS + NUM_WHEELS * self.compartments + len(BOOKS)
         shared = all(m is self.models[0] for m in self.models)
         self.G = np.stack([m.G for m in self.models])  # (B, 3, 4)
+        one = self.models[:1] if shared else self.models
+        mem = mems[:1] if shared else mems
 
         def per(name: str) -> np.ndarray:
-            return _stack([getattr(mm, name) for mm in mems], shared)
+            return np.ascontiguousarray(np.stack([getattr(mm, name) for mm in mem]),
+                                        dtype=float)
 
-        self._J, self._Kp, self._Km = per("J"), per("K_plus"), per("K_minus")
-        self._Kmid, self._dJ = per("K_mid"), per("dJ")
-        self._M = _stack([m.M for m in self.models], shared)
-        self._M_inv = _stack([m.M_inv for m in self.models], shared)
-        self._M_rot = _stack([m.M_rot for m in self.models], shared)
-        self._A = per("A")
-        self._half_I_s = 0.5 * per("I_s")
-        self._rate = per("rate")
-        self._per = per("per_compartment")
-        self._lever = bool(np.any(self._dJ != 0.0))
+        self._kernel = (
+            per("J"), per("K_plus"), per("K_minus"), per("K_mid"), per("dJ"),
+            np.stack([m.M for m in one]), np.stack([m.M_inv for m in one]),
+            np.stack([m.M_rot for m in one]), per("A"), 0.5 * per("I_s"), per("rate"),
+            per("per_compartment"))
+        """The constants the compiled step takes, each (1 or B, ...): J, K_+, K_-, K_m, dJ
+        (4, 3); M, M^-1, M_rot (3, 3); A, I_s / 2, n / (2 pi), c (scalars)."""
+        self._M = self._kernel[5]
+        self._A, self._per = self._kernel[8], self._kernel[11]
         limits = np.stack([m.friction for m in self.models])
         self.friction: FrictionSystem | None = None
         if np.any(limits > 0):
@@ -137,8 +244,8 @@ class MemoryStepper:
         return slice(BASE_ROWS, BASE_ROWS + NUM_WHEELS * self.compartments)
 
     def start(self, q0: np.ndarray, qdot0: np.ndarray) -> np.ndarray:
-        """The state y (size, B) at poses q0 (B, 3) with inertial velocities qdot0 (B, 3):
-        nu = R(theta) qdot, the store turning with the hubs
+        """The state (B, size), each vehicle's y a row, at poses q0 (B, 3) with inertial
+        velocities qdot0 (B, 3): nu = R(theta) qdot, the store turning with the hubs
         (:meth:`~analytic.reduced.roller_memory.MemoryModel.store_start`), books 0.
 
         Raises:
@@ -156,56 +263,11 @@ class MemoryStepper:
                 self.models[b].params, nu).ravel()
         self.friction_loss = np.zeros(self.batch)
         check_speeds(self.models, (y[0], y[1], y[2]), 0.0)
-        return y
+        return np.ascontiguousarray(y.T)
 
     def held_forces(self, tau: np.ndarray) -> np.ndarray:
         """The rows of a_F = G tau (3, B) for torques ``tau`` (B, 4) [N m] held over a step."""
         return force_table(np.asarray(tau, dtype=float).T[None], self.G)[0]
-
-    def rhs(self, y: np.ndarray, force: Any) -> np.ndarray:
-        """dy/dt at state y (size, B) under a_F rows ``force`` (3 floats or (3, B))."""
-        B, m = self.batch, self.compartments
-        aF = np.asarray(force, dtype=float).reshape(3, -1)
-        nu = y[0:3]
-        u, v, w, zx, zy = y[0], y[1], y[2], y[3], y[4]
-        S = y[self.store_rows].reshape(NUM_WHEELS, m, B)
-        phidot = _rows_times(self._J, nu)
-        rp = self._rate * np.maximum(phidot, 0.0)
-        rm = self._rate * np.maximum(-phidot, 0.0)
-        wp = _rows_times(self._Kp, nu)
-        wm = _rows_times(self._Km, nu)
-        ea = S[:, -1] - wm
-        eb = S[:, 0] - wp
-        A = self._A
-        Q = (_rows_t_times(self._Km, A * rp * ea) + _rows_t_times(self._Kp, A * rm * eb)
-             - _rows_t_times(self._Kmid, A * (rp - rm) * (wp - wm)))
-        out = np.empty_like(y)
-        lever_rate: Any = 0.0
-        if self._lever:
-            dj = _rows_times(self._dJ, nu)
-            drag = (rp + rm) * self._half_I_s * dj
-            Q = Q - _rows_t_times(self._dJ, drag)
-            lever_rate = np.sum(drag * dj, axis=0)
-        p = _rows_times(self._M_rot, nu)
-        cor = np.stack([-w * p[1], w * p[0], u * p[1] - v * p[0]])
-        out[0:3] = aF + _rows_times(self._M_inv, Q - cor)
-        out[3] = -w * zy
-        out[4] = w * zx
-        out[5] = zx * u - zy * v
-        out[6] = zy * u + zx * v
-        out[7] = w
-        out[8] = u
-        out[9] = v
-        left = np.concatenate([wp[:, None], S[:, :-1]], axis=1) - S
-        right = np.concatenate([S[:, 1:], wm[:, None]], axis=1) - S
-        rp3, rm3 = rp[:, None], rm[:, None]
-        out[self.store_rows] = ((rp3 * left + rm3 * right) / self._per).reshape(-1, B)
-        k = self.store_rows.stop
-        out[k] = np.sum(nu * _rows_times(self._M, aF), axis=0)
-        out[k + 1] = 0.5 * A * np.sum(rp * ea * ea + rm * eb * eb, axis=0)
-        out[k + 2] = lever_rate
-        out[k + 3] = 0.5 * A * np.sum(rp3 * left * left + rm3 * right * right, axis=(0, 1))
-        return out
 
     def step(self, state: np.ndarray, f_start: Any, f_mid: Any, f_end: Any,
              time: float) -> np.ndarray:
@@ -214,34 +276,32 @@ class MemoryStepper:
         Raises:
           SimulationError: a velocity became non-finite or diverged.
         """
-        h = self.h
-        k1 = self.rhs(state, f_start)
-        k2 = self.rhs(state + (0.5 * h) * k1, f_mid)
-        k3 = self.rhs(state + (0.5 * h) * k2, f_mid)
-        k4 = self.rhs(state + h * k3, f_end)
-        new = state + (h / 6.0) * (k1 + 2.0 * (k2 + k3) + k4)
+        new = _step_batch(np.ascontiguousarray(state), _force_rows(f_start),
+                          _force_rows(f_mid), _force_rows(f_end), *self._kernel,
+                          self.compartments, self.h)
         if self.friction is not None:
             new = self._apply_friction(new, state, time)
-        check_speeds(self.models, (new[0], new[1], new[2]), time)
+        check_speeds(self.models, (new[:, 0], new[:, 1], new[:, 2]), time)
         return new
 
     def _apply_friction(self, new: np.ndarray, before: np.ndarray, time: float) -> np.ndarray:
         assert self.friction is not None
-        nu_free = np.ascontiguousarray(new[0:3].T)
+        nu_free = np.ascontiguousarray(new[:, 0:3])
         nu, _ = friction_update(self.friction, nu_free, self.h, time=time)
-        drop = self.vehicle_energy(new) - self.vehicle_energy(nu.T)
-        rest = np.all(before[0:3] == 0.0, axis=0) & np.all(nu == 0.0, axis=1)
+        drop = self.vehicle_energy(new.T) - self.vehicle_energy(nu.T)
+        rest = np.all(before[:, 0:3] == 0.0, axis=1) & np.all(nu == 0.0, axis=1)
         out = new.copy()
-        out[0:3] = nu.T
+        out[:, 0:3] = nu
         if np.any(rest):  # a vehicle held by friction keeps its pose exactly
-            out[3:BASE_ROWS, rest] = before[3:BASE_ROWS, rest]
+            out[rest, 3:BASE_ROWS] = before[rest, 3:BASE_ROWS]
         self.friction_loss = self.friction_loss + drop
         return out
 
     def vehicle_energy(self, y: np.ndarray) -> np.ndarray:
         """1/2 nu^T M nu of the rows nu = y[0:3], (B,) [J]."""
         nu = y[0:3]
-        return 0.5 * np.sum(nu * _rows_times(self._M, nu), axis=0)
+        return 0.5 * np.einsum("ib,bij,jb->b", nu, np.broadcast_to(
+            self._M, (self.batch, 3, 3)), nu)
 
     def store_energy(self, y: np.ndarray) -> np.ndarray:
         """1/2 A c sum S^2 of the store rows of y, (B,) [J]."""
@@ -250,16 +310,19 @@ class MemoryStepper:
 
     @staticmethod
     def record(rec: np.ndarray, k: int, state: np.ndarray, tau: np.ndarray) -> None:
-        """Store the reduced rows of ``state`` and the torques ``tau`` (4, B or 1) as sample
-        k of ``rec`` (:data:`RECORD_ROWS`, T, B), as :meth:`ReducedStepper.record`."""
-        rec[0:BASE_ROWS, k] = state[0:BASE_ROWS]
+        """Store the reduced rows of ``state`` (B, size) and the torques ``tau`` (4, B or 1)
+        as sample k of ``rec`` (:data:`RECORD_ROWS`, T, B), as
+        :meth:`ReducedStepper.record`."""
+        rec[0:BASE_ROWS, k] = state[:, 0:BASE_ROWS].T
         rec[BASE_ROWS:RECORD_ROWS, k] = tau
 
     def book_rows(self, state: np.ndarray) -> np.ndarray:
-        """(kinetic, store, work, friction, reentry, lever, mixing) of ``state``, (7, B) [J]."""
+        """(kinetic, store, work, friction, reentry, lever, mixing) of ``state`` (B, size),
+        (7, B) [J]."""
         k = self.store_rows.stop
-        return np.stack([self.vehicle_energy(state), self.store_energy(state), state[k],
-                         self.friction_loss, state[k + 1], state[k + 2], state[k + 3]])
+        y = state.T
+        return np.stack([self.vehicle_energy(y), self.store_energy(y), y[k],
+                         self.friction_loss, y[k + 1], y[k + 2], y[k + 3]])
 
 
 def memory_books(rows: np.ndarray) -> MemoryBooks:

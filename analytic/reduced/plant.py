@@ -75,9 +75,11 @@ class ReducedPlant:
         return self.steps * self.dt
 
     def _rows(self, start: int, stop: int) -> np.ndarray:
-        """Rows start..stop of the state as floats, shape (stop - start,)."""
-        return np.array([float(np.asarray(x).reshape(-1)[0])
-                         for x in self._state[start:stop]])
+        """Rows start..stop of the state as floats, shape (stop - start,) (a memory form's
+        state is one row of floats, the other forms' a tuple of them)."""
+        if isinstance(self._state, np.ndarray):
+            return np.array(self._state[0, start:stop], dtype=float)
+        return np.array([float(x) for x in self._state[start:stop]])
 
     @property
     def q(self) -> np.ndarray:

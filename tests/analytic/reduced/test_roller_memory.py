@@ -164,11 +164,13 @@ def test_store_switches_need_the_store() -> None:
         energy_balance(run)
 
 
-def test_a_store_of_one_roller_a_compartment_is_the_default() -> None:
+def test_store_compartments() -> None:
     mem = body_model(P, "roller_memory").memory
     assert mem is not None
-    assert mem.compartments == P.n_rollers - 1 and mem.per_compartment == 1.0
-    four = body_model(P, dataclasses.replace(FORMS["roller_memory"], store_compartments=4))
-    assert four.memory is not None and four.memory.per_compartment == pytest.approx(11 / 4)
+    assert mem.compartments == 4 and mem.per_compartment == pytest.approx(11 / 4)
+    each = body_model(P, dataclasses.replace(FORMS["roller_memory"], store_compartments=0))
+    assert each.memory is not None
+    assert each.memory.compartments == P.n_rollers - 1 and each.memory.per_compartment == 1.0
     # The vehicle's inertia does not depend on how the store is cut.
-    np.testing.assert_array_equal(four.M, body_model(P, "roller_memory").M)
+    np.testing.assert_array_equal(each.M, body_model(P, "roller_memory").M)
+    assert "store-0" not in each.form.name
