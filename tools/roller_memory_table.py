@@ -11,6 +11,7 @@ random roller phases. The contact model is not run (``--contact`` adds it, again
     .venv/bin/python tools/roller_memory_table.py                       # 0.5 and 0.2 N m, 2 s
     .venv/bin/python tools/roller_memory_table.py --torque 0.05 2 --duration 2 10
     .venv/bin/python tools/roller_memory_table.py --set tour coast random
+    .venv/bin/python tools/roller_memory_table.py --compartments 1 2 6 0   # store sizes
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ import numpy as np
 
 from analytic.core.params import VehicleParams
 from analytic.modes import MODE_NAMES
-from analytic.reduced.forms import FORMS
+from analytic.reduced.forms import FORMS, ModelForm
 from mecanum_mj.comparison import BUDGET_STEPS, FINITE_ROLLERS
 from mecanum_mj.comparison.comparison import budget_forms
 from mecanum_mj.comparison.metrics import metrics_against, motions
@@ -60,15 +61,22 @@ class Row:
     seconds: float
 
 
+def compartment_forms(counts: Sequence[int]) -> list[tuple[str, ModelForm]]:
+    """``roller_memory`` with each store size of ``counts`` (0: n - 1), labelled."""
+    return [(f"roller_memory m={m or 'n-1'}",
+             dataclasses.replace(FORMS["roller_memory"], store_compartments=m)) for m in counts]
+
+
 def measure(params: VehicleParams, scenario: Scenario, name: str, *,
-            contact: ContactParams | None, phases: ContactParams) -> Row:
-    """Headline errors of every form and memory budget step on ``scenario``."""
+            contact: ContactParams | None, phases: ContactParams,
+            compartments: Sequence[int] = ()) -> Row:
+    """Headline errors of every form, memory budget step and store size on ``scenario``."""
     start = time.perf_counter()
     vehicle = scenario.vehicle(params)
     n = round(scenario.duration / RECORD_DT)
     grid = np.arange(n + 1) * RECORD_DT
     steps = [(f"budget/{label}", form) for label, form in budget_forms()
-             if label in MEMORY_STEPS]
+             if label in MEMORY_STEPS] + compartment_forms(compartments)
     runs = model_tracks(vehicle, phases, scenario, [*FORMS, FINITE_ROLLERS], grid,
                         extra_forms=steps)
     tracks = dict(runs.tracks)
@@ -120,6 +128,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--duration", nargs="+", type=float, default=[2.0])
     p.add_argument("--mode", nargs="+", default=list(MODE_NAMES), choices=MODE_NAMES)
     p.add_argument("--seed", type=int, default=1, help="seed of the random roller phases")
+    p.add_argument("--compartments", nargs="+", type=int, default=[],
+                   help="also roller_memory with these store sizes (0: n - 1)")
     p.add_argument("--contact", action="store_true",
                    help=f"also run the contact model (preset {PRESET!r})")
     args = p.parse_args(argv)
@@ -137,7 +147,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                         label = f"{mode} {torque:g} N m {duration:g} s" + (
                             f" random phases (seed {args.seed})" if which == "random" else "")
                         sc = mode_scenario(mode, torque=torque, duration=duration)
-                        rows.append(measure(params, sc, label, contact=contact, phases=phases))
+                        rows.append(measure(params, sc, label, contact=contact, phases=phases,
+                                            compartments=args.compartments))
         elif which == "tour":
             rows.append(measure(params, tour(), "tour (25 s)", contact=contact,
                                 phases=in_phase))
@@ -147,6 +158,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     print_table("headline error against finite_rollers [%]", rows, list(FORMS), FINITE_ROLLERS)
     print_table("roller-memory budget against finite_rollers [%]", rows, MEMORY_STEPS,
                 FINITE_ROLLERS)
+    if args.compartments:
+        print_table("store sizes against finite_rollers [%]", rows,
+                    [label for label, _ in compartment_forms(args.compartments)],
+                    FINITE_ROLLERS)
     if args.contact:
         print_table("against the contact model [%]", rows, [FINITE_ROLLERS, *FORMS], CONTACT)
     print(f"\n({sum(r.seconds for r in rows):.0f} s)")

@@ -12,7 +12,10 @@ term of a planar rigid body with momentum p, so nu . c(nu) = 0: it does no work.
 - M = M_rb + I_w J^T J + M_r: M_rb the chassis and wheels as rigid masses (chassis mass m_b
   at the centre-of-mass offset d, wheel masses at the wheel centres, yaw inertias), I_w J^T J
   the wheel spin energy, M_r the optional contact-roller spin
-  (:mod:`analytic.reduced.roller_terms`).
+  (:mod:`analytic.reduced.roller_terms`). A memory form (``roller_spin="memory"``) has the
+  finite-roller carrier instead, M = M_c + I_s J^T J + A sum_i K_i^T K_i with M_rot = M_c,
+  and its store's forces (:mod:`analytic.reduced.roller_memory`; integrated by
+  :class:`analytic.reduced.memory_stepper.MemoryStepper`).
 - Holonomic substitution (Lin & Shih, ``gyroscopic=False``): M_rot = M, which is Lagrange's
   equations for T = 1/2 qdot^T R^T M R qdot; it reproduces the printed M(q), C(q, qdot).
 - Constraint projection (``gyroscopic=True``, erratum 3): M_rot = M_rb. The spin energies

@@ -10,6 +10,8 @@ with its spin store (:class:`analytic.reduced.memory_stepper.MemoryStepper`).
 
 from __future__ import annotations
 
+from typing import Any, Protocol
+
 import numpy as np
 import numpy.typing as npt
 
@@ -21,6 +23,18 @@ from analytic.reduced.forms import ModelForm
 from analytic.reduced.memory_stepper import MemoryStepper
 from analytic.reduced.stepper import RECORD_ROWS, ReducedStepper, State, records_trajectory
 from analytic.reduced.trajectory import Trajectory
+
+
+class _Stepping(Protocol):
+    """What the plant needs of a step (:class:`ReducedStepper`, :class:`MemoryStepper`)."""
+
+    def start(self, q0: np.ndarray, qdot0: np.ndarray) -> Any: ...
+
+    def held_forces(self, tau: np.ndarray) -> Any: ...
+
+    def step(self, state: Any, f_start: Any, f_mid: Any, f_end: Any, time: float) -> Any: ...
+
+    def record(self, rec: np.ndarray, k: int, state: Any, tau: np.ndarray) -> None: ...
 
 
 class ReducedPlant:
@@ -43,7 +57,7 @@ class ReducedPlant:
         check_positive("dt", dt, "s")
         self.model: BodyModel = body_model(params, form)
         self.dt = float(dt)
-        self._stepper: ReducedStepper | MemoryStepper = (
+        self._stepper: _Stepping = (
             MemoryStepper([self.model], self.dt) if self.model.memory is not None
             else ReducedStepper([self.model], self.dt))
         self.reset(q0, qdot0)

@@ -118,11 +118,11 @@ def test_roller_count_limit() -> None:
     for a, b in ((12, 24), (24, 48)):
         assert out[b][0] / out[a][0] == pytest.approx(0.5, rel=0.05)
         assert out[b][1] / out[a][1] == pytest.approx(0.5, rel=0.05)
-    # The re-entry loss of rollers spun a revolution earlier does not vanish (0.168, 0.119,
-    # 0.114 J measured; the finite-roller model's about 0.1 J).
+    # The re-entry loss of rollers spun a revolution earlier does not vanish (0.157, 0.109,
+    # 0.102 J measured; the finite-roller model's about 0.1 J).
     assert out[48][2] > 0.5 * out[12][2]
-    # The yaw rate gap to corrected_rollers: -0.52 %, -0.125 %, -0.014 % measured, order
-    # 2.1 then 3.1; each doubling cuts it by more than 3 (as finite_rollers: -0.62, -0.14,
+    # The yaw rate gap to corrected_rollers: -0.50 %, -0.10 %, +0.011 % measured, order
+    # 2.3 then 3.3; each doubling cuts it by more than 3 (as finite_rollers: -0.62, -0.14,
     # -0.014 %).
     gaps = [abs(1.0 - out[n][3]) for n in (12, 24, 48)]
     assert gaps[1] < gaps[0] / 3 and gaps[2] < gaps[1] / 3, gaps
@@ -152,9 +152,10 @@ def test_plant_equals_simulate() -> None:
 
 
 def test_store_switches_need_the_store() -> None:
-    for field in ("sweep_ends", "lever_loss"):
-        with pytest.raises(ParameterError, match=field):
-            ModelForm(**{field: True})
+    with pytest.raises(ParameterError, match="sweep_ends"):
+        ModelForm(sweep_ends=True)
+    with pytest.raises(ParameterError, match="lever_loss"):
+        ModelForm(lever_loss=True)
     with pytest.raises(ParameterError, match="store_compartments"):
         ModelForm(store_compartments=4)
     with pytest.raises(ParameterError, match="gyroscopic"):
