@@ -151,10 +151,11 @@ def main(argv: Sequence[str] | None = None) -> int:
                                             compartments=args.compartments))
         elif which == "tour":
             rows.append(measure(params, tour(), "tour (25 s)", contact=contact,
-                                phases=in_phase))
+                                phases=in_phase, compartments=args.compartments))
         else:
             rows.append(measure(params, coast(), "coast (1 m/s, 2 rad/s, 3 s)",
-                                contact=contact, phases=in_phase))
+                                contact=contact, phases=in_phase,
+                                compartments=args.compartments))
     print_table("headline error against finite_rollers [%]", rows, list(FORMS), FINITE_ROLLERS)
     print_table("roller-memory budget against finite_rollers [%]", rows, MEMORY_STEPS,
                 FINITE_ROLLERS)

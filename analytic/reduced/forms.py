@@ -141,7 +141,7 @@ FORMS: Mapping[str, ModelForm] = types.MappingProxyType({
     "corrected": ModelForm(),
     "corrected_rollers": ModelForm(roller_inertia=True, roller_spin="all"),
     "roller_memory": ModelForm(roller_inertia=True, roller_spin="memory", sweep_ends=True,
-                               lever_loss=True, roller_kinematics=True, store_compartments=4),
+                               lever_loss=True, roller_kinematics=True, store_compartments=5),
 })
 """Named presets: ``lin_shih`` (as printed, errata 1 and 4 applied), ``corrected``
 (errata 2, 3 and 5 too), ``corrected_rollers`` (corrected plus the spin inertia of all

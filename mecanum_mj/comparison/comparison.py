@@ -70,7 +70,7 @@ BUDGET_STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("+ roller spin inertia, all rollers", {"roller_inertia": True, "roller_spin": "all"}),
     ("+ finite-roller kinematics", {"roller_kinematics": True}),
     ("corrected_rollers + roller store", {"roller_kinematics": False, "roller_spin": "memory",
-                                          "store_compartments": 4}),
+                                          "store_compartments": 5}),
     ("+ re-entry at the sweep ends", {"sweep_ends": True}),
     ("+ lever-jump loss", {"lever_loss": True}),
     ("+ force factor 1/kappa (roller_memory)", {"roller_kinematics": True}),

@@ -118,12 +118,12 @@ def test_roller_count_limit() -> None:
     for a, b in ((12, 24), (24, 48)):
         assert out[b][0] / out[a][0] == pytest.approx(0.5, rel=0.05)
         assert out[b][1] / out[a][1] == pytest.approx(0.5, rel=0.05)
-    # The re-entry loss of rollers spun a revolution earlier does not vanish (0.157, 0.109,
-    # 0.102 J measured; the finite-roller model's about 0.1 J).
+    # The re-entry loss of rollers spun a revolution earlier does not vanish (0.160, 0.111,
+    # 0.104 J measured; the finite-roller model's about 0.1 J).
     assert out[48][2] > 0.5 * out[12][2]
-    # The yaw rate gap to corrected_rollers: -0.50 %, -0.10 %, +0.011 % measured, order
-    # 2.3 then 3.3; each doubling cuts it by more than 3 (as finite_rollers: -0.62, -0.14,
-    # -0.014 %).
+    # The yaw rate gap to corrected_rollers: -0.50 %, -0.11 %, +0.005 % measured (cut by
+    # 4.7, then by 22 as it crosses zero towards the store's lag floor, +0.06 % at n = 96);
+    # each doubling cuts it by more than 3, as for finite_rollers (-0.62, -0.14, -0.014 %).
     gaps = [abs(1.0 - out[n][3]) for n in (12, 24, 48)]
     assert gaps[1] < gaps[0] / 3 and gaps[2] < gaps[1] / 3, gaps
 
@@ -168,7 +168,7 @@ def test_store_switches_need_the_store() -> None:
 def test_store_compartments() -> None:
     mem = body_model(P, "roller_memory").memory
     assert mem is not None
-    assert mem.compartments == 4 and mem.per_compartment == pytest.approx(11 / 4)
+    assert mem.compartments == 5 and mem.per_compartment == pytest.approx(11 / 5)
     each = body_model(P, dataclasses.replace(FORMS["roller_memory"], store_compartments=0))
     assert each.memory is not None
     assert each.memory.compartments == P.n_rollers - 1 and each.memory.per_compartment == 1.0
