@@ -38,9 +38,9 @@ def test_modes_reduced_only_json_records(capsys):
     code, out, _ = _run(capsys, "modes", "--reduced-only", "--json", "--duration", "0.5")
     assert code == 0
     records = json.loads(out)
-    assert len(records) == 10 * 4  # ten modes, three default forms and finite_rollers
-    assert [r["form"] for r in records[:4]] == ["lin_shih", "corrected", "corrected_rollers",
-                                                "finite_rollers"]
+    assert len(records) == 10 * 5  # ten modes, four default forms and finite_rollers
+    assert [r["form"] for r in records[:5]] == ["lin_shih", "corrected", "corrected_rollers",
+                                                "roller_memory", "finite_rollers"]
     for r in records:
         assert {"mode", "form", "t_end", "q", "qdot"} <= set(r)
         assert r["t_end"] == 0.5 and len(r["q"]) == 3 and len(r["qdot"]) == 3
@@ -65,7 +65,7 @@ def test_coast_writes_every_output(capsys, tmp_path):
     assert not [n for n in names if n.endswith(".part")]
     summary = json.loads((out_dir / "summary.json").read_text())
     assert set(summary["models"]) == {"contact", "lin_shih", "corrected", "corrected_rollers",
-                                      "finite_rollers"}
+                                      "roller_memory", "finite_rollers"}
     with open(out_dir / "run.mcap", "rb") as fh:
         reader = make_reader(fh, validate_crcs=True)
         summary_record = reader.get_summary()

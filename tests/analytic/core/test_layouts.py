@@ -20,6 +20,7 @@ from analytic import (
 from analytic.modes import mode_effect, mode_effects, run_modes
 from analytic.reduced import energy_balance, forward_kinematics, jacobian, wheel_angles
 from analytic.reduced.dynamics import body_model
+from analytic.reduced.integrate import simulate_roller_memory
 from analytic.reduced.kinematics import (
     WheelAngles,
     b_matrix,
@@ -145,6 +146,15 @@ def test_work_energy_balance_in_other_layouts(params: VehicleParams, form: str) 
         return np.array([0.5 * math.sin(2 * t), 0.4 * math.cos(3 * t) - 0.1, 0.3 + 0.2 * t,
                          -0.6 * math.sin(t + 1)])
 
+    if FORMS[form].memory:
+        # The roller store keeps its own books (reduced/test_roller_memory.py: RK4's
+        # O(h^4) error, 1.6e-10 J at 0.5 ms on the seed's layout).
+        e = simulate_roller_memory(params, form, torque, t_end=2.0, dt=5e-4,
+                                   qdot0=[0.4, -0.3, 2.0], squeeze=True).energy
+        scale = np.abs(e.work).max() + e.kinetic.max()
+        assert np.abs(e.residual).max() < 1e-9 * scale
+        assert min(e.reentry[-1], e.lever[-1]) > 0.0
+        return
     tr = simulate(params, form, torque, t_end=2.0, qdot0=[0.4, -0.3, 2.0], squeeze=True)
     bal = energy_balance(tr)
     scale = np.abs(bal.work).max() + bal.kinetic.max()

@@ -33,12 +33,14 @@ def test_torques_give_the_desired_acceleration(form: str) -> None:
     np.testing.assert_allclose(model.acceleration(nu, tau, friction=True), nudot, atol=1e-12)
 
 
-@pytest.mark.parametrize("form", list(FORMS))
+@pytest.mark.parametrize("form", [name for name, f in FORMS.items() if not f.memory])
 def test_forward_simulation_reproduces_the_path_fourth_order(form: str) -> None:
     params = VehicleParams(com_x=0.02, com_y=-0.03)
     path = CirclePath(period=4.0)
     coarse, fine = (_run(path, params, form, dt) for dt in (4e-3, 2e-3))
-    # Without friction simulate() is classic RK4: the error falls 2^4 = 16 times when h
+    # (A memory form's inverse dynamics has no store forces, so its own forward run leaves
+    # the path: docs/tracking.md.) Without friction simulate() is classic RK4: the error
+    # falls 2^4 = 16 times when h
     # halves (measured 15.9 to 16.0); [12, 20] allows the higher-order terms at 4 ms.
     assert 12.0 < coarse / fine < 20.0
     # Measured 2.5e-12 at 2 ms: 1e-9 is two orders of margin over integration error and

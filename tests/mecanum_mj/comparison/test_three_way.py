@@ -94,7 +94,7 @@ def test_summary_records_the_three_way_metrics_and_closed_energy_books(east):
     summary = json.loads(json.dumps(east.summary()))
     assert set(summary["metrics"]) == set(DEFAULT_FORMS)
     vs = summary["metrics_vs_finite_rollers"]
-    assert set(vs) == {CONTACT, "lin_shih", "corrected", "corrected_rollers"}
+    assert set(vs) == {CONTACT, "lin_shih", "corrected", "corrected_rollers", "roller_memory"}
     assert set(vs[CONTACT]) == set(METRIC_FIELDS)
     assert vs[CONTACT]["headline"] == east.metrics_vs_finite_rollers[CONTACT].headline
     assert len(summary["budget_vs_finite_rollers"]) == len(BUDGET_STEPS)

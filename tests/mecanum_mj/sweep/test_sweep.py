@@ -55,9 +55,9 @@ def test_every_point_runs_both_models_and_matches_a_single_comparison(serial):
     ref = compare(setup.vehicle, setup.contact, setup.scenario,
                           budget=False).metrics_dict()
     kept = [c for c in read_results(out).columns if c in ref]
-    # Two metrics of each of the four default models against the contact model, two of
-    # contact and the three reduced forms against finite_rollers, and contact.direction_ok.
-    assert len(kept) == 2 * 4 + 2 * 4 + 1
+    # Two metrics of each of the five default models against the contact model, two of
+    # contact and the four reduced forms against finite_rollers, and contact.direction_ok.
+    assert len(kept) == 2 * 5 + 2 * 5 + 1
     # The contact rollout is bit-identical to simulate_contact; the yaw rate is rotated to
     # the world frame by a different formula, and the reduced and finite-roller batches
     # take a vectorised torque path: all differ from the single comparison only by rounding
