@@ -6,7 +6,8 @@ Every reduced form (:data:`analytic.reduced.forms.FORMS`) and the roller-memory 
 (:attr:`mecanum_mj.comparison.FormMetrics.headline`, percent): the ten Table 2 modes from rest
 at each torque and duration asked for, the seed's 25 s tour, the coast, and the modes with
 random roller phases. The contact model is not run (``--contact`` adds it, against
-``finite_rollers`` and each form against it, at ``ContactParams.preset("reference")``).
+``finite_rollers`` and each form against it, at ``ContactParams.preset("reference")``, with
+the same random roller phases in ``random``).
 
     .venv/bin/python tools/roller_memory_table.py                       # 0.5 and 0.2 N m, 2 s
     .venv/bin/python tools/roller_memory_table.py --torque 0.05 2 --duration 2 10
@@ -53,12 +54,14 @@ class Row:
       vs_finite: Model or budget step -> headline against ``finite_rollers``.
       vs_contact: Model -> headline against the contact model (empty without ``--contact``).
       seconds: Wall time [s].
+      finite_end: ``finite_rollers``' final heading [rad] and yaw rate [rad/s].
     """
 
     name: str
     vs_finite: dict[str, float]
     vs_contact: dict[str, float]
     seconds: float
+    finite_end: tuple[float, float] = (0.0, 0.0)
 
 
 def compartment_forms(counts: Sequence[int]) -> list[tuple[str, ModelForm]]:
@@ -94,7 +97,8 @@ def measure(params: VehicleParams, scenario: Scenario, name: str, *,
                       metrics_against(CONTACT, {k: tracks[k] for k in (CONTACT, *FORMS)},
                                       planar=planar, yaw=yaw).items()}
     return Row(name=name, vs_finite=vs_finite, vs_contact=vs_contact,
-               seconds=time.perf_counter() - start)
+               seconds=time.perf_counter() - start,
+               finite_end=(float(ref.q[-1, 2]), float(ref.qdot[-1, 2])))
 
 
 def _pct(x: float | None) -> str:
@@ -134,11 +138,13 @@ def main(argv: Sequence[str] | None = None) -> int:
                    help=f"also run the contact model (preset {PRESET!r})")
     args = p.parse_args(argv)
     params = VehicleParams()
-    contact = ContactParams.preset(PRESET) if args.contact else None
     in_phase = ContactParams()
     random = ContactParams.from_fields(roller_phase=RollerPhase.RANDOM, seed=args.seed)
     rows: list[Row] = []
     for which in args.set:
+        contact = None if not args.contact else ContactParams.preset(PRESET) if (
+            which != "random") else ContactParams.preset(PRESET, roller_phase=RollerPhase.RANDOM,
+                                                         seed=args.seed)
         if which in ("modes", "random"):
             phases = random if which == "random" else in_phase
             for duration in args.duration:
@@ -165,6 +171,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                     FINITE_ROLLERS)
     if args.contact:
         print_table("against the contact model [%]", rows, [FINITE_ROLLERS, *FORMS], CONTACT)
+    print("\n### finite_rollers at the end: heading [rad], yaw rate [rad/s]\n")
+    print("| run | heading | yaw rate |\n|---|---|---|")
+    for r in rows:
+        print(f"| {r.name} | {r.finite_end[0]:+.4f} | {r.finite_end[1]:+.4f} |")
     print(f"\n({sum(r.seconds for r in rows):.0f} s)")
     return 0
 

@@ -100,7 +100,7 @@ def test_roller_count_limit() -> None:
     ``corrected_rollers``, as ``finite_rollers`` does."""
     out = {}
     tau = MODES["rotate_ccw"].torque(0.5)
-    for n in (12, 24, 48):
+    for n in (12, 24, 48, 96):
         q = _limit_vehicle(n)
         assert n * wheel_mass(q).roller_axial == pytest.approx(
             P.n_rollers * wheel_mass(P).roller_axial, rel=1e-12)
@@ -124,8 +124,11 @@ def test_roller_count_limit() -> None:
     # The yaw rate gap to corrected_rollers: -0.50 %, -0.11 %, +0.005 % measured (cut by
     # 4.7, then by 22 as it crosses zero towards the store's lag floor, +0.06 % at n = 96);
     # each doubling cuts it by more than 3, as for finite_rollers (-0.62, -0.14, -0.014 %).
-    gaps = [abs(1.0 - out[n][3]) for n in (12, 24, 48)]
+    gaps = [abs(1.0 - out[n][3]) for n in (12, 24, 48, 96)]
     assert gaps[1] < gaps[0] / 3 and gaps[2] < gaps[1] / 3, gaps
+    # Beyond, the store's one-revolution lag is left: +0.058 % at n = 96 (measured), as
+    # finite_rollers' +0.02 / +0.08 % strafing at n = 48 / 96; under 0.1 %.
+    assert gaps[3] < 1e-3
 
 
 def test_batch_equals_single_runs_and_mixes_with_other_forms() -> None:
