@@ -94,7 +94,8 @@ def measure(params: VehicleParams, scenario: Scenario, name: str, *,
     vs_finite = {k.removeprefix("budget/"): m.headline for k, m in vs.items()}
     if contact is not None:
         vs_contact = {k: m.headline for k, m in
-                      metrics_against(CONTACT, {k: tracks[k] for k in (CONTACT, *FORMS)},
+                      metrics_against(CONTACT, {k: tracks[k] for k in
+                                                (CONTACT, *FORMS, FINITE_ROLLERS)},
                                       planar=planar, yaw=yaw).items()}
     return Row(name=name, vs_finite=vs_finite, vs_contact=vs_contact,
                seconds=time.perf_counter() - start,
