@@ -2,14 +2,15 @@
 
 The state of a vehicle is the reduced model's ten rows (u, v, w, z_x, z_y, x, y, theta, s_u,
 s_v; :mod:`analytic.reduced.integrate`), then its spin store S (4 wheels x m compartments,
-wheel-major) and four energy books (motor work, re-entry, lever and mixing losses), one row
-y of :attr:`MemoryStepper.size` floats per vehicle (a batch's state is (B, size)). The
-right-hand side is that of :mod:`analytic.reduced.roller_memory`. A step is classic RK4 on
-all of y, compiled with numba as a loop over the vehicles, so a vehicle's result does not
-depend on its batch (numpy on arrays of B x 4 m would cost 10 to 15 times the reduced
-step); then, when any wheel has friction, the implicit Coulomb update of
-:mod:`analytic.core.friction` with the vehicle's M and J (its kinetic-energy drop booked as
-friction), then the check of :func:`analytic.reduced.stepper.check_speeds`.
+wheel-major) and four energy books (motor work, re-entry, lever and mixing losses), one
+column y of :attr:`MemoryStepper.size` floats per vehicle (a batch's state is (size, B)).
+The right-hand side is that of :mod:`analytic.reduced.roller_memory`. A step is classic RK4
+on all of y, compiled with numba with the vehicle index innermost in every operation (so it
+vectorises across the batch, and a vehicle's result does not depend on its batch; numpy on
+arrays of B x 4 m would cost 10 to 15 times the reduced step); then, when any wheel has
+friction, the implicit Coulomb update of :mod:`analytic.core.friction` with the vehicle's M
+and J (its kinetic-energy drop booked as friction), then the check of
+:func:`analytic.reduced.stepper.check_speeds`.
 """
 
 from __future__ import annotations
@@ -76,73 +77,96 @@ def _force_rows(force: Any) -> np.ndarray:
 
 
 @_compiled
-def _rhs_vehicle(y: np.ndarray, aF: np.ndarray, J: np.ndarray, Kp: np.ndarray,
-                 Km: np.ndarray, Kmid: np.ndarray, dJ: np.ndarray, M: np.ndarray,
-                 M_inv: np.ndarray, M_rot: np.ndarray, A: float, half_I_s: float,
-                 rate: float, per: float, m: int, out: np.ndarray) -> None:
-    """dy/dt of one vehicle (state y, size 10 + 4 m + 4) under a_F (3,) into ``out``: the
-    equations of :mod:`analytic.reduced.roller_memory`."""
-    u, v, w, zx, zy = y[0], y[1], y[2], y[3], y[4]
+def _rhs_batch(Y: np.ndarray, aF: np.ndarray, J: np.ndarray, Kp: np.ndarray, Km: np.ndarray,
+               Kmid: np.ndarray, dJ: np.ndarray, M: np.ndarray, M_inv: np.ndarray,
+               M_rot: np.ndarray, A: np.ndarray, half_I_s: np.ndarray, rate: np.ndarray,
+               per: np.ndarray, m: int, out: np.ndarray, Q: np.ndarray) -> None:
+    """dY/dt of every vehicle (columns of Y, (10 + 4 m + 4, B)) under a_F (3, 1 or B) into
+    ``out``: the equations of :mod:`analytic.reduced.roller_memory`. The vehicle index is
+    the innermost loop of every operation (so it vectorises); each vehicle's arithmetic is
+    its own, in one fixed order. Q (7, B) is scratch."""
+    B = Y.shape[1]
+    cs = 0 if J.shape[0] == 1 else 1
+    fs = 0 if aF.shape[1] == 1 else 1
+    k = 10 + 4 * m
     inv_per = 1.0 / per
-    q0 = 0.0
-    q1 = 0.0
-    q2 = 0.0
-    reentry = 0.0
-    lever = 0.0
-    mixing = 0.0
+    for b in range(B):
+        Q[0, b] = 0.0
+        Q[1, b] = 0.0
+        Q[2, b] = 0.0
+        out[k + 1, b] = 0.0
+        out[k + 2, b] = 0.0
+        out[k + 3, b] = 0.0
     for i in range(4):
-        phidot = J[i, 0] * u + J[i, 1] * v + J[i, 2] * w
-        rp = rate * phidot if phidot > 0.0 else 0.0
-        rm = -rate * phidot if phidot < 0.0 else 0.0
-        wp = Kp[i, 0] * u + Kp[i, 1] * v + Kp[i, 2] * w
-        wm = Km[i, 0] * u + Km[i, 1] * v + Km[i, 2] * w
         base = 10 + i * m
-        ea = y[base + m - 1] - wm
-        eb = y[base] - wp
-        cm = A * rp * ea
-        cp = A * rm * eb
-        cmid = -A * (rp - rm) * (wp - wm)
-        dj = dJ[i, 0] * u + dJ[i, 1] * v + dJ[i, 2] * w
-        drag = -(rp + rm) * half_I_s * dj
-        q0 += Km[i, 0] * cm + Kp[i, 0] * cp + Kmid[i, 0] * cmid + dJ[i, 0] * drag
-        q1 += Km[i, 1] * cm + Kp[i, 1] * cp + Kmid[i, 1] * cmid + dJ[i, 1] * drag
-        q2 += Km[i, 2] * cm + Kp[i, 2] * cp + Kmid[i, 2] * cmid + dJ[i, 2] * drag
-        reentry += rp * ea * ea + rm * eb * eb
-        lever -= drag * dj
+        for b in range(B):
+            c = b * cs
+            u, v, w = Y[0, b], Y[1, b], Y[2, b]
+            phidot = J[c, i, 0] * u + J[c, i, 1] * v + J[c, i, 2] * w
+            rp = rate[c] * max(phidot, 0.0)
+            rm = rate[c] * max(-phidot, 0.0)
+            wp = Kp[c, i, 0] * u + Kp[c, i, 1] * v + Kp[c, i, 2] * w
+            wm = Km[c, i, 0] * u + Km[c, i, 1] * v + Km[c, i, 2] * w
+            ea = Y[base + m - 1, b] - wm
+            eb = Y[base, b] - wp
+            cm = A[c] * rp * ea
+            cp = A[c] * rm * eb
+            cmid = -A[c] * (rp - rm) * (wp - wm)
+            dj = dJ[c, i, 0] * u + dJ[c, i, 1] * v + dJ[c, i, 2] * w
+            drag = -(rp + rm) * half_I_s[c] * dj
+            Q[0, b] += (Km[c, i, 0] * cm + Kp[c, i, 0] * cp + Kmid[c, i, 0] * cmid
+                          + dJ[c, i, 0] * drag)
+            Q[1, b] += (Km[c, i, 1] * cm + Kp[c, i, 1] * cp + Kmid[c, i, 1] * cmid
+                          + dJ[c, i, 1] * drag)
+            Q[2, b] += (Km[c, i, 2] * cm + Kp[c, i, 2] * cp + Kmid[c, i, 2] * cmid
+                          + dJ[c, i, 2] * drag)
+            out[k + 1, b] += rp * ea * ea + rm * eb * eb
+            out[k + 2, b] -= drag * dj
+            Q[3, b] = rp
+            Q[4, b] = rm
+            Q[5, b] = wp
+            Q[6, b] = wm
         # Upwind transport: left_j = S_j-1 - S_j (S_-1 = K_+ nu), right_j = S_j+1 - S_j
         # (S_m = K_- nu).
-        prev = wp
         for j in range(m):
-            s_j = y[base + j]
-            nxt = y[base + j + 1] if j < m - 1 else wm
-            left = prev - s_j
-            right = nxt - s_j
-            out[base + j] = (rp * left + rm * right) * inv_per
-            mixing += rp * left * left + rm * right * right
-            prev = s_j
-    p0 = M_rot[0, 0] * u + M_rot[0, 1] * v + M_rot[0, 2] * w
-    p1 = M_rot[1, 0] * u + M_rot[1, 1] * v + M_rot[1, 2] * w
-    g0 = q0 + w * p1
-    g1 = q1 - w * p0
-    g2 = q2 - (u * p1 - v * p0)
-    for k in range(3):
-        out[k] = aF[k] + M_inv[k, 0] * g0 + M_inv[k, 1] * g1 + M_inv[k, 2] * g2
-    out[3] = -w * zy
-    out[4] = w * zx
-    out[5] = zx * u - zy * v
-    out[6] = zy * u + zx * v
-    out[7] = w
-    out[8] = u
-    out[9] = v
-    k = 10 + 4 * m
-    power = 0.0
-    for a in range(3):
-        f = M[a, 0] * aF[0] + M[a, 1] * aF[1] + M[a, 2] * aF[2]
-        power += y[a] * f
-    out[k] = power
-    out[k + 1] = 0.5 * A * reentry
-    out[k + 2] = lever
-    out[k + 3] = 0.5 * A * mixing
+            prev = Y[base + j - 1] if j > 0 else Q[5]
+            nxt = Y[base + j + 1] if j < m - 1 else Q[6]
+            s_row = Y[base + j]
+            o_row = out[base + j]
+            mix = out[k + 3]
+            for b in range(B):
+                rp, rm = Q[3, b], Q[4, b]
+                s_j = s_row[b]
+                left = prev[b] - s_j
+                right = nxt[b] - s_j
+                o_row[b] = (rp * left + rm * right) * inv_per[b * cs]
+                mix[b] += rp * left * left + rm * right * right
+    for b in range(B):
+        c = b * cs
+        f = b * fs
+        u, v, w, zx, zy = Y[0, b], Y[1, b], Y[2, b], Y[3, b], Y[4, b]
+        p0 = M_rot[c, 0, 0] * u + M_rot[c, 0, 1] * v + M_rot[c, 0, 2] * w
+        p1 = M_rot[c, 1, 0] * u + M_rot[c, 1, 1] * v + M_rot[c, 1, 2] * w
+        g0 = Q[0, b] + w * p1
+        g1 = Q[1, b] - w * p0
+        g2 = Q[2, b] - (u * p1 - v * p0)
+        for r in range(3):
+            out[r, b] = (aF[r, f] + M_inv[c, r, 0] * g0 + M_inv[c, r, 1] * g1
+                         + M_inv[c, r, 2] * g2)
+        out[3, b] = -w * zy
+        out[4, b] = w * zx
+        out[5, b] = zx * u - zy * v
+        out[6, b] = zy * u + zx * v
+        out[7, b] = w
+        out[8, b] = u
+        out[9, b] = v
+        power = 0.0
+        for a in range(3):
+            power += Y[a, b] * (M[c, a, 0] * aF[0, f] + M[c, a, 1] * aF[1, f]
+                                + M[c, a, 2] * aF[2, f])
+        out[k, b] = power
+        out[k + 1, b] *= 0.5 * A[c]
+        out[k + 3, b] *= 0.5 * A[c]
 
 
 @_compiled
@@ -150,40 +174,40 @@ def _step_batch(Y: np.ndarray, F1: np.ndarray, Fm: np.ndarray, F2: np.ndarray,
                 J: np.ndarray, Kp: np.ndarray, Km: np.ndarray, Kmid: np.ndarray,
                 dJ: np.ndarray, M: np.ndarray, M_inv: np.ndarray, M_rot: np.ndarray,
                 A: np.ndarray, half_I_s: np.ndarray, rate: np.ndarray, per: np.ndarray,
-                m: int, h: float) -> np.ndarray:
-    """One classic RK4 step of every vehicle (rows of Y, (B, size)) under a_F rows F1,
+                m: int, h: float, scratch: np.ndarray) -> np.ndarray:
+    """One classic RK4 step of every vehicle (columns of Y, (size, B)) under a_F rows F1,
     Fm, F2 (3, 1 or B) at the step's start, middle and end; the constants (1 or B, ...)
-    as :attr:`MemoryStepper._kernel`. Each vehicle alone, so its result does not depend on
-    the batch."""
-    B, size = Y.shape
+    as :attr:`MemoryStepper._kernel`; ``scratch`` (5 size + 7, B) is work space. Every
+    operation is elementwise in the vehicle, so a vehicle's result does not depend on the
+    batch."""
+    size, B = Y.shape
+    k1 = scratch[0:size]
+    k2 = scratch[size:2 * size]
+    k3 = scratch[2 * size:3 * size]
+    k4 = scratch[3 * size:4 * size]
+    stage = scratch[4 * size:5 * size]
+    Q = scratch[5 * size:5 * size + 7]
+    _rhs_batch(Y, F1, J, Kp, Km, Kmid, dJ, M, M_inv, M_rot, A, half_I_s, rate, per, m, k1, Q)
+    for r in range(size):
+        for b in range(B):
+            stage[r, b] = Y[r, b] + 0.5 * h * k1[r, b]
+    _rhs_batch(stage, Fm, J, Kp, Km, Kmid, dJ, M, M_inv, M_rot, A, half_I_s, rate, per, m,
+               k2, Q)
+    for r in range(size):
+        for b in range(B):
+            stage[r, b] = Y[r, b] + 0.5 * h * k2[r, b]
+    _rhs_batch(stage, Fm, J, Kp, Km, Kmid, dJ, M, M_inv, M_rot, A, half_I_s, rate, per, m,
+               k3, Q)
+    for r in range(size):
+        for b in range(B):
+            stage[r, b] = Y[r, b] + h * k3[r, b]
+    _rhs_batch(stage, F2, J, Kp, Km, Kmid, dJ, M, M_inv, M_rot, A, half_I_s, rate, per, m,
+               k4, Q)
     out = np.empty_like(Y)
-    y = np.empty(size)
-    stage = np.empty(size)
-    k1 = np.empty(size)
-    k2 = np.empty(size)
-    k3 = np.empty(size)
-    k4 = np.empty(size)
-    for b in range(B):
-        c = 0 if J.shape[0] == 1 else b
-        f = 0 if F1.shape[1] == 1 else b
-        for r in range(size):
-            y[r] = Y[b, r]
-        _rhs_vehicle(y, F1[:, f], J[c], Kp[c], Km[c], Kmid[c], dJ[c], M[c], M_inv[c],
-                     M_rot[c], A[c], half_I_s[c], rate[c], per[c], m, k1)
-        for r in range(size):
-            stage[r] = y[r] + 0.5 * h * k1[r]
-        _rhs_vehicle(stage, Fm[:, f], J[c], Kp[c], Km[c], Kmid[c], dJ[c], M[c], M_inv[c],
-                     M_rot[c], A[c], half_I_s[c], rate[c], per[c], m, k2)
-        for r in range(size):
-            stage[r] = y[r] + 0.5 * h * k2[r]
-        _rhs_vehicle(stage, Fm[:, f], J[c], Kp[c], Km[c], Kmid[c], dJ[c], M[c], M_inv[c],
-                     M_rot[c], A[c], half_I_s[c], rate[c], per[c], m, k3)
-        for r in range(size):
-            stage[r] = y[r] + h * k3[r]
-        _rhs_vehicle(stage, F2[:, f], J[c], Kp[c], Km[c], Kmid[c], dJ[c], M[c], M_inv[c],
-                     M_rot[c], A[c], half_I_s[c], rate[c], per[c], m, k4)
-        for r in range(size):
-            out[b, r] = y[r] + (h / 6.0) * (k1[r] + 2.0 * (k2[r] + k3[r]) + k4[r])
+    for r in range(size):
+        for b in range(B):
+            out[r, b] = Y[r, b] + (h / 6.0) * (k1[r, b] + 2.0 * (k2[r, b] + k3[r, b])
+                                               + k4[r, b])
     return out
 
 
@@ -237,6 +261,7 @@ class MemoryStepper:
                 null=np.stack([m.null for m in self.models]), limit=limits)
         self.friction_loss = np.zeros(self.batch)
         """Friction dissipation so far [J], (B,): the friction update's energy drops."""
+        self._scratch = np.empty((5 * self.size + 7, self.batch))
 
     @property
     def store_rows(self) -> slice:
@@ -244,7 +269,7 @@ class MemoryStepper:
         return slice(BASE_ROWS, BASE_ROWS + NUM_WHEELS * self.compartments)
 
     def start(self, q0: np.ndarray, qdot0: np.ndarray) -> np.ndarray:
-        """The state (B, size), each vehicle's y a row, at poses q0 (B, 3) with inertial
+        """The state (size, B), each vehicle's y a column, at poses q0 (B, 3) with inertial
         velocities qdot0 (B, 3): nu = R(theta) qdot, the store turning with the hubs
         (:meth:`~analytic.reduced.roller_memory.MemoryModel.store_start`), books 0.
 
@@ -263,7 +288,7 @@ class MemoryStepper:
                 self.models[b].params, nu).ravel()
         self.friction_loss = np.zeros(self.batch)
         check_speeds(self.models, (y[0], y[1], y[2]), 0.0)
-        return np.ascontiguousarray(y.T)
+        return y
 
     def held_forces(self, tau: np.ndarray) -> np.ndarray:
         """The rows of a_F = G tau (3, B) for torques ``tau`` (B, 4) [N m] held over a step."""
@@ -278,22 +303,22 @@ class MemoryStepper:
         """
         new = _step_batch(np.ascontiguousarray(state), _force_rows(f_start),
                           _force_rows(f_mid), _force_rows(f_end), *self._kernel,
-                          self.compartments, self.h)
+                          self.compartments, self.h, self._scratch)
         if self.friction is not None:
             new = self._apply_friction(new, state, time)
-        check_speeds(self.models, (new[:, 0], new[:, 1], new[:, 2]), time)
+        check_speeds(self.models, (new[0], new[1], new[2]), time)
         return new
 
     def _apply_friction(self, new: np.ndarray, before: np.ndarray, time: float) -> np.ndarray:
         assert self.friction is not None
-        nu_free = np.ascontiguousarray(new[:, 0:3])
+        nu_free = np.ascontiguousarray(new[0:3].T)
         nu, _ = friction_update(self.friction, nu_free, self.h, time=time)
-        drop = self.vehicle_energy(new.T) - self.vehicle_energy(nu.T)
-        rest = np.all(before[:, 0:3] == 0.0, axis=1) & np.all(nu == 0.0, axis=1)
+        drop = self.vehicle_energy(new) - self.vehicle_energy(nu.T)
+        rest = np.all(before[0:3] == 0.0, axis=0) & np.all(nu == 0.0, axis=1)
         out = new.copy()
-        out[:, 0:3] = nu
+        out[0:3] = nu.T
         if np.any(rest):  # a vehicle held by friction keeps its pose exactly
-            out[rest, 3:BASE_ROWS] = before[rest, 3:BASE_ROWS]
+            out[3:BASE_ROWS, rest] = before[3:BASE_ROWS, rest]
         self.friction_loss = self.friction_loss + drop
         return out
 
@@ -310,17 +335,17 @@ class MemoryStepper:
 
     @staticmethod
     def record(rec: np.ndarray, k: int, state: np.ndarray, tau: np.ndarray) -> None:
-        """Store the reduced rows of ``state`` (B, size) and the torques ``tau`` (4, B or 1)
+        """Store the reduced rows of ``state`` (size, B) and the torques ``tau`` (4, B or 1)
         as sample k of ``rec`` (:data:`RECORD_ROWS`, T, B), as
         :meth:`ReducedStepper.record`."""
-        rec[0:BASE_ROWS, k] = state[:, 0:BASE_ROWS].T
+        rec[0:BASE_ROWS, k] = state[0:BASE_ROWS]
         rec[BASE_ROWS:RECORD_ROWS, k] = tau
 
     def book_rows(self, state: np.ndarray) -> np.ndarray:
-        """(kinetic, store, work, friction, reentry, lever, mixing) of ``state`` (B, size),
+        """(kinetic, store, work, friction, reentry, lever, mixing) of ``state`` (size, B),
         (7, B) [J]."""
         k = self.store_rows.stop
-        y = state.T
+        y = state
         return np.stack([self.vehicle_energy(y), self.store_energy(y), y[k],
                          self.friction_loss, y[k + 1], y[k + 2], y[k + 3]])
 

@@ -90,9 +90,9 @@ class ReducedPlant:
 
     def _rows(self, start: int, stop: int) -> np.ndarray:
         """Rows start..stop of the state as floats, shape (stop - start,) (a memory form's
-        state is one row of floats, the other forms' a tuple of them)."""
+        state is an array (size, 1), the other forms' a tuple of floats)."""
         if isinstance(self._state, np.ndarray):
-            return np.array(self._state[0, start:stop], dtype=float)
+            return np.array(self._state[start:stop, 0], dtype=float)
         return np.array([float(x) for x in self._state[start:stop]])
 
     @property
