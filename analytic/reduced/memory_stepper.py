@@ -6,10 +6,9 @@ wheel-major) and four energy books (motor work, re-entry, lever and mixing losse
 column y of :attr:`MemoryStepper.size` floats per vehicle (a batch's state is (size, B)).
 The right-hand side is that of :mod:`analytic.reduced.roller_memory`. A step is classic RK4
 on all of y, compiled with numba with the vehicle index innermost in every operation (so it
-vectorises across the batch, and a vehicle's result does not depend on its batch; numpy on
-arrays of B x 4 m would cost 10 to 15 times the reduced step); then, when any wheel has
-friction, the implicit Coulomb update of :mod:`analytic.core.friction` with the vehicle's M
-and J (its kinetic-energy drop booked as friction), then the check of
+vectorises across the batch, and a vehicle's result does not depend on its batch); then,
+when any wheel has friction, the implicit Coulomb update of :mod:`analytic.core.friction`
+with the vehicle's M and J (its kinetic-energy drop booked as friction), then the check of
 :func:`analytic.reduced.stepper.check_speeds`.
 """
 
