@@ -178,3 +178,16 @@ def test_store_compartments() -> None:
     # The vehicle's inertia does not depend on how the store is cut.
     np.testing.assert_array_equal(each.M, body_model(P, "roller_memory").M)
     assert "store-0" not in each.form.name
+
+
+def test_vehicles_of_their_own_in_one_batch() -> None:
+    """Per-vehicle constants (two roller counts, one store size) take the batched path
+    with one row of constants per vehicle: each equals its single run bit for bit."""
+    vehicles = [P, P.replace(n_rollers=10), OFFSET]
+    taus = np.stack([MODES[m].torque(0.5) for m in ("east", "rotate_ccw", "north_east")])
+    batch = simulate_roller_memory(vehicles, "roller_memory", taus, t_end=0.2, decimation=20)
+    for b, params in enumerate(vehicles):
+        one = simulate_roller_memory(params, "roller_memory", taus[b], t_end=0.2,
+                                     decimation=20, squeeze=True)
+        np.testing.assert_array_equal(batch.trajectory.nu[b], one.trajectory.nu)
+        np.testing.assert_array_equal(batch.energy.reentry[b], one.energy.reentry)
