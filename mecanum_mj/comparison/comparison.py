@@ -59,7 +59,7 @@ __all__ = ["BUDGET_STEPS", "DEFAULT_FORMS", "RECORD_DT", "REDUCED_DT", "Comparis
            "ComparisonSoFar", "TrackScores", "compare", "finite_roller_errors", "reduced_tracks",
            "score_tracks", "vs_finite_rollers"]
 
-DEFAULT_FORMS = ("lin_shih", "corrected", "corrected_rollers", FINITE_ROLLERS)
+DEFAULT_FORMS = ("lin_shih", "corrected", "corrected_rollers", "roller_memory", FINITE_ROLLERS)
 """Models compared with the contact model by default: the reduced model as printed,
 corrected, corrected plus rollers, and the rigid finite-roller model (the reference of the
 three-way comparison)."""
@@ -71,10 +71,19 @@ BUDGET_STEPS: tuple[tuple[str, dict[str, Any]], ...] = (
     ("+ centre-of-mass sign (erratum 5)", {"com_convention": "physical"}),
     ("+ roller spin inertia, all rollers", {"roller_inertia": True, "roller_spin": "all"}),
     ("+ finite-roller kinematics", {"roller_kinematics": True}),
+    ("corrected_rollers + roller store", {"roller_kinematics": False, "roller_spin": "memory",
+                                          "store_compartments": 5}),
+    ("+ re-entry at the sweep ends", {"sweep_ends": True}),
+    ("+ lever-jump loss", {"lever_loss": True}),
+    ("+ force factor 1/kappa (roller_memory)", {"roller_kinematics": True}),
 )
 """The error budget: each step switches one more correction on, starting from the printed
 form. The fourth step is the ``corrected`` form, the fifth ``corrected_rollers``; the last
-adds the finite-roller kinematic correction, which ``corrected_rollers`` leaves out."""
+adds the finite-roller kinematic correction, which ``corrected_rollers`` leaves out. The
+roller-memory steps follow from ``corrected_rollers``: the spin store of the rollers off the
+floor (re-entering to the sweep-mean spin), re-entry at the sweep ends' rows, the lever-jump
+loss, and the force factor 1/kappa, which makes ``roller_memory``
+(docs/roller_memory.md)."""
 
 
 def vs_finite_rollers(name: str) -> str:
@@ -261,7 +270,8 @@ def score_tracks(scenario: Scenario, vehicle: VehicleParams,
                        directions=directions)
 
 
-def _budget_forms() -> list[tuple[str, ModelForm]]:
+def budget_forms() -> list[tuple[str, ModelForm]]:
+    """(label, form) of every step of :data:`BUDGET_STEPS`, each cumulative on the last."""
     form = get_form("lin_shih")
     out = []
     for label, change in BUDGET_STEPS:
@@ -313,7 +323,7 @@ def compare(
         raise ParameterError("record_dt", record_dt, "must be a positive multiple of 0.001 s")
     contact = contact or ContactParams()
     vehicle = scenario.vehicle(params)
-    labelled = [(f"budget/{label}", form) for label, form in _budget_forms()] if budget else []
+    labelled = [(f"budget/{label}", form) for label, form in budget_forms()] if budget else []
 
     def run_models(grid: np.ndarray, offset: float) -> ModelRuns:
         # One batched reduced-model call for the compared forms and the budget's steps.
