@@ -250,7 +250,7 @@ def simulate_roller_memory(
       ParameterError: invalid input, or a form without the store.
     """
     n_steps = step_count(t_end, dt, decimation)
-    plist = _as_list("params", params, VehicleParams, _params)
+    plist = vehicle_list(params)
     flist = _as_list("form", form, ModelForm, get_form)
     for f in flist:
         if not f.memory:
