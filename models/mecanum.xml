@@ -12,7 +12,7 @@
       <geom contype="0" conaffinity="0" group="2" density="0"/>
     </default>
     <default class="collision">
-      <geom contype="0" conaffinity="0" group="3" friction="1 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003" rgba="0.8 0.3 0.2 0.5"/>
+      <geom contype="2" group="3" priority="2" friction="1 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003" rgba="0.8 0.3 0.2 0.5"/>
     </default>
   </default>
 

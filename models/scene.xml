@@ -17,62 +17,11 @@
   <worldbody>
     <light name="key" pos="1 -1 3" dir="-0.3 0.3 -1" diffuse="0.7 0.7 0.7" specular="0.1 0.1 0.1"/>
     <light name="fill" pos="-2 2 4" dir="0.4 -0.4 -1" diffuse="0.35 0.35 0.35" specular="0 0 0"/>
-    <geom name="floor" type="plane" size="0 0 0.05" material="grid" contype="1"
-      conaffinity="1" condim="3" friction="1 0 0" solref="-2550 -10"
-      solimp="0.5 0.99 0.0003 0.5 2"/>
+    <!-- an ordinary floor: MuJoCo's default bits and friction; its contact applies to user
+         bodies (priority above their default 0), the rollers carry their own
+         (priority 2) -->
+    <geom name="floor" type="plane" size="0 0 0.05" material="grid" priority="1"
+      solref="0.005 1"/>
     <camera name="overview" pos="0 -4 3" xyaxes="1 0 0 0 0.6 0.8"/>
   </worldbody>
-
-  <!-- every vehicle geom has contype = conaffinity = 0: the rollers touch the floor through
-       these explicit pairs only; the floor collides with user geoms (default bits) -->
-  <contact>
-    <pair name="front_right_roller_00_floor" geom1="floor" geom2="front_right_roller_00_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_01_floor" geom1="floor" geom2="front_right_roller_01_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_02_floor" geom1="floor" geom2="front_right_roller_02_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_03_floor" geom1="floor" geom2="front_right_roller_03_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_04_floor" geom1="floor" geom2="front_right_roller_04_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_05_floor" geom1="floor" geom2="front_right_roller_05_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_06_floor" geom1="floor" geom2="front_right_roller_06_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_07_floor" geom1="floor" geom2="front_right_roller_07_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_08_floor" geom1="floor" geom2="front_right_roller_08_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_09_floor" geom1="floor" geom2="front_right_roller_09_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_10_floor" geom1="floor" geom2="front_right_roller_10_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_right_roller_11_floor" geom1="floor" geom2="front_right_roller_11_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_00_floor" geom1="floor" geom2="front_left_roller_00_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_01_floor" geom1="floor" geom2="front_left_roller_01_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_02_floor" geom1="floor" geom2="front_left_roller_02_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_03_floor" geom1="floor" geom2="front_left_roller_03_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_04_floor" geom1="floor" geom2="front_left_roller_04_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_05_floor" geom1="floor" geom2="front_left_roller_05_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_06_floor" geom1="floor" geom2="front_left_roller_06_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_07_floor" geom1="floor" geom2="front_left_roller_07_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_08_floor" geom1="floor" geom2="front_left_roller_08_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_09_floor" geom1="floor" geom2="front_left_roller_09_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_10_floor" geom1="floor" geom2="front_left_roller_10_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="front_left_roller_11_floor" geom1="floor" geom2="front_left_roller_11_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_00_floor" geom1="floor" geom2="rear_left_roller_00_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_01_floor" geom1="floor" geom2="rear_left_roller_01_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_02_floor" geom1="floor" geom2="rear_left_roller_02_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_03_floor" geom1="floor" geom2="rear_left_roller_03_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_04_floor" geom1="floor" geom2="rear_left_roller_04_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_05_floor" geom1="floor" geom2="rear_left_roller_05_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_06_floor" geom1="floor" geom2="rear_left_roller_06_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_07_floor" geom1="floor" geom2="rear_left_roller_07_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_08_floor" geom1="floor" geom2="rear_left_roller_08_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_09_floor" geom1="floor" geom2="rear_left_roller_09_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_10_floor" geom1="floor" geom2="rear_left_roller_10_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_left_roller_11_floor" geom1="floor" geom2="rear_left_roller_11_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_00_floor" geom1="floor" geom2="rear_right_roller_00_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_01_floor" geom1="floor" geom2="rear_right_roller_01_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_02_floor" geom1="floor" geom2="rear_right_roller_02_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_03_floor" geom1="floor" geom2="rear_right_roller_03_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_04_floor" geom1="floor" geom2="rear_right_roller_04_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_05_floor" geom1="floor" geom2="rear_right_roller_05_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_06_floor" geom1="floor" geom2="rear_right_roller_06_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_07_floor" geom1="floor" geom2="rear_right_roller_07_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_08_floor" geom1="floor" geom2="rear_right_roller_08_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_09_floor" geom1="floor" geom2="rear_right_roller_09_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_10_floor" geom1="floor" geom2="rear_right_roller_10_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-    <pair name="rear_right_roller_11_floor" geom1="floor" geom2="rear_right_roller_11_collision" condim="3" friction="1 1 0 0 0" solref="-2550 -10" solimp="0.5 0.99 0.0003 0.5 2"/>
-  </contact>
 </mujoco>

@@ -43,17 +43,13 @@ SCENE = """<mujoco model="{model} scene">
 
   <worldbody>
 {lights}
-    <geom name="{floor}" type="plane" size="0 0 0.05" material="{mat}" contype="{floor_bits}"
-      conaffinity="{floor_bits}" condim="3" friction="{friction} 0 0" solref="{solref}"
-      solimp="{solimp}"/>
+    <!-- an ordinary floor: MuJoCo's default bits and friction; its contact applies to user
+         bodies (priority above their default 0), the rollers carry their own
+         (priority {roller_priority}) -->
+    <geom name="{floor}" type="plane" size="0 0 0.05" material="{mat}" priority="{floor_priority}"
+      solref="{floor_solref}"/>
     <camera name="{overview}" pos="0 -4 3" xyaxes="1 0 0 0 0.6 0.8"/>
   </worldbody>
-
-  <!-- every vehicle geom has contype = conaffinity = 0: the rollers touch the floor through
-       these explicit pairs only; the floor collides with user geoms (default bits) -->
-  <contact>
-{pairs}
-  </contact>
 </mujoco>
 """
 
@@ -97,14 +93,22 @@ clockwise looking outward), motors `<wheel>_motor` (ctrl = torque in N m, `ctrlr
 The renderer adds a mocap body `{names.GHOST}` (a translucent copy of chassis and wheels
 showing another model's pose) to its own copy; it is not in these files.
 
-## Extending the model
+## Extending the model, and the vehicle in your own scene
 Every body has an explicit `<inertial>`, and the compiler keeps MuJoCo's default
 `inertiafromgeom="auto"`: a body you add without one takes its inertia from its geoms.
-The floor has contype = conaffinity = {model.FLOOR_CONTYPE} (MuJoCo's default), so bodies you
-add with default geoms rest on it; the vehicle's geoms have contype = conaffinity = 0, so the
-rollers touch only the floor (through the explicit pairs) and nothing touches the
-chassis. Include `scene.xml` from your own file, or with `mujoco.MjSpec`:
-`spec = mujoco.MjSpec.from_file("models/scene.xml")`, then
+No contact pair names the floor: the roller collision geoms collide through MuJoCo's
+contype/conaffinity filter (contype {model.ROLLER_BIT}, conaffinity {model.WORLD_BIT}, MuJoCo's
+default bit), so they touch every geom that keeps the default contype, and never each other;
+chassis, hubs and the visual meshes collide with nothing. The rollers carry their own contact
+(condim 3, friction, solref, solimp below) at geom priority {model.ROLLER_PRIORITY}, and MuJoCo
+takes a contact's parameters from the geom of higher priority, so they roll the same on any
+surface. `mecanum.xml` therefore drops into any scene: `<include>` it, or attach it with
+`MjSpec.attach` (your scene's `<option>` then rules: the accuracy stated below is at these
+solver settings). The floor of `scene.xml` is an ordinary floor for everything else: MuJoCo's
+default bits and friction, with solref ({_fmt(model.FLOOR_SOLREF)}) at priority
+{model.FLOOR_PRIORITY} (above a default geom's 0), so a 10 cm box dropped from 0.25 m sinks
+less than 4 mm and rests within 0.1 s. Include `scene.xml` from your own file, or with
+`mujoco.MjSpec`: `spec = mujoco.MjSpec.from_file("models/scene.xml")`, then
 `spec.worldbody.add_body(pos=[1, 0, 0.2]).add_geom(size=[0.05, 0, 0])`; add a freejoint
 to the body to let it fall.
 
@@ -133,10 +137,11 @@ rho(psi) = sqrt((r cos psi - e)^2 + cos^2 gamma (r sin psi - e tan psi)^2), e = 
 their neighbours (checked; rho_mid = 0.010 m fits n = 8..12 on this wheel).
 
 ## Collision
-Each roller collides with the floor only: every vehicle geom has contype = conaffinity = 0
-and `scene.xml` lists one explicit `<pair>` floor-roller per roller (the broadphase pairs
-no vehicle geom with anything: 33 % more steps per second than broadphase contacts,
-identical results).
+Each roller collides with any geom of the default contype (above): the floor, ramps, steps,
+your own bodies. In `scene.xml` MuJoCo's broadphase finds only roller-floor contacts, in the
+same order and with the same parameters as the explicit floor-roller pairs of earlier
+versions: identical trajectories at about 15 % more time per step, the broadphase's sort of
+the 48 roller bodies (`tools/scene_contacts.py`).
 Default `{contact.softness.collision}`: an ellipsoid of revolution with semi-axes
 ({_fmt(shape.size)}) m, the minimax fit of the wheel envelope to r over a roller
 (curvature match at the middle would be a = {a_c:.6g}, c = {c_c:.6g}). MuJoCo's plane
@@ -182,16 +187,6 @@ def _lights() -> str:
         for light in style.LIGHTS)
 
 
-def _pairs(params: VehicleParams, contact: ContactParams) -> str:
-    """The ``<pair>`` lines of ``model.add_floor_pairs`` (same names and values)."""
-    f = f"{contact.softness.friction:.12g}"
-    return "\n".join(
-        f'    <pair name="{names.floor_pair(w, k)}" geom1="{names.FLOOR}" '
-        f'geom2="{names.roller_collision(w, k)}" condim="3" friction="{f} {f} 0 0 0" '
-        f'solref="{_fmt(contact.softness.solref)}" solimp="{_fmt(contact.softness.solimp)}"/>'
-        for w in names.WHEEL_NAMES for k in range(params.n_rollers))
-
-
 def generate(params: VehicleParams | None = None,
              contact: ContactParams | None = None) -> dict[str, bytes]:
     """All files of ``models/``, keyed by path relative to it (pure: writes nothing)."""
@@ -199,7 +194,6 @@ def generate(params: VehicleParams | None = None,
     contact = contact or ContactParams()
     floor = style.FLOOR
     head = style.SCENE_HEADLIGHT
-    soft = contact.softness
     files = {}
     for suffix, layout in SCENES.items():
         vehicle = params.replace(roller_layout=layout)
@@ -218,10 +212,8 @@ def generate(params: VehicleParams | None = None,
             tex=floor.texture, mat=floor.material, px=floor.texture_size,
             rgb1=_fmt(floor.rgb1), rgb2=_fmt(floor.rgb2), rep=_fmt(floor.texrepeat),
             refl=f"{floor.reflectance:.12g}", lights=_lights(), floor=names.FLOOR,
-            floor_bits=model.FLOOR_CONTYPE,
-            friction=f"{soft.friction:.12g}", solref=_fmt(soft.solref),
-            solimp=_fmt(soft.solimp), overview=names.OVERVIEW_CAMERA,
-            pairs=_pairs(vehicle, contact)).encode()
+            floor_priority=model.FLOOR_PRIORITY, floor_solref=_fmt(model.FLOOR_SOLREF),
+            roller_priority=model.ROLLER_PRIORITY, overview=names.OVERVIEW_CAMERA).encode()
     for name, data in model.mesh_assets(params, contact).items():
         files[f"assets/{name}"] = data
     files["README.md"] = _readme(params, contact).encode()

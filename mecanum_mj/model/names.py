@@ -78,11 +78,6 @@ def roller_collision(wheel: str, k: int) -> str:
     return f"{roller_body(wheel, k)}_collision"
 
 
-def floor_pair(wheel: str, k: int) -> str:
-    """Explicit contact pair of the floor with roller ``k``'s collision geom."""
-    return f"{roller_body(wheel, k)}_floor"
-
-
 def ghost_wheel_geom(wheel: str) -> str:
     """Ghost geom standing in for one wheel."""
     return f"ghost_{wheel}_wheel"
@@ -110,7 +105,6 @@ __all__ = [
     "VISUAL_CLASS",
     "VISUAL_GROUP",
     "WHEEL_NAMES",
-    "floor_pair",
     "ghost_wheel_geom",
     "hub_geom",
     "roller_body",

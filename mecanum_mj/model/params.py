@@ -166,12 +166,13 @@ def _floats(name: str, value: object, count: int, what: str) -> tuple[float, ...
 
 @dataclasses.dataclass(frozen=True)
 class ContactSoftness:
-    """How the rollers meet the floor, validated on construction.
+    """How the rollers meet the floor (or any other surface), validated on construction.
 
     Attributes:
       collision: Roller collision shape (:class:`Collision`).
-      friction: Sliding friction coefficient roller-floor (MuJoCo takes the larger of the
-        two geoms'; the floor's is set to the same value).
+      friction: Sliding friction coefficient of the rollers on any surface: the roller geoms'
+        priority (``mecanum_mj.model.spec.ROLLER_PRIORITY``) makes their friction, condim,
+        ``solref`` and ``solimp`` those of every roller contact, whatever the other geom's.
       solref_form: Which of (stiffness, damping) or (timeconst, dampratio) builds
         ``solref`` (:class:`SolrefForm`).
       stiffness: Contact stiffness of the direct ``solref`` form [1/s^2] (reference

@@ -3,11 +3,20 @@
 Body tree: ``chassis`` (free joint ``root``; frame origin at the geometric centre G at
 wheel-axle height) -> four ``<wheel>_wheel`` hub bodies on hinges about the outward axle
 (positive clockwise looking outward, the conventions of docs/errata.md) -> ``n`` passive
-``<wheel>_roller_kk`` bodies on hinges about their own axes. The rollers touch the floor only,
-through one explicit ``<pair>`` each (:func:`add_floor_pairs`): every vehicle geom has contype =
-conaffinity = 0, so the broadphase pairs it with nothing. The floor has contype =
-conaffinity = :data:`FLOOR_CONTYPE`, MuJoCo's default bit, so a body a user adds with
-default geoms rests on it (and passes through the vehicle).
+``<wheel>_roller_kk`` bodies on hinges about their own axes.
+
+Collisions go through MuJoCo's ordinary contype/conaffinity filter, so the vehicle drops into
+any scene (``MjSpec.attach`` or ``<include>``) and its rollers meet whatever geoms that scene
+has; no explicit ``<pair>`` names a floor. Only the roller collision geoms collide: their
+contype is :data:`ROLLER_BIT`, which no vehicle geom has in its conaffinity (rollers never
+touch rollers), and their conaffinity is :data:`WORLD_BIT`, MuJoCo's default bit, so they
+touch every geom that keeps the default contype. Chassis, hubs and the visual roller meshes
+have contype = conaffinity = 0 and touch nothing. The rollers carry their own contact
+(``ContactSoftness``: condim 3, sliding friction, ``solref``, ``solimp``) at geom priority
+:data:`ROLLER_PRIORITY`: MuJoCo takes a contact's parameters from the geom of higher priority,
+whatever the other geom sets. The floor of the built scene (:func:`add_scene`) is an ordinary
+floor for everything else: MuJoCo's default bits and friction, with a contact of its own
+(:data:`FLOOR_SOLREF` at priority :data:`FLOOR_PRIORITY`, above a user geom's default 0).
 
 Every body carries an explicit inertial; the compiler keeps its default
 ``inertiafromgeom="auto"``, so a user body without ``<inertial>`` takes its inertia from its
@@ -44,8 +53,23 @@ _GEOM = {
     "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
     "mesh": mujoco.mjtGeom.mjGEOM_MESH,
 }
-FLOOR_CONTYPE = 1
-"""contype and conaffinity of the floor: MuJoCo's default bit, shared by user geoms."""
+WORLD_BIT = 1
+"""MuJoCo's default contype and conaffinity bit: the floor's and that of every geom a user adds
+without setting them; the rollers' conaffinity."""
+ROLLER_BIT = 2
+"""contype of the roller collision geoms; no geom of the vehicle has it in its conaffinity, so
+rollers do not collide with each other."""
+FLOOR_PRIORITY = 1
+"""Geom priority of the built scene's floor: above MuJoCo's default 0, so a user body resting
+on the floor takes the floor's contact (:data:`FLOOR_SOLREF`) whatever its own."""
+ROLLER_PRIORITY = 2
+"""Geom priority of the roller collision geoms: above the floor's and any default geom's, so
+every roller contact has the rollers' parameters (``ContactSoftness``), in any scene."""
+FLOOR_SOLREF = (0.005, 1.0)
+"""``solref`` (timeconst [s], dampratio) of the floor's contact with user bodies, MuJoCo's
+default ``solimp``. MuJoCo's default timeconst 0.02 s lets a 10 cm box dropped from 0.25 m sink
+15.6 mm; 5 ms (at least 2 timesteps up to the ``fast`` preset's 2 ms; MuJoCo lengthens it to
+2 steps beyond) stops it within 3.8 mm, at rest within 0.1 s (measured at 0.25 and 2 ms)."""
 DISABLED = int(mujoco.mjtDisableBit.mjDSBL_ISLAND) | int(mujoco.mjtDisableBit.mjDSBL_MIDPHASE)
 """``opt.disableflags`` of every build (island discovery, BVH midphase): no effect on results."""
 
@@ -93,8 +117,9 @@ def _add_defaults(spec: mujoco.MjSpec, contact: ContactParams) -> dict[str, mujo
     visual.geom.density = 0.0
     collision = spec.add_default(names.COLLISION_CLASS, spec.default)
     collision.geom.group = names.COLLISION_GROUP
-    collision.geom.contype = 0  # collisions come from explicit roller-floor <pair>s only
-    collision.geom.conaffinity = 0
+    collision.geom.contype = ROLLER_BIT
+    collision.geom.conaffinity = WORLD_BIT
+    collision.geom.priority = ROLLER_PRIORITY
     collision.geom.condim = 3
     collision.geom.friction = [contact.softness.friction, 0.0, 0.0]
     collision.geom.solref = list(contact.softness.solref)
@@ -114,7 +139,7 @@ def _set_options(spec: mujoco.MjSpec, contact: ContactParams) -> None:
     opt.iterations = contact.solver.iterations
     opt.tolerance = contact.solver.tolerance
     # Neither changes a result (measured bit-identical): one constraint island holds the
-    # whole vehicle anyway, and explicit pairs leave the mesh midphase no work.
+    # whole vehicle anyway, and a roller body's BVH has only its two geoms to sort.
     opt.disableflags |= DISABLED
 
 
@@ -154,7 +179,7 @@ def build_spec(params: VehicleParams, contact: ContactParams, *, scene: bool = T
     spec.add_material(name="hub", rgba=[0.65, 0.66, 0.68, 1.0])
     spec.add_material(name="roller", rgba=[0.12, 0.12, 0.12, 1.0])
     if scene:
-        add_scene(spec, contact)
+        add_scene(spec)
 
     z0 = rest_height(params, contact)
     chassis = spec.worldbody.add_body(name=names.CHASSIS, pos=[0.0, 0.0, z0])
@@ -212,9 +237,6 @@ def build_spec(params: VehicleParams, contact: ContactParams, *, scene: bool = T
                           trntype=mujoco.mjtTrn.mjTRN_JOINT, gear=[1.0, 0, 0, 0, 0, 0],
                           ctrlrange=[-MAX_TORQUE, MAX_TORQUE], forcelimited=False)
 
-    if scene:
-        add_floor_pairs(spec, params, contact)
-
     # Home: the chassis upright at rest height, every hinge at 0. The free joint comes first
     # (the chassis is the first body) and takes 7 coordinates, each hinge one.
     sizes = {mujoco.mjtJoint.mjJNT_FREE: 7, mujoco.mjtJoint.mjJNT_HINGE: 1}
@@ -225,27 +247,13 @@ def build_spec(params: VehicleParams, contact: ContactParams, *, scene: bool = T
     return spec
 
 
-def add_floor_pairs(spec: mujoco.MjSpec, params: VehicleParams, contact: ContactParams
-                    ) -> None:
-    """One explicit contact ``<pair>`` floor-roller per roller (named ``names.floor_pair``).
-
-    All geoms have contype = conaffinity = 0, so the broadphase has nothing to do and the
-    rollers can touch nothing but the floor. Each pair carries the contact's friction
-    (sliding only: torsional and rolling 0), solref and solimp.
-    """
-    soft = contact.softness
-    for wname in WHEEL_NAMES:
-        for k in range(params.n_rollers):
-            spec.add_pair(name=names.floor_pair(wname, k), geomname1=names.FLOOR,
-                          geomname2=names.roller_collision(wname, k), condim=3,
-                          friction=[soft.friction, soft.friction, 0.0, 0.0, 0.0],
-                          solref=list(soft.solref), solimp=list(soft.solimp))
-
-
-def add_scene(spec: mujoco.MjSpec, contact: ContactParams) -> None:
+def add_scene(spec: mujoco.MjSpec) -> None:
     """Floor (checker), lights and the overview camera, as in ``models/scene.xml``
-    (:mod:`mecanum_mj.style`)."""
-    soft = contact.softness
+    (:mod:`mecanum_mj.style`).
+
+    The floor keeps MuJoCo's default collision bits, condim and friction; its own contact
+    (:data:`FLOOR_SOLREF`, :data:`FLOOR_PRIORITY`) applies to user bodies only, the rollers'
+    priority being higher."""
     floor = style.FLOOR
     spec.add_texture(name=floor.texture, type=mujoco.mjtTexture.mjTEXTURE_2D,
                      builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=floor.texture_size,
@@ -255,9 +263,7 @@ def add_scene(spec: mujoco.MjSpec, contact: ContactParams) -> None:
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = floor.texture
     spec.worldbody.add_geom(name=names.FLOOR, type=mujoco.mjtGeom.mjGEOM_PLANE,
                             size=[0.0, 0.0, 0.05], material=floor.material,
-                            contype=FLOOR_CONTYPE, conaffinity=FLOOR_CONTYPE, condim=3,
-                            friction=[soft.friction, 0.0, 0.0],
-                            solref=list(soft.solref), solimp=list(soft.solimp))
+                            priority=FLOOR_PRIORITY, solref=list(FLOOR_SOLREF))
     for light in style.LIGHTS:
         spec.worldbody.add_light(name=light.name, pos=list(light.pos), dir=list(light.dir),
                                  diffuse=list(light.diffuse), specular=list(light.specular))

@@ -133,25 +133,30 @@ def test_contact_roller_axes_in_the_robot_frame() -> None:
         assert abs(axis[2]) < 1e-12
 
 
-def test_rollers_can_collide_with_the_floor_only() -> None:
+def test_only_rollers_collide_and_they_carry_their_own_contact() -> None:
     m = add_ghost(build_spec(P, C), P, C).compile()
-    # no vehicle or ghost geom passes the contype/conaffinity filter with any geom, the
-    # floor included: the broadphase pairs none of them
+    assert m.npair == 0  # no explicit pair: every contact comes from the broadphase
+    floor = m.geom(names.FLOOR).id
+    rollers = {m.geom(names.roller_collision(w, k)).id for w in names.WHEEL_NAMES
+               for k in range(P.n_rollers)}
+    # MuJoCo's filter (contype of one against conaffinity of the other) passes exactly the
+    # floor-roller pairs: no roller touches a roller, no other vehicle or ghost geom collides
     for g1 in range(m.ngeom):
         for g2 in range(g1 + 1, m.ngeom):
-            assert not (m.geom_contype[g1] & m.geom_conaffinity[g2]
-                        or m.geom_contype[g2] & m.geom_conaffinity[g1])
-    # every contact comes from an explicit pair: the floor with one roller's collision geom
-    floor = m.geom(names.FLOOR).id
-    assert m.npair == 4 * P.n_rollers
-    seen = set()
-    for j in range(m.npair):
-        g1, g2 = int(m.pair_geom1[j]), int(m.pair_geom2[j])
-        assert floor in (g1, g2)
-        other = g2 if g1 == floor else g1
-        assert m.geom(other).name.endswith("_collision")
-        seen.add(other)
-    assert len(seen) == m.npair
+            passes = bool(m.geom_contype[g1] & m.geom_conaffinity[g2]
+                          or m.geom_contype[g2] & m.geom_conaffinity[g1])
+            assert passes == ({g1, g2} - rollers == {floor} and len({g1, g2} & rollers) == 1)
+    # Every contact has the rollers' parameters (their priority beats the floor's, which has
+    # a stiffer contact of its own for user bodies), exactly as given; MuJoCo raises the
+    # zero torsional and rolling coefficients to its floor mjMINMU.
+    d = sim.initial_data(P, C)
+    soft = C.softness
+    assert d.ncon >= 4
+    for con in d.contact:
+        assert con.dim == 3
+        np.testing.assert_array_equal(con.friction, [soft.friction] * 2 + [mujoco.mjMINMU] * 3)
+        np.testing.assert_array_equal(con.solref, soft.solref)
+        np.testing.assert_array_equal(con.solimp, soft.solimp)
 
 
 def test_models_directory_is_reproduced_byte_for_byte() -> None:
@@ -159,7 +164,10 @@ def test_models_directory_is_reproduced_byte_for_byte() -> None:
     assert build_models.differences(files) == []
     m = mujoco.MjModel.from_xml_path(str(build_models.MODELS / "scene.xml"))
     built = build_spec(P, C).compile()
-    assert (m.nbody, m.npair) == (built.nbody, built.npair)
+    assert (m.nbody, m.ngeom, m.npair) == (built.nbody, built.ngeom, 0)
+    np.testing.assert_array_equal(m.geom_priority, built.geom_priority)
+    np.testing.assert_array_equal(m.geom_contype, built.geom_contype)
+    np.testing.assert_array_equal(m.geom_conaffinity, built.geom_conaffinity)
     assert m.nmocap == 0  # the ghost is added only for rendering
     # the README's picture: its pixels depend on the GL driver, so its size is checked
     shot = (build_models.MODELS / build_models.PICTURE).read_bytes()
@@ -169,33 +177,45 @@ def test_models_directory_is_reproduced_byte_for_byte() -> None:
     assert "<key name=\"home\" qpos=" in (build_models.MODELS / "mecanum.xml").read_text()
 
 
-def test_models_are_extensible_a_user_body_rests_on_the_floor() -> None:
-    """scene.xml plus a body with a default geom, no <inertial> and a free joint: it
-    compiles (inertia from its geom), falls and rests on the floor; the vehicle's motors
-    have a torque range."""
+@pytest.mark.parametrize("preset", ["reference", "fast"])
+def test_the_floor_is_an_ordinary_floor_for_a_dropped_box(preset: str) -> None:
+    """scene.xml plus a user's box (default geom, no <inertial>, a free joint) dropped from
+    0.25 m: it compiles (inertia from its geom), sinks less than 5 mm into the floor and rests
+    within 0.5 s; the vehicle's motors have a torque range."""
     spec = mujoco.MjSpec.from_file(str(build_models.MODELS / "scene.xml"))
-    radius = 0.05
-    box = spec.worldbody.add_body(name="user_ball", pos=[1.0, 0.0, 0.1])
+    spec.option.timestep = ContactParams.preset(preset).solver.timestep
+    half, drop = 0.05, 0.25
+    box = spec.worldbody.add_body(name="user_box", pos=[1.0, 0.0, half + drop])
     box.add_freejoint()
-    box.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius, 0.0, 0.0])
+    box.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[half] * 3)
     m = spec.compile()
     # From the geom's default density, MuJoCo's 1000 kg/m^3 (the vehicle's own defaults
-    # are classes the user's geom does not take); rel 1e-12: float rounding of r^3.
-    assert math.isclose(m.body("user_ball").mass[0], 1000.0 * 4.0 / 3.0 * math.pi * radius**3,
-                        rel_tol=1e-12)
+    # are classes the user's geom does not take); rel 1e-12: float rounding of (2 h)^3.
+    assert math.isclose(m.body("user_box").mass[0], 1000.0 * (2 * half) ** 3, rel_tol=1e-12)
     assert np.all(m.actuator_ctrllimited == 1)
     np.testing.assert_array_equal(m.actuator_ctrlrange, [[-MAX_TORQUE, MAX_TORQUE]] * 4)
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key(names.HOME_KEY).id)
-    # The floor carries the rollers' soft contact (direct solref, stiffness 2550 1/s^2,
-    # damping 10 1/s: about a tenth of critical), so a dropped body sinks and bounces for
-    # about 2 s before it rests (measured from 0.3 m: 37 mm deep at first, settled by 2 s).
-    for _ in range(int(3.0 / m.opt.timestep)):
+    body = d.body("user_box")
+    z, speed = [], []
+    for _ in range(int(1.5 / m.opt.timestep)):
         mujoco.mj_step(m, d)
-    z = d.body("user_ball").xpos[2]
-    # resting: soft contact sinks it by well under a millimetre, and it has stopped
-    assert z == pytest.approx(radius, abs=2e-3)
-    assert np.linalg.norm(d.body("user_ball").cvel) < 1e-2
+        z.append(body.xpos[2])
+        speed.append(np.linalg.norm(body.cvel))
+    z, speed = np.array(z), np.array(speed)
+    t = np.arange(1, z.size + 1) * m.opt.timestep
+    impact = t[np.argmax(z < half)]
+    assert math.isclose(impact, math.sqrt(2 * drop / 9.81), abs_tol=2 * m.opt.timestep)
+    # The floor's own contact (solref 5 ms, priority above the box's default): measured 3.8
+    # mm deep at 0.25 ms and 3.0 mm at 2 ms (MuJoCo's default 20 ms would let it sink 15.6 mm,
+    # and the rollers' soft contact 37 mm with a bounce to 54 % of the drop).
+    assert half - z.min() < 5e-3
+    # At rest 0.5 s after impact, for the remaining second: within 0.1 mm of where it ends,
+    # and still (measured at rest 0.07 s after impact; the rollers' contact took 2.2 s).
+    late = t > impact + 0.5
+    assert np.max(np.abs(z[late] - z[-1])) < 1e-4
+    assert np.max(speed[late]) < 1e-2
+    assert z[-1] == pytest.approx(half, abs=1e-4)  # settled 0.01 mm deep
 
 
 @pytest.mark.parametrize("qdot", [(0.3, 0.0, 0.0), (0.0, 0.5, 0.0), (0.0, 0.0, 1.0),
