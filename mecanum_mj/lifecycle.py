@@ -18,8 +18,9 @@ One cleanup path: SIGINT and SIGTERM both raise :class:`Interrupted`, a
 :class:`~mecanum_mj.files.PartialFile` is discarded, with the run's whole
 :func:`~mecanum_mj.files.output_set` (a failed run leaves none of its outputs), output
 folders the run created and left empty are removed (:func:`mecanum_mj.files.claimed_folder`,
-their parents too), pool workers are stopped
-(:mod:`mecanum_mj.sweep.execute`). A second signal during that unwinding is noted and not
+their parents too), pool workers are stopped (:func:`kill_workers`; they die with the
+command however it ends, :func:`worker_init`).
+A second signal during that unwinding is noted and not
 raised, so cleanup runs to its end; :func:`deferred_signals` holds signals back over a
 critical section (finishing an MCAP file) the same way. What a SIGKILL leaves behind is
 removed by the next run into the same folder (:func:`mecanum_mj.files.remove_stale`).
@@ -27,9 +28,12 @@ removed by the next run into the same folder (:func:`mecanum_mj.files.remove_sta
 
 from __future__ import annotations
 
+import concurrent.futures
 import contextlib
+import ctypes
 import enum
 import errno
+import os
 import signal
 import sys
 import threading
@@ -171,5 +175,49 @@ def run_command(name: str, command: Callable[[], int]) -> int:
             return int(status)
 
 
-__all__ = ["HANDLED_SIGNALS", "ExitStatus", "Interrupted", "deferred_signals", "failure",
-           "run_command", "signal_handlers"]
+def default_workers() -> int:
+    """Cores this process may use (the default of every ``--workers``)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not Linux
+        return os.cpu_count() or 1
+
+
+_PR_SET_PDEATHSIG = 1
+"""``prctl`` option: the signal a process gets when its parent dies (Linux)."""
+
+
+def _die_with_parent(parent: int) -> None:
+    """Ask the kernel to SIGKILL this process when its parent dies; exit now if the parent
+    already has (Linux; elsewhere only the check)."""
+    if sys.platform.startswith("linux"):
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    if os.getppid() != parent:
+        os._exit(1)
+
+
+def worker_init(parent: int) -> None:
+    """Initialiser of a pool worker started by process ``parent``: on Linux the kernel kills
+    it when the parent dies, however it dies (``PR_SET_PDEATHSIG``), and a worker started
+    after its parent already died exits at once; it ignores SIGINT (Ctrl-C reaches the whole
+    process group, and only the main process handles it)."""
+    _die_with_parent(parent)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
+    """Cancel what has not started and SIGKILL the pool's worker processes."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.kill()
+    for process in processes:
+        process.join()
+
+
+__all__ = ["HANDLED_SIGNALS", "ExitStatus", "Interrupted", "default_workers",
+           "deferred_signals", "failure", "kill_workers", "run_command", "signal_handlers",
+           "worker_init"]

@@ -7,8 +7,7 @@ import argparse
 import sys
 from typing import Any
 
-from mecanum_mj.lifecycle import ExitStatus, run_command
-from mecanum_mj.sweep.execute import default_workers
+from mecanum_mj.lifecycle import ExitStatus, default_workers, run_command
 from mecanum_mj.sweep.run import run_sweep
 
 

@@ -32,6 +32,9 @@ GHOST = "ghost"
 """Mocap body of the visual-only ghost (the reduced model's pose); origin at G."""
 GHOST_CLASS = "ghost"
 GHOST_MATERIAL = "ghost"
+"""Translucent material of the ghost's faces."""
+GHOST_EDGE_MATERIAL = "ghost_edge"
+"""Opaque material of the ghost's outline."""
 GHOST_CHASSIS_GEOM = "ghost_chassis"
 
 ROLLER_MESH = "roller"
@@ -93,6 +96,7 @@ __all__ = [
     "GHOST",
     "GHOST_CHASSIS_GEOM",
     "GHOST_CLASS",
+    "GHOST_EDGE_MATERIAL",
     "GHOST_MATERIAL",
     "G_SITE",
     "HOME_KEY",

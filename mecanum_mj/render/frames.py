@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import dataclasses
 import math
 from collections.abc import Callable, Iterator, Sequence
 
@@ -26,7 +27,7 @@ from mecanum_mj.model import names
 from mecanum_mj.records import Track, quat_yaw, resample
 from mecanum_mj.render import gl
 from mecanum_mj.render.options import RenderOptions
-from mecanum_mj.render.overlay import draw_overlay, overlay_lines
+from mecanum_mj.render.overlay import LegendEntry, draw_overlay, overlay_lines
 from mecanum_mj.render.scene import camera_names
 
 Frame = tuple[float, np.ndarray]
@@ -35,6 +36,32 @@ Frame = tuple[float, np.ndarray]
 
 def _body_id(model: mujoco.MjModel, name: str) -> int:
     return int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name))
+
+
+def _camera_id(model: mujoco.MjModel, options: RenderOptions) -> int:
+    """Id of ``options.camera``, or a ParameterError listing the model's cameras."""
+    cameras = camera_names(model)
+    if options.camera not in cameras:
+        raise ParameterError("camera", options.camera,
+                             f"must be one of the model's cameras {cameras}")
+    return cameras.index(options.camera)
+
+
+def _ghost_mocap(model: mujoco.MjModel, options: RenderOptions) -> int:
+    """Mocap index of the ghost body ``options.ghost_body``, -1 if the model has none."""
+    ghost = _body_id(model, options.ghost_body)
+    return int(model.body_mocapid[ghost]) if ghost >= 0 else -1
+
+
+def ghost_pose(model: mujoco.MjModel, options: RenderOptions, track: Track, t: npt.ArrayLike
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Ghost positions (N, 3) [m] and quaternions (N, 4, w first) at times ``t`` (N,).
+
+    A planar track is lifted to the height of the model's ghost body (0 without one).
+    """
+    ghost = _body_id(model, options.ghost_body)
+    z = float(model.body_pos[ghost, 2]) if ghost >= 0 else 0.0
+    return resample(track, np.atleast_1d(np.asarray(t, dtype=float))).planar_pose3d(z)
 
 
 def _with_buffer(model: mujoco.MjModel, width: int, height: int) -> mujoco.MjModel:
@@ -46,6 +73,22 @@ def _with_buffer(model: mujoco.MjModel, width: int, height: int) -> mujoco.MjMod
     bigger.vis.global_.offwidth = max(width, glob.offwidth)
     bigger.vis.global_.offheight = max(height, glob.offheight)
     return bigger
+
+
+def _material_rgb(model: mujoco.MjModel, geom: str, material: str | None
+                  ) -> tuple[float, float, float] | None:
+    """RGB of ``material`` if the model has it, else of the material of ``geom`` (or the
+    geom's own colour); None when the model has neither."""
+    mid = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, material)) if material \
+        else -1
+    if mid < 0:
+        gid = int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, geom))
+        if gid < 0:
+            return None
+        mid = int(model.geom_matid[gid])
+        if mid < 0:
+            return tuple(float(c) for c in model.geom_rgba[gid, :3])  # type: ignore[return-value]
+    return tuple(float(c) for c in model.mat_rgba[mid, :3])  # type: ignore[return-value]
 
 
 class FrameRenderer:
@@ -63,18 +106,15 @@ class FrameRenderer:
     def __init__(self, model: mujoco.MjModel, options: RenderOptions | None = None) -> None:
         self.options = options = options or RenderOptions()
         self._renderer: mujoco.Renderer | None = None
-        names = camera_names(model)
-        if options.camera not in names:
-            raise ParameterError("camera", options.camera,
-                                 f"must be one of the model's cameras {names}")
-        self._camera = names.index(options.camera)
+        self._camera = _camera_id(model, options)
         self.model = _with_buffer(model, options.width, options.height)
         self.data = mujoco.MjData(self.model)
         self.scene_option = mujoco.MjvOption()
-        ghost = _body_id(self.model, options.ghost_body)
-        self._ghost_mocap = int(self.model.body_mocapid[ghost]) if ghost >= 0 else -1
-        self._ghost_z = float(self.model.body_pos[ghost, 2]) if ghost >= 0 else 0.0
+        self._ghost_mocap = _ghost_mocap(self.model, options)
         self._chassis = _body_id(self.model, options.chassis_body)
+        self._contact_rgb = _material_rgb(self.model, names.CHASSIS_GEOM, None)
+        self._ghost_rgb = _material_rgb(self.model, names.GHOST_CHASSIS_GEOM,
+                                        names.GHOST_EDGE_MATERIAL)
         with gl.headless_context() as backend:
             try:
                 self._renderer = mujoco.Renderer(self.model, options.height, options.width)
@@ -100,10 +140,9 @@ class FrameRenderer:
     def ghost_pose(self, track: Track, t: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Ghost positions (N, 3) [m] and quaternions (N, 4, w first) at times ``t`` (N,).
 
-        A planar track is lifted to the ghost body's height in the model.
+        A planar track is lifted to the ghost body's height in the model (:func:`ghost_pose`).
         """
-        return resample(track, np.atleast_1d(np.asarray(t, dtype=float))).planar_pose3d(
-            self._ghost_z)
+        return ghost_pose(self.model, self.options, track, t)
 
     def render(self, qpos: npt.ArrayLike, *, ghost: tuple[npt.ArrayLike, npt.ArrayLike]
                | None = None, time: float | None = None, ghost_name: str | None = None,
@@ -139,9 +178,21 @@ class FrameRenderer:
         self._renderer.update_scene(data, camera=self._camera, scene_option=self.scene_option)
         image = self._renderer.render()
         if self.options.overlay and time is not None:
+            drawn = ghost is not None and self.options.ghost and self._ghost_mocap >= 0
             image = draw_overlay(image, self._overlay_lines(time, ghost is not None,
-                                                            ghost_name, notes))
+                                                            ghost_name, notes),
+                                 self._legend(drawn, ghost_name))
         return image
+
+    def _legend(self, ghost_drawn: bool, ghost_name: str | None) -> list[LegendEntry]:
+        """The colour key: the contact model's vehicle, and the ghost when it is drawn."""
+        entries = []
+        if self._contact_rgb is not None:
+            entries.append(LegendEntry("contact model", self._contact_rgb))
+        if ghost_drawn and self._ghost_rgb is not None:
+            entries.append(LegendEntry(f"ghost: {ghost_name or 'model'}", self._ghost_rgb,
+                                       outline=True))
+        return entries
 
     def _overlay_lines(self, time: float, with_ghost: bool, ghost_name: str | None,
                        notes: Sequence[str]) -> list[str]:
@@ -255,6 +306,51 @@ def _check_run(model: mujoco.MjModel, qpos: npt.ArrayLike, t: npt.ArrayLike
     return qpos, t
 
 
+@dataclasses.dataclass(frozen=True)
+class FrameInputs:
+    """What every frame of a run shows, fixed before the first is rendered, so that frames
+    are the same images however they are split among renderers.
+
+    Attributes:
+      times: Frame times, shape (N,) [s].
+      qpos: The recorded state each frame shows, shape (N, nq).
+      ghost_pos: Ghost positions, shape (N, 3) [m], or None for no ghost.
+      ghost_quat: Ghost orientations (w first), shape (N, 4), or None.
+      ghost_name: The form the ghost shows, named in the overlay.
+      notes: Further overlay lines of each frame, N tuples of lines.
+    """
+
+    times: np.ndarray
+    qpos: np.ndarray
+    ghost_pos: np.ndarray | None
+    ghost_quat: np.ndarray | None
+    ghost_name: str | None
+    notes: tuple[tuple[str, ...], ...]
+
+    def __len__(self) -> int:
+        return int(self.times.size)
+
+    def part(self, start: int, stop: int) -> FrameInputs:
+        """Frames ``start`` to ``stop`` (exclusive)."""
+        cut = slice(start, stop)
+        return FrameInputs(
+            self.times[cut], self.qpos[cut],
+            None if self.ghost_pos is None else self.ghost_pos[cut],
+            None if self.ghost_quat is None else self.ghost_quat[cut], self.ghost_name,
+            self.notes[cut])
+
+
+def render_inputs(renderer: FrameRenderer, inputs: FrameInputs) -> Iterator[Frame]:
+    """Render ``inputs`` in order with one renderer, lazily."""
+    for k, time in enumerate(inputs.times):
+        ghost = None
+        if inputs.ghost_pos is not None and inputs.ghost_quat is not None:
+            ghost = (inputs.ghost_pos[k], inputs.ghost_quat[k])
+        yield float(time), renderer.render(inputs.qpos[k], ghost=ghost, time=float(time),
+                                           ghost_name=inputs.ghost_name,
+                                           notes=inputs.notes[k])
+
+
 def render_frames(
     model: mujoco.MjModel,
     qpos: npt.ArrayLike,
@@ -263,18 +359,20 @@ def render_frames(
     options: RenderOptions | None = None,
     notes: Callable[[float], Sequence[str]] | None = None,
 ) -> Iterator[Frame]:
-    """Render a recorded run at ``options.fps``, lazily, one frame at a time.
+    """Render a recorded run at ``options.fps``, lazily, one frame at a time, in frame order.
 
     Each frame shows the recorded sample at or just before the frame time (a state the
     simulation really had, so roller angles are exact); the ghost, if any, is the
-    reduced-model track linearly interpolated to the frame time.
+    reduced-model track linearly interpolated to the frame time. With
+    ``options.worker_count`` above 1, worker processes render ranges of frames, each with
+    its own GL context (:mod:`mecanum_mj.render.parallel`); the frames are the same bytes.
 
     Args:
       model: Compiled scene (e.g. from :func:`load_scene`) whose ``nq`` matches ``qpos``.
       qpos: Recorded generalised positions, shape (T, nq).
       t: Their times, shape (T,) [s], strictly increasing.
       ghost_track: Reduced-model track for the ghost, or None for no ghost.
-      options: Size, rate, camera and look.
+      options: Size, rate, camera, look and workers.
       notes: Time [s] -> further overlay lines at that time (the phase, the torques).
 
     Yields:
@@ -287,31 +385,31 @@ def render_frames(
     """
     options = options or RenderOptions()
     qpos, t = _check_run(model, qpos, t)
-    times = frame_times(t, options.fps)
-    samples = np.clip(np.searchsorted(t, times + 1e-12, side="right") - 1, 0, t.size - 1)
-    renderer = FrameRenderer(model, options)
-    if ghost_track is not None and options.ghost and not renderer.has_ghost:
-        renderer.close()
+    _camera_id(model, options)
+    if ghost_track is not None and options.ghost and _ghost_mocap(model, options) < 0:
         raise ParameterError("ghost_track", ghost_track.name,
                              f"the model has no mocap body {options.ghost_body!r}; build the "
                              "scene with the ghost or pass ghost_track=None")
-    return _frames(renderer, qpos, times, samples, ghost_track, notes)
-
-
-def _frames(renderer: FrameRenderer, qpos: np.ndarray, times: np.ndarray,
-            samples: np.ndarray, ghost_track: Track | None,
-            notes: Callable[[float], Sequence[str]] | None) -> Iterator[Frame]:
+    times = frame_times(t, options.fps)
+    samples = np.clip(np.searchsorted(t, times + 1e-12, side="right") - 1, 0, t.size - 1)
     ghost_pos = ghost_quat = None
-    if ghost_track is not None and renderer.options.ghost:
-        ghost_pos, ghost_quat = renderer.ghost_pose(ghost_track, times)
+    if ghost_track is not None and options.ghost:
+        ghost_pos, ghost_quat = ghost_pose(model, options, ghost_track, times)
+    inputs = FrameInputs(times, qpos[samples], ghost_pos, ghost_quat,
+                         ghost_track.name if ghost_track is not None else None,
+                         tuple(tuple(notes(float(time))) if notes is not None else ()
+                               for time in times))
+    workers = options.worker_count(len(inputs))
+    if workers > 1:
+        from mecanum_mj.render.parallel import render_in_workers
+
+        return render_in_workers(model, options, inputs, workers)
+    return _frames(FrameRenderer(model, options), inputs)
+
+
+def _frames(renderer: FrameRenderer, inputs: FrameInputs) -> Iterator[Frame]:
     with renderer:
-        for k, (time, sample) in enumerate(zip(times, samples, strict=True)):
-            ghost = None if ghost_pos is None or ghost_quat is None else (
-                ghost_pos[k], ghost_quat[k])
-            yield float(time), renderer.render(
-                qpos[sample], ghost=ghost, time=float(time),
-                ghost_name=ghost_track.name if ghost_track is not None else None,
-                notes=notes(float(time)) if notes is not None else ())
+        yield from render_inputs(renderer, inputs)
 
 
 def camera_views(model: mujoco.MjModel, qpos: npt.ArrayLike, t: npt.ArrayLike,
@@ -335,11 +433,7 @@ def camera_views(model: mujoco.MjModel, qpos: npt.ArrayLike, t: npt.ArrayLike,
     """
     options = options or RenderOptions()
     qpos, t = _check_run(model, qpos, t)
-    names = camera_names(model)
-    if options.camera not in names:
-        raise ParameterError("camera", options.camera,
-                             f"must be one of the model's cameras {names}")
-    cam = names.index(options.camera)
+    cam = _camera_id(model, options)
     frame_t = np.atleast_1d(np.asarray(times, dtype=float))
     samples = np.clip(np.searchsorted(t, frame_t + 1e-12, side="right") - 1, 0, t.size - 1)
     data = mujoco.MjData(model)

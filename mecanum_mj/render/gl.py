@@ -149,6 +149,17 @@ def _probe_osmesa() -> str | None:
 
 _PROBES = {"egl": _probe_egl, "osmesa": _probe_osmesa}
 
+_OPENED = False
+"""Whether this process has initialised a GL display or context through this module."""
+
+
+def opened() -> bool:
+    """Whether this process has initialised a GL display or context: through this module (a
+    probe, a renderer) or through MuJoCo's EGL backend directly. Loading a GL library alone
+    does not count (``import mujoco`` does that under ``MUJOCO_GL=egl``)."""
+    egl = sys.modules.get("mujoco.egl")
+    return _OPENED or getattr(egl, "EGL_DISPLAY", None) is not None
+
 
 def probe(backend: str) -> str | None:
     """Probe one backend in this process without loading PyOpenGL or MuJoCo.
@@ -165,6 +176,8 @@ def probe(backend: str) -> str | None:
         raise ParameterError("backend", backend, f"must be one of {BACKENDS}")
     if importlib.util.find_spec("OpenGL") is None:
         return "the Python package PyOpenGL is not installed"
+    global _OPENED
+    _OPENED = True
     try:
         return _PROBES[backend]()
     except (OSError, AttributeError, ValueError) as exc:
@@ -246,7 +259,9 @@ def headless_context() -> Iterator[str]:
       GLBackendError: no usable backend, or the chosen one is not headless and there is no
         display (says what to set or install).
     """
+    global _OPENED
     backend = require_backend()
+    _OPENED = True
     module: Any = _context_module()
     previous = getattr(module, "GLContext", None)
     wanted = _context_class(backend)

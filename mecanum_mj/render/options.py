@@ -1,14 +1,22 @@
-"""How to render a run: image size, frame rate, camera, look and the ghost (RenderOptions)."""
+"""How to render a run: image size, frame rate, camera, look, the ghost and the worker processes
+(RenderOptions)."""
 
 from __future__ import annotations
 
 import dataclasses
+import math
 
 from analytic.core.errors import ParameterError, check_integer, check_range
+from mecanum_mj.lifecycle import default_workers
 from mecanum_mj.model import names
 
 MAX_IMAGE_SIDE = 4096
 """Largest image side [px] rendered; the offscreen buffer is enlarged up to it."""
+
+FRAMES_PER_WORKER = 60
+"""Fewest frames a worker process is started for when the number of workers is left to the
+renderer (``workers=None``): starting one (a fresh interpreter, MuJoCo and its own GL
+context) costs about a second, some 20 frames at 640 x 480 on a CPU rasteriser."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -26,6 +34,11 @@ class RenderOptions:
       overlay: Draw time and pose error as text in the top-left corner.
       ghost_body: Name of the mocap body that carries the ghost.
       chassis_body: Name of the contact model's chassis body (for the error overlay).
+      workers: Processes that render frame ranges, each with its own GL context (1: this
+        process renders; None: every core this process may use, but no more than one per
+        :data:`FRAMES_PER_WORKER` frames). Frames are the same bytes whatever the count.
+        Workers start with multiprocessing's ``spawn`` method, so a script that renders with
+        more than one must guard its top level with ``if __name__ == "__main__":``.
     """
 
     width: int = 640
@@ -38,6 +51,7 @@ class RenderOptions:
     overlay: bool = True
     ghost_body: str = names.GHOST
     chassis_body: str = names.CHASSIS
+    workers: int | None = None
 
     def __post_init__(self) -> None:
         for name in ("width", "height"):
@@ -50,4 +64,12 @@ class RenderOptions:
         for name in ("shadows", "reflections", "ghost", "overlay"):
             if not isinstance(getattr(self, name), bool):
                 raise ParameterError(name, getattr(self, name), "must be True or False")
+        if self.workers is not None:
+            object.__setattr__(self, "workers", check_integer("workers", self.workers, 1))
+
+    def worker_count(self, frames: int) -> int:
+        """Processes to render ``frames`` frames with (1: this process)."""
+        if self.workers is not None:
+            return max(1, min(self.workers, frames))
+        return max(1, min(default_workers(), math.floor(frames / FRAMES_PER_WORKER)))
 

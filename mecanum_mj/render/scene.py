@@ -15,7 +15,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from analytic.core.errors import ParameterError
+from analytic.core.errors import ParameterError, check_range
 from analytic.core.params import WHEEL_NAMES, VehicleParams
 from analytic.core.rollers import roller_half_length
 from mecanum_mj import style
@@ -30,41 +30,85 @@ def camera_names(model: mujoco.MjModel) -> list[str]:
     return [model.camera(i).name for i in range(model.ncam)]
 
 
+GHOST_EDGE_RADIUS = 0.003
+"""Radius of the capsules that outline the ghost [m]: 2 px or more at the tracking camera's
+640 x 480, thin enough not to hide the vehicle under them."""
+GHOST_RIM_SEGMENTS = 12
+"""Straight segments of each outlined wheel rim."""
+VIDEO_GHOST_ALPHA = 0.15
+"""Opacity of the ghost's faces in the video. At ``style.GHOST_ALPHA`` (0.35, the MCAP
+scene's) they tint the dark vehicle under them in the ghost's colour, and a ghost a few
+centimetres off reads as one coloured vehicle; at 0.15 the vehicle stays dark and the
+ghost's opaque outline carries it."""
+
+
+def _edge(body: mujoco.MjsBody, cls: mujoco.MjsDefault, name: str, start: np.ndarray,
+          end: np.ndarray) -> None:
+    """One outline capsule of the ghost from ``start`` to ``end`` (body frame) [m]."""
+    body.add_geom(name=name, default=cls, type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+                  fromto=[*start, *end], size=[GHOST_EDGE_RADIUS, 0.0, 0.0],
+                  material=names.GHOST_EDGE_MATERIAL)
+
+
 def add_ghost(spec: mujoco.MjSpec, params: VehicleParams, contact: ContactParams, *,
-              form: str = DEFAULT_GHOST) -> mujoco.MjSpec:
+              form: str = DEFAULT_GHOST, alpha: float = style.GHOST_ALPHA) -> mujoco.MjSpec:
     """Add the ghost to a vehicle spec (:func:`mecanum_mj.model.build_spec`); modifies and
     returns ``spec``.
 
     The ghost is the mocap body ``names.GHOST`` at the chassis' rest height: a box of the
-    chassis size and a cylinder per wheel (radius r, the rollers' axial extent), in the
-    default class ``names.GHOST_CLASS`` (geom group 1, colliding with nothing, massless)
-    and the material ``names.GHOST_MATERIAL`` of ``form``'s colour
-    (:func:`mecanum_mj.style.ghost_rgba`). The home keyframe puts it on the vehicle.
+    chassis size and a cylinder per wheel (radius r, the rollers' axial extent) in the
+    translucent material ``names.GHOST_MATERIAL`` of ``form``'s colour
+    (:func:`mecanum_mj.style.ghost_rgba`), outlined by opaque capsules of the same colour
+    (``names.GHOST_EDGE_MATERIAL``) along the box's 12 edges and the wheels' outer rims,
+    so that a ghost a few centimetres off the vehicle still shows as a second outline. All
+    in the default class ``names.GHOST_CLASS`` (geom group 1, colliding with nothing,
+    massless). The home keyframe puts it on the vehicle.
 
     Args:
       spec: The vehicle's spec, before compiling.
       params: The vehicle (wheel positions and radius).
       contact: Its build options (chassis size).
       form: The model the ghost shows, for its colour.
+      alpha: Opacity of the faces, in [0, 1] (the outline is opaque).
     """
+    check_range("alpha", alpha, 0.0, 1.0)
     cls = spec.add_default(names.GHOST_CLASS, spec.default)
     cls.geom.group = 1
     cls.geom.contype = 0
     cls.geom.conaffinity = 0
     cls.geom.density = 0.0
     cls.geom.material = names.GHOST_MATERIAL
-    spec.add_material(name=names.GHOST_MATERIAL, rgba=list(style.ghost_rgba(form)))
+    rgb = style.model_color(form)
+    spec.add_material(name=names.GHOST_MATERIAL, rgba=[*rgb, alpha])
+    spec.add_material(name=names.GHOST_EDGE_MATERIAL, rgba=[*rgb, 1.0])
     z0 = float(spec.body(names.CHASSIS).pos[2])
     ghost = spec.worldbody.add_body(name=names.GHOST, mocap=True, pos=[0.0, 0.0, z0])
+    size = np.array([0.5 * v for v in contact.build.chassis_size])
     ghost.add_geom(name=names.GHOST_CHASSIS_GEOM, default=cls, type=mujoco.mjtGeom.mjGEOM_BOX,
-                   size=[0.5 * v for v in contact.build.chassis_size])
+                   size=size.tolist())
+    for axis in range(3):  # the 4 edges along each axis
+        others = [a for a in range(3) if a != axis]
+        for k, (s1, s2) in enumerate(((-1, -1), (-1, 1), (1, -1), (1, 1))):
+            start = np.zeros(3)
+            start[others[0]], start[others[1]] = s1 * size[others[0]], s2 * size[others[1]]
+            start[axis], end = -size[axis], start.copy()
+            end[axis] = size[axis]
+            _edge(ghost, cls, f"{names.GHOST_CHASSIS_GEOM}_edge_{'xyz'[axis]}{k}", start, end)
     half = 0.5 * math.sqrt(2.0) * roller_half_length(params)
+    width = half + params.rho_mid * math.sqrt(0.5)
+    angles = np.linspace(0.0, 2.0 * math.pi, GHOST_RIM_SEGMENTS + 1)
     for i, wname in enumerate(WHEEL_NAMES):
         x, y = params.wheel_positions[i]
         ghost.add_geom(name=names.ghost_wheel_geom(wname), default=cls,
                        type=mujoco.mjtGeom.mjGEOM_CYLINDER, pos=[x, y, 0.0],
                        quat=[math.sqrt(0.5), 0.0, math.sqrt(0.5), 0.0],
-                       size=[params.r, half + params.rho_mid * math.sqrt(0.5), 0.0])
+                       size=[params.r, width, 0.0])
+        outer = x + math.copysign(width, x)  # the rim away from the chassis
+        rim = np.column_stack([np.full(angles.size, outer), y + params.r * np.cos(angles),
+                               params.r * np.sin(angles)])
+        for k in range(GHOST_RIM_SEGMENTS):
+            _edge(ghost, cls, f"{names.ghost_wheel_geom(wname)}_rim_{k:02d}", rim[k],
+                  rim[k + 1])
     key = spec.key(names.HOME_KEY)
     if key is not None:
         key.mpos = [0.0, 0.0, z0]
@@ -187,5 +231,5 @@ def vehicle_scene(params: VehicleParams, contact: ContactParams, options: Render
 
     spec = build_spec(params, contact)
     if ghost is not None:
-        add_ghost(spec, params, contact, form=ghost)
+        add_ghost(spec, params, contact, form=ghost, alpha=VIDEO_GHOST_ALPHA)
     return load_scene(spec, options)

@@ -6,27 +6,23 @@ Threads and processes share the cores: ``workers`` cores are split into ``nproc`
 processes of ``nthread`` threads each (``nproc * nthread <= workers``). With fewer
 batches than cores, the spare cores become ``mujoco.rollout`` threads inside a batch.
 
-Pool workers die with the sweep: on Linux the kernel kills each one when the process that
-started it dies, however it dies (``PR_SET_PDEATHSIG``), and a worker started after its
-parent already died exits at once. Workers ignore SIGINT (Ctrl-C reaches the whole
-process group, and only the main process handles it); a stream closed by an exception,
-an interrupt included, kills its workers instead of waiting for their batches.
+Pool workers die with the sweep and leave Ctrl-C to it (:func:`mecanum_mj.lifecycle.worker_init`);
+a stream closed by an exception, an interrupt included, kills its workers instead of waiting
+for their batches (:func:`mecanum_mj.lifecycle.kill_workers`).
 """
 
 from __future__ import annotations
 
 import concurrent.futures
-import ctypes
 import dataclasses
 import functools
 import multiprocessing
 import os
-import signal
-import sys
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
 from analytic.core.errors import MecanumError, ParameterError, SimulationError, check_integer
+from mecanum_mj.lifecycle import kill_workers, worker_init
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -34,14 +30,6 @@ R = TypeVar("R")
 CLUSTER_HINT = "pip install 'mecanum-mj[cluster]'"
 CONNECT_TIMEOUT = "10s"
 """How long to try reaching a Dask scheduler given by address."""
-
-
-def default_workers() -> int:
-    """Cores this process may use."""
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # pragma: no cover - not Linux
-        return os.cpu_count() or 1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -99,27 +87,6 @@ def _dask() -> Any:
             f"the Dask scheduler needs the optional 'cluster' extra: {CLUSTER_HINT}"
         ) from exc
     return distributed
-
-
-_PR_SET_PDEATHSIG = 1
-"""``prctl`` option: the signal a process gets when its parent dies (Linux)."""
-
-
-def _die_with_parent(parent: int) -> None:
-    """Ask the kernel to SIGKILL this process when its parent dies; exit now if the parent
-    already has (Linux; elsewhere only the check)."""
-    if sys.platform.startswith("linux"):
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
-    if os.getppid() != parent:
-        os._exit(1)
-
-
-def _worker_init(parent: int) -> None:
-    """Initialiser of a pool worker: die with the parent, leave Ctrl-C to the parent."""
-    _die_with_parent(parent)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 class TaskStream(Iterator[tuple[int, R]]):
@@ -191,23 +158,12 @@ def run_tasks(
         return TaskStream((i, call(task)) for i, task in enumerate(tasks))
     ctx = multiprocessing.get_context("fork" if os.name == "posix" else "spawn")
     pool = concurrent.futures.ProcessPoolExecutor(nproc, mp_context=ctx,
-                                                  initializer=_worker_init,
+                                                  initializer=worker_init,
                                                   initargs=(os.getpid(),))
     futures = {pool.submit(call, task): i for i, task in enumerate(tasks)}
     return TaskStream(_drain_pool(futures),
                       lambda: pool.shutdown(wait=True, cancel_futures=True),
-                      lambda: _kill_workers(pool))
-
-
-def _kill_workers(pool: concurrent.futures.ProcessPoolExecutor) -> None:
-    """Cancel what has not started and SIGKILL the pool's worker processes."""
-    processes = list((getattr(pool, "_processes", None) or {}).values())
-    pool.shutdown(wait=False, cancel_futures=True)
-    for process in processes:
-        if process.is_alive():
-            process.kill()
-    for process in processes:
-        process.join()
+                      lambda: kill_workers(pool))
 
 
 def _drain_pool(futures: dict[concurrent.futures.Future[Any], int]

@@ -32,6 +32,7 @@ from tqdm import tqdm
 
 from analytic.core.errors import ParameterError
 from mecanum_mj.files import claimed_folder
+from mecanum_mj.lifecycle import default_workers
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.provenance import provenance
 from mecanum_mj.sim import CONTACT, RunStatus
@@ -44,7 +45,7 @@ from mecanum_mj.sweep.config import (
     load_config,
     select_metrics,
 )
-from mecanum_mj.sweep.execute import ExecPlan, default_workers, run_tasks
+from mecanum_mj.sweep.execute import ExecPlan, run_tasks
 from mecanum_mj.sweep.report import (
     PLOT_DIR,
     SUMMARY_FILE,
