@@ -191,6 +191,7 @@ def render_comparison(
     options: Any = None,
     progress: Callable[[float], None] | None = None,
     phases: Sequence[tuple[float, str]] = (),
+    workers: int | None = None,
 ) -> ImageBuffer:
     """Render the contact run with the reduced model ``ghost`` as a translucent ghost.
 
@@ -199,12 +200,14 @@ def render_comparison(
 
     Returns the frames logged for the MCAP (at ``mcap_rate`` per second), each with its
     camera view; ``progress`` is called with each rendered frame's time [s]. The files
-    appear together or not at all (:func:`~mecanum_mj.files.output_set`).
+    appear together or not at all (:func:`~mecanum_mj.files.output_set`). ``workers``, when
+    given, replaces ``options.workers`` (processes rendering the frames).
     """
     with output_set():
         return _render_comparison(tracks, roller_angle, params, contact, ghost=ghost,
                                   video=video, gif=gif, png_dir=png_dir, mcap_rate=mcap_rate,
-                                  options=options, progress=progress, phases=phases)
+                                  options=options, progress=progress, phases=phases,
+                                  workers=workers)
 
 
 def _render_comparison(
@@ -221,11 +224,14 @@ def _render_comparison(
     options: Any,
     progress: Callable[[float], None] | None,
     phases: Sequence[tuple[float, str]],
+    workers: int | None,
 ) -> ImageBuffer:
     from mecanum_mj import render
     from mecanum_mj.render.overlay import torque_line
 
     opts = options or render.RenderOptions()
+    if workers is not None:
+        opts = dataclasses.replace(opts, workers=workers)
     model = render.vehicle_scene(params, contact, opts, ghost=ghost)
     ref = tracks[CONTACT]
     assert ref.pos is not None and ref.quat is not None
@@ -260,22 +266,25 @@ def write_outputs(
     plots: bool = True,
     progress: Callable[[float], None] | None = None,
     live: LiveServer | None = None,
+    workers: int | None = None,
 ) -> dict[str, Path]:
     """Write a comparison's files into ``out`` (see the module docstring), all or none
     (:func:`~mecanum_mj.files.output_set`); with ``live``, the MCAP's channels are also
-    served to the Foxglove app as they are written.
+    served to the Foxglove app as they are written; ``workers``: processes rendering the
+    video (None: every core).
 
     Returns:
       Output kind -> path written.
     """
     with output_set(), made_folder(out, "--out") as folder:
         return _write_outputs(comparison, folder, log_rate=log_rate, video=video,
-                              ghost=ghost, plots=plots, progress=progress, live=live)
+                              ghost=ghost, plots=plots, progress=progress, live=live,
+                              workers=workers)
 
 
 def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video: bool,
                    ghost: str, plots: bool, progress: Callable[[float], None] | None,
-                   live: LiveServer | None) -> dict[str, Path]:
+                   live: LiveServer | None, workers: int | None) -> dict[str, Path]:
     tracks = comparison.tracks
     save_arrays(out / RUN_ARRAYS, comparison)
     # The writer measures every model's pose against the contact model itself; what it
@@ -295,7 +304,7 @@ def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video:
         ghost=ghost if ghost in tracks else next(n for n in tracks if n != CONTACT),
         progress=progress, phases=scenario.phase_starts(),
         pauses=tour_pauses() if scenario.kind == "tour" else [], plotted=ordered,
-        plots=plots, signals=energy_signals(comparison), live=live)
+        plots=plots, signals=energy_signals(comparison), live=live, workers=workers)
     write_json(out / SUMMARY, comparison.summary())
     return {"arrays": out / RUN_ARRAYS, **written, "summary": out / SUMMARY}
 
@@ -322,6 +331,7 @@ def write_run_folder(
     signals: Sequence[SignalSeries] = (),
     live: LiveServer | None = None,
     reference: Track | None = None,
+    workers: int | None = None,
 ) -> dict[str, Path]:
     """The files every run leaves in its folder ``out``, in this order: with ``video``,
     ``<name>.mp4`` and ``<name>.gif`` of the contact model (its frames also logged to the
@@ -352,6 +362,7 @@ def write_run_folder(
       signals: Further typed MCAP signals.
       live: Also serve the MCAP's channels live.
       reference: A desired path, drawn in the MCAP's scene and logged on ``/reference``.
+      workers: Processes rendering the video (None: every core).
 
     Returns:
       Output kind -> path written.
@@ -364,7 +375,8 @@ def write_run_folder(
                                  "roller angles")
         images = render_comparison({t.name: t for t in tracks}, roller_angle, params, contact,
                                    ghost=ghost, video=out / f"{name}.mp4",
-                                   gif=out / f"{name}.gif", progress=progress, phases=phases)
+                                   gif=out / f"{name}.gif", progress=progress, phases=phases,
+                                   workers=workers)
         written["video"] = out / f"{name}.mp4"
         written["gif"] = out / f"{name}.gif"
     write_run(out / MCAP, list(tracks), params=params, meshes=vehicle_meshes(params, contact),

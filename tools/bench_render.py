@@ -2,8 +2,10 @@
 
 Measures frames per second at a given size (640x480 by default) with and without shadow
 maps, then the cost of rendering the seed's 25 s tour at 30 frames/s against the cost of
-simulating it with the contact model. Rates are measured side by side in one run (the
-machine may be shared, so compare ratios rather than absolute numbers).
+simulating it with the contact model, in this process and with 2 worker processes, and the
+wall time of the whole ``mecanum-mj tour --video`` command with ``--workers 1`` and
+``--workers 2``. Rates are measured side by side in one run (the machine may be shared, so
+compare ratios rather than absolute numbers).
 """
 
 from __future__ import annotations
@@ -12,6 +14,10 @@ import argparse
 import dataclasses
 import importlib
 import math
+import resource
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -29,6 +35,10 @@ from mecanum_mj.sim.run import simulate_contact
 
 TOUR_SECONDS = 25.0
 TOUR_FPS = 30.0
+WORKERS = (1, 2)
+"""Render processes compared: this process alone, and two workers."""
+TARGET_VIDEO_RATIO = 0.60
+"""``tour --video`` on 2 workers may take at most this fraction of its time on one."""
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,18 +50,26 @@ class RenderBench:
       size: (width, height) [px].
       fps: Frames per second by configuration name, e.g. ``{"no shadows": 80.0}``.
       tour_frames: Frames of the tour at TOUR_FPS.
-      tour_render_s: Wall time to render the tour without shadows, overlay on [s].
+      tour_render_s: Wall time to render the tour without shadows, overlay on, by the
+        number of render processes (:data:`WORKERS`) [s].
+      tour_render_cpu_s: CPU time of the same renders, this process and its workers [s]:
+        on a loaded machine the wall time shows no gain, the CPU time shows the work a
+        worker does (the idle 2-core wall time is about the larger share of it).
       tour_sim_s: Wall time to simulate the tour with the contact model [s].
       sim_note: What was simulated and rendered, and any scaling.
+      video_wall_s: Wall time of ``mecanum-mj tour --video`` by ``--workers`` [s]; empty
+        when not measured.
     """
 
     backend: str
     size: tuple[int, int]
     fps: dict[str, float]
     tour_frames: int
-    tour_render_s: float
+    tour_render_s: dict[int, float]
+    tour_render_cpu_s: dict[int, float]
     tour_sim_s: float
     sim_note: str
+    video_wall_s: dict[int, float]
 
 
 def _states(model: mujoco.MjModel, count: int) -> np.ndarray:
@@ -129,8 +147,30 @@ def _tour_profile() -> tuple[Any, float, str]:
     return stand_in_tour(), TOUR_SECONDS, "a stand-in tour (mecanum_mj.scenarios not found)"
 
 
+def _cpu_seconds() -> float:
+    """CPU time of this process and of its finished children [s]."""
+    own, children = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(
+        resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
+
+
+def tour_video_seconds(workers: int) -> float:
+    """Wall time of ``mecanum-mj tour --video --workers N`` into a temporary folder [s]."""
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        proc = subprocess.run([sys.executable, "-m", "mecanum_mj.cli", "tour", "--video",
+                               "--out", str(Path(tmp) / "tour"), "--workers", str(workers)],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
+                              check=False)
+        seconds = time.perf_counter() - start
+    if proc.returncode != 0:
+        raise RuntimeError(f"tour --video --workers {workers} failed: {proc.stderr[-2000:]}")
+    return seconds
+
+
 def bench(scene: Path | None = None, *, width: int = 640, height: int = 480,
-          frames: int = 120, sim_seconds: float | None = None) -> RenderBench:
+          frames: int = 120, sim_seconds: float | None = None, video: bool = True
+          ) -> RenderBench:
     """Run the benchmark.
 
     Args:
@@ -139,6 +179,7 @@ def bench(scene: Path | None = None, *, width: int = 640, height: int = 480,
       frames: Frames rendered per configuration for the frame rates.
       sim_seconds: Simulated span of the tour [s]; None simulates and renders the whole
         tour, otherwise both costs are measured on this span and scaled to the tour.
+      video: Also time the whole ``tour --video`` command on each of :data:`WORKERS`.
     """
     params = VehicleParams()
     size_options = render.RenderOptions(width=width, height=height)
@@ -146,15 +187,6 @@ def bench(scene: Path | None = None, *, width: int = 640, height: int = 480,
         model = render.vehicle_scene(params, ContactParams(), size_options)
     else:
         model = render.load_scene(scene, size_options)
-    fps = {}
-    for label, shadows, overlay in (("no shadows", False, False),
-                                    ("no shadows + overlay", False, True),
-                                    ("shadows", True, False),
-                                    ("shadows + overlay", True, True)):
-        options = render.RenderOptions(width=width, height=height, shadows=shadows,
-                                       overlay=overlay, fps=TOUR_FPS)
-        fps[label] = frames_per_second(model, options, frames)
-
     torque, duration, what = _tour_profile()
     span = duration if sim_seconds is None else min(sim_seconds, duration)
     start = time.perf_counter()
@@ -162,18 +194,34 @@ def bench(scene: Path | None = None, *, width: int = 640, height: int = 480,
     sim_s = time.perf_counter() - start
     assert run.pos is not None and run.quat is not None  # a contact run has the full pose
     qpos = render.qpos_from_run(model, run.pos, run.quat, run.phi, run.roller_angle)
-    options = render.RenderOptions(width=width, height=height, fps=TOUR_FPS, overlay=True)
-    start = time.perf_counter()
-    rendered = sum(1 for _ in render.render_frames(model, qpos, run.t, None, options))
-    render_s = time.perf_counter() - start
+    render_s, cpu_s, rendered = {}, {}, 0
+    # workers first: forked while this process has opened no GL context of its own yet
+    for workers in sorted(WORKERS, reverse=True):
+        options = render.RenderOptions(width=width, height=height, fps=TOUR_FPS, overlay=True,
+                                       workers=workers)
+        start, cpu = time.perf_counter(), _cpu_seconds()
+        rendered = sum(1 for _ in render.render_frames(model, qpos, run.t, None, options))
+        render_s[workers] = time.perf_counter() - start
+        cpu_s[workers] = _cpu_seconds() - cpu
+    fps = {}  # in this process, after the workers
+    for label, shadows, overlay in (("no shadows", False, False),
+                                    ("no shadows + overlay", False, True),
+                                    ("shadows", True, False),
+                                    ("shadows + overlay", True, True)):
+        options = render.RenderOptions(width=width, height=height, shadows=shadows,
+                                       overlay=overlay, fps=TOUR_FPS)
+        fps[label] = frames_per_second(model, options, frames)
     scale = duration / span
     tour_frames = math.floor(duration * TOUR_FPS + 1e-9) + 1
     note = f"{what}, contact model simulated for {span:g} s, {rendered} frames rendered"
     if scale != 1.0:
         note += f"; both scaled to {duration:g} s"
+    video_s = {workers: tour_video_seconds(workers) for workers in WORKERS} if video else {}
     return RenderBench(backend=gl.loaded_backend(), size=(width, height), fps=fps,
-                       tour_frames=tour_frames, tour_render_s=render_s * scale,
-                       tour_sim_s=sim_s * scale, sim_note=note)
+                       tour_frames=tour_frames,
+                       tour_render_s={k: v * scale for k, v in render_s.items()},
+                       tour_render_cpu_s={k: v * scale for k, v in cpu_s.items()},
+                       tour_sim_s=sim_s * scale, sim_note=note, video_wall_s=video_s)
 
 
 def report(result: RenderBench) -> str:
@@ -184,10 +232,24 @@ def report(result: RenderBench) -> str:
     lines += [f"{label:<24}{value:>10.1f}" for label, value in result.fps.items()]
     lines += ["", f"tour at {TOUR_FPS:g} frames/s: {result.tour_frames} frames "
               "(no shadows, overlay on)",
-              f"  simulate {result.tour_sim_s:8.1f} s",
-              f"  render   {result.tour_render_s:8.1f} s",
-              f"  render / simulate = {result.tour_render_s / result.tour_sim_s:.2f}",
-              f"  ({result.sim_note})"]
+              f"  simulate {result.tour_sim_s:8.1f} s"]
+    single = result.tour_render_s[1]
+    for workers, seconds in sorted(result.tour_render_s.items()):
+        lines.append(f"  render   {seconds:8.1f} s on {workers} process(es): "
+                     f"{seconds / result.tour_sim_s:.2f} x simulate, "
+                     f"{seconds / single:.2f} x one process; CPU "
+                     f"{result.tour_render_cpu_s[workers]:.1f} s")
+    lines.append(f"  ({result.sim_note})")
+    if result.video_wall_s:
+        one = result.video_wall_s[1]
+        lines += ["", "mecanum-mj tour --video, wall time:"]
+        for workers, seconds in sorted(result.video_wall_s.items()):
+            lines.append(f"  --workers {workers}: {seconds:8.1f} s   {seconds / one:.2f} x "
+                         "--workers 1")
+        ratio = result.video_wall_s[max(WORKERS)] / one
+        met = "met" if ratio <= TARGET_VIDEO_RATIO else "missed"
+        lines.append(f"  goal: --workers {max(WORKERS)} at most {TARGET_VIDEO_RATIO:.2f} x: "
+                     f"{met}")
     return "\n".join(lines)
 
 
@@ -199,11 +261,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--height", type=int, default=480)
     parser.add_argument("--frames", type=int, default=150, help="frames per configuration")
     parser.add_argument("--quick", action="store_true",
-                        help="30 frames per configuration; 2.5 s of the tour, scaled to 25 s")
+                        help="30 frames per configuration; 2.5 s of the tour, scaled to 25 s; "
+                        "no tour --video")
+    parser.add_argument("--no-video", action="store_true",
+                        help="leave out the timing of the whole tour --video command")
     args = parser.parse_args(argv)
     frames = 30 if args.quick else args.frames
     result = bench(args.scene, width=args.width, height=args.height, frames=frames,
-                   sim_seconds=2.5 if args.quick else None)
+                   sim_seconds=2.5 if args.quick else None,
+                   video=not (args.quick or args.no_video))
     print(report(result))
     return 0
 

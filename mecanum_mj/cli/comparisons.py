@@ -134,7 +134,8 @@ def run_comparisons(args: argparse.Namespace, scenarios: Sequence[Scenario],
                 with progress_bar(f"{scenario.name}: rendering", scenario.duration,
                                   single and args.video) as rendered:
                     write_outputs(result, folder, log_rate=args.log_rate, video=args.video,
-                                  ghost=ghost, progress=rendered, live=live)
+                                  ghost=ghost, progress=rendered, live=live,
+                                  workers=args.workers)
             results.append(result)
         if out is not None and len(scenarios) > 1:
             files.write_json(out / "summary.json", {c.scenario.name: c.summary() for c in results})

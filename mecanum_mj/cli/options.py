@@ -12,7 +12,7 @@ from typing import Any, NoReturn
 from analytic.core.layout import LAYOUT_NAMES
 from analytic.core.params import VehicleParams
 from mecanum_mj.comparison.models import MODEL_NAMES
-from mecanum_mj.lifecycle import ExitStatus
+from mecanum_mj.lifecycle import ExitStatus, default_workers
 from mecanum_mj.log.live import DEFAULT_HOST, DEFAULT_PORT, LiveOptions, LiveServer
 from mecanum_mj.model.params import (
     COLLISION_OPTIONS,
@@ -68,6 +68,13 @@ def add_vehicle_options(p: argparse.ArgumentParser) -> None:
                    help="contact-model timestep [s] (default: the preset's)")
 
 
+def add_workers_option(g: Any) -> None:
+    """``--workers N``: processes that render the video (default: every core)."""
+    g.add_argument("--workers", type=positive(int), default=None, metavar="N",
+                   help="processes rendering the video's frames, each with its own GL "
+                   f"context (default: all cores, here {default_workers()})")
+
+
 def add_output_options(p: argparse.ArgumentParser, default_out: str | None) -> None:
     """The output options of the comparison commands, the live view's among them."""
     g = p.add_argument_group("outputs")
@@ -77,6 +84,7 @@ def add_output_options(p: argparse.ArgumentParser, default_out: str | None) -> N
     g.add_argument("--video", action="store_true",
                    help="render an MP4 and a GIF (and log frames to the MCAP); without --out "
                    "they go to runs/<command>")
+    add_workers_option(g)
     g.add_argument("--log-rate", type=positive(), default=100.0, metavar="HZ",
                    help="MCAP logging rate [Hz] (default 100)")
     g.add_argument("--forms", nargs="+", default=None, choices=MODEL_NAMES, metavar="FORM",

@@ -10,7 +10,7 @@ from typing import Any
 from analytic.core.bounds import check_samples
 from analytic.core.errors import ParameterError
 from mecanum_mj import style
-from mecanum_mj.cli.options import positive
+from mecanum_mj.cli.options import add_workers_option, positive
 from mecanum_mj.files import made_folder, output_set, safe_name
 from mecanum_mj.outputs import load_arrays, render_comparison
 from mecanum_mj.render import RenderOptions
@@ -35,6 +35,7 @@ def add_parser(sub: Any) -> None:
                    help="MP4 to write (default, when no output is named: <run>/<scenario>.mp4)")
     p.add_argument("--gif", default=None, metavar="PATH", help="GIF to write")
     p.add_argument("--png-dir", default=None, metavar="DIR", help="folder for PNG frames")
+    add_workers_option(p)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -53,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
     t = tracks["contact"].t
     check_samples("--fps", args.fps, float(t[-1] - t[0]), args.fps)
     options = RenderOptions(width=args.width, height=args.height, fps=args.fps,
-                            camera=args.camera, shadows=args.shadows, ghost=ghost is not None)
+                            camera=args.camera, shadows=args.shadows, ghost=ghost is not None,
+                            workers=args.workers)
     phases = tour().phase_starts() if scenario.get("kind") == "tour" else ()
     # Every output of the render appears when all are complete, or none (and no folder
     # made for the frames) when it fails.

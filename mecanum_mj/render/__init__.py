@@ -5,7 +5,9 @@
 - :mod:`~mecanum_mj.render.scene`: the styled scene and the ghost of a compared model (a
   reduced form or ``finite_rollers``).
 - :mod:`~mecanum_mj.render.frames`: the frame renderer and a run's frames.
-- :mod:`~mecanum_mj.render.overlay`: text over the frames.
+- :mod:`~mecanum_mj.render.parallel`: frame ranges rendered by worker processes, each with
+  its own GL context (``RenderOptions.workers``), the same bytes in the same order.
+- :mod:`~mecanum_mj.render.overlay`: text and the colour key over the frames.
 - :mod:`~mecanum_mj.render.sinks`: video, GIF, PNG and MCAP-image outputs.
 - :mod:`~mecanum_mj.render.run`: one pass of a run into every output (:func:`render_run`).
 

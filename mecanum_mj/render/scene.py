@@ -2,8 +2,8 @@
 added to it, and the result compiled.
 
 The style (:mod:`mecanum_mj.style`) changes nothing that the simulation sees. The ghost is
-a mocap body, a translucent copy of chassis and wheels that collides with nothing, placed
-each frame at a reduced model's pose (:class:`~mecanum_mj.render.FrameRenderer`).
+a mocap body, a translucent, outlined copy of chassis and wheels that collides with nothing,
+placed each frame at a reduced model's pose (:class:`~mecanum_mj.render.FrameRenderer`).
 """
 
 from __future__ import annotations
@@ -58,7 +58,9 @@ def add_ghost(spec: mujoco.MjSpec, params: VehicleParams, contact: ContactParams
     The ghost is the mocap body ``names.GHOST`` at the chassis' rest height: a box of the
     chassis size and a cylinder per wheel (radius r, the rollers' axial extent) in the
     translucent material ``names.GHOST_MATERIAL`` of ``form``'s colour
-    (:func:`mecanum_mj.style.ghost_rgba`), outlined by opaque capsules of the same colour
+    (:func:`mecanum_mj.style.model_color`) at opacity ``alpha`` (by default that of
+    :func:`mecanum_mj.style.ghost_rgba`; the video's is :data:`VIDEO_GHOST_ALPHA`), outlined
+    by opaque capsules of the same colour
     (``names.GHOST_EDGE_MATERIAL``) along the box's 12 edges and the wheels' outer rims,
     so that a ghost a few centimetres off the vehicle still shows as a second outline. All
     in the default class ``names.GHOST_CLASS`` (geom group 1, colliding with nothing,
