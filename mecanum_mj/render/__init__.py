@@ -4,7 +4,8 @@
 - :mod:`~mecanum_mj.render.options`: how to render (:class:`RenderOptions`).
 - :mod:`~mecanum_mj.render.scene`: the styled scene and the ghost of a compared model (a
   reduced form or ``finite_rollers``).
-- :mod:`~mecanum_mj.render.frames`: the frame renderer and a run's frames.
+- :mod:`~mecanum_mj.render.frames`: the frame renderer and what each frame of a run shows.
+- :mod:`~mecanum_mj.render.stream`: a run's frames (:func:`render_frames`).
 - :mod:`~mecanum_mj.render.parallel`: frame ranges rendered by worker processes, each with
   its own GL context (``RenderOptions.workers``), the same bytes in the same order.
 - :mod:`~mecanum_mj.render.overlay`: text and the colour key over the frames.
@@ -25,7 +26,6 @@ from mecanum_mj.render.frames import (
     camera_views,
     frame_times,
     qpos_from_run,
-    render_frames,
 )
 from mecanum_mj.render.gl import GLBackendError
 from mecanum_mj.render.options import MAX_IMAGE_SIDE, RenderOptions
@@ -40,6 +40,7 @@ from mecanum_mj.render.scene import (
     vehicle_scene,
 )
 from mecanum_mj.render.sinks import encode_image, write_gif, write_pngs, write_video
+from mecanum_mj.render.stream import render_frames
 
 __all__ = [
     "DEFAULT_GHOST",

@@ -1,7 +1,8 @@
 """Frames of a recorded run: the offscreen renderer, the frame times, and the generalised
 positions of a run placed by joint name.
 
-A run is rendered from the contact model's recorded generalised positions ``qpos`` (so
+A run is rendered (:func:`mecanum_mj.render.stream.render_frames`) from the contact model's
+recorded generalised positions ``qpos`` (so
 chassis, wheels and every roller sit exactly where the simulation had them), with an
 optional translucent *ghost* of a reduced-model :class:`~mecanum_mj.records.Track` placed
 on the scene's mocap ghost body (:func:`mecanum_mj.render.scene.add_ghost`), so the two
@@ -351,39 +352,26 @@ def render_inputs(renderer: FrameRenderer, inputs: FrameInputs) -> Iterator[Fram
                                            notes=inputs.notes[k])
 
 
-def render_frames(
-    model: mujoco.MjModel,
-    qpos: npt.ArrayLike,
-    t: npt.ArrayLike,
-    ghost_track: Track | None = None,
-    options: RenderOptions | None = None,
-    notes: Callable[[float], Sequence[str]] | None = None,
-) -> Iterator[Frame]:
-    """Render a recorded run at ``options.fps``, lazily, one frame at a time, in frame order.
-
-    Each frame shows the recorded sample at or just before the frame time (a state the
-    simulation really had, so roller angles are exact); the ghost, if any, is the
-    reduced-model track linearly interpolated to the frame time. With
-    ``options.worker_count`` above 1, worker processes render ranges of frames, each with
-    its own GL context (:mod:`mecanum_mj.render.parallel`); the frames are the same bytes.
+def frame_inputs(model: mujoco.MjModel, qpos: npt.ArrayLike, t: npt.ArrayLike,
+                 ghost_track: Track | None, options: RenderOptions,
+                 notes: Callable[[float], Sequence[str]] | None = None) -> FrameInputs:
+    """What each frame of a recorded run at ``options.fps`` shows: the recorded sample at or
+    just before the frame time (a state the simulation really had, so roller angles are
+    exact), the ghost track linearly interpolated to it, the overlay's notes.
 
     Args:
-      model: Compiled scene (e.g. from :func:`load_scene`) whose ``nq`` matches ``qpos``.
+      model: Compiled scene whose ``nq`` matches ``qpos``.
       qpos: Recorded generalised positions, shape (T, nq).
       t: Their times, shape (T,) [s], strictly increasing.
       ghost_track: Reduced-model track for the ghost, or None for no ghost.
-      options: Size, rate, camera, look and workers.
-      notes: Time [s] -> further overlay lines at that time (the phase, the torques).
-
-    Yields:
-      (time [s], RGB image (height, width, 3) uint8) per frame.
+      options: Rate, camera and ghost options.
+      notes: Time [s] -> further overlay lines at that time.
 
     Raises:
       ParameterError: bad shapes, unknown camera, or a ghost track for a model without a
-        mocap ghost body (checked before the first frame is rendered).
+        mocap ghost body.
       SimulationError: non-finite qpos (says when and which joint).
     """
-    options = options or RenderOptions()
     qpos, t = _check_run(model, qpos, t)
     _camera_id(model, options)
     if ghost_track is not None and options.ghost and _ghost_mocap(model, options) < 0:
@@ -395,21 +383,10 @@ def render_frames(
     ghost_pos = ghost_quat = None
     if ghost_track is not None and options.ghost:
         ghost_pos, ghost_quat = ghost_pose(model, options, ghost_track, times)
-    inputs = FrameInputs(times, qpos[samples], ghost_pos, ghost_quat,
-                         ghost_track.name if ghost_track is not None else None,
-                         tuple(tuple(notes(float(time))) if notes is not None else ()
-                               for time in times))
-    workers = options.worker_count(len(inputs))
-    if workers > 1:
-        from mecanum_mj.render.parallel import render_in_workers
-
-        return render_in_workers(model, options, inputs, workers)
-    return _frames(FrameRenderer(model, options), inputs)
-
-
-def _frames(renderer: FrameRenderer, inputs: FrameInputs) -> Iterator[Frame]:
-    with renderer:
-        yield from render_inputs(renderer, inputs)
+    return FrameInputs(times, qpos[samples], ghost_pos, ghost_quat,
+                       ghost_track.name if ghost_track is not None else None,
+                       tuple(tuple(notes(float(time))) if notes is not None else ()
+                             for time in times))
 
 
 def camera_views(model: mujoco.MjModel, qpos: npt.ArrayLike, t: npt.ArrayLike,

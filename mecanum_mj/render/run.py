@@ -14,7 +14,7 @@ import numpy.typing as npt
 from analytic.core.errors import ParameterError, check_range
 from mecanum_mj.log.images import ImageFormat
 from mecanum_mj.records import Track
-from mecanum_mj.render.frames import Frame, render_frames
+from mecanum_mj.render.frames import Frame
 from mecanum_mj.render.options import RenderOptions
 from mecanum_mj.render.sinks import (
     GifSink,
@@ -26,6 +26,7 @@ from mecanum_mj.render.sinks import (
     check_target,
     drain,
 )
+from mecanum_mj.render.stream import render_frames
 
 
 def _reporting(frames: Iterable[Frame], progress: Callable[[float], None]) -> Iterator[Frame]:
