@@ -88,9 +88,9 @@ def drive(model: mujoco.MjModel, mode: str, seconds: float) -> tuple[np.ndarray,
 def _tilt(quat: np.ndarray) -> tuple[float, float]:
     """(pitch about x, roll about y) [rad] of a chassis orientation: the angles its Y_R and
     X_R axes rise above the horizontal."""
-    mat = np.zeros(9)
-    mujoco.mju_quat2Mat(mat, quat)
-    mat = mat.reshape(3, 3)
+    flat = np.zeros(9)
+    mujoco.mju_quat2Mat(flat, quat)
+    mat = flat.reshape(3, 3)
     return math.asin(mat[2, 1]), math.asin(mat[2, 0])
 
 

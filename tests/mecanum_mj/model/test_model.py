@@ -197,12 +197,12 @@ def test_the_floor_is_an_ordinary_floor_for_a_dropped_box(preset: str) -> None:
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, m.key(names.HOME_KEY).id)
     body = d.body("user_box")
-    z, speed = [], []
+    heights, speeds = [], []
     for _ in range(int(1.5 / m.opt.timestep)):
         mujoco.mj_step(m, d)
-        z.append(body.xpos[2])
-        speed.append(np.linalg.norm(body.cvel))
-    z, speed = np.array(z), np.array(speed)
+        heights.append(float(body.xpos[2]))
+        speeds.append(float(np.linalg.norm(body.cvel)))
+    z, speed = np.array(heights), np.array(speeds)
     t = np.arange(1, z.size + 1) * m.opt.timestep
     impact = t[np.argmax(z < half)]
     assert math.isclose(impact, math.sqrt(2 * drop / 9.81), abs_tol=2 * m.opt.timestep)
