@@ -156,8 +156,13 @@ def test_progress_reports_simulated_time_every_tenth_of_a_second() -> None:
 def test_direct_solref_form_reaches_the_model() -> None:
     contact = ContactParams.from_fields(stiffness=4000.0, damping=30.0)
     assert contact.softness.solref == (-4000.0, -30.0)
+    from mecanum_mj.model import names
     from mecanum_mj.model.spec import build_model
-    np.testing.assert_array_equal(build_model(VehicleParams(), contact).pair_solref,
+    model = build_model(VehicleParams(), contact)
+    rollers = [model.geom(names.roller_collision(w, k)).id for w in names.WHEEL_NAMES
+               for k in range(VehicleParams().n_rollers)]
+    # the rollers carry the contact (their priority makes it every roller contact's)
+    np.testing.assert_array_equal(model.geom_solref[rollers],
                                   np.tile([-4000.0, -30.0], (4 * VehicleParams().n_rollers, 1)))
     assert ContactParams.from_fields(solref_form="timeconst").softness.solref == (0.02, 1.0)
     with pytest.raises(ParameterError, match="damping"):
