@@ -208,6 +208,7 @@ def render_comparison(
     options: Any = None,
     progress: Callable[[float], None] | None = None,
     phases: Sequence[tuple[float, str]] = (),
+    workers: int | None = None,
 ) -> ImageBuffer:
     """Render the contact run with the reduced model ``ghost`` as a translucent ghost.
 
@@ -216,12 +217,14 @@ def render_comparison(
 
     Returns the frames logged for the MCAP (at ``mcap_rate`` per second), each with its
     camera view; ``progress`` is called with each rendered frame's time [s]. The files
-    appear together or not at all (:func:`~mecanum_mj.files.output_set`).
+    appear together or not at all (:func:`~mecanum_mj.files.output_set`). ``workers``, when
+    given, replaces ``options.workers`` (processes rendering the frames).
     """
     with output_set():
         return _render_comparison(tracks, roller_angle, params, contact, ghost=ghost,
                                   video=video, gif=gif, png_dir=png_dir, mcap_rate=mcap_rate,
-                                  options=options, progress=progress, phases=phases)
+                                  options=options, progress=progress, phases=phases,
+                                  workers=workers)
 
 
 def _render_comparison(
@@ -238,11 +241,14 @@ def _render_comparison(
     options: Any,
     progress: Callable[[float], None] | None,
     phases: Sequence[tuple[float, str]],
+    workers: int | None,
 ) -> ImageBuffer:
     from mecanum_mj import render
     from mecanum_mj.render.overlay import torque_line
 
     opts = options or render.RenderOptions()
+    if workers is not None:
+        opts = dataclasses.replace(opts, workers=workers)
     model = render.vehicle_scene(params, contact, opts, ghost=ghost)
     ref = tracks[CONTACT]
     assert ref.pos is not None and ref.quat is not None
@@ -278,11 +284,13 @@ def write_outputs(
     progress: Callable[[float], None] | None = None,
     live: LiveServer | None = None,
     mcap: StreamedMcap | None = None,
+    workers: int | None = None,
 ) -> dict[str, Path]:
     """Write a comparison's files into ``out`` (see the module docstring), all or none
     (:func:`~mecanum_mj.files.output_set`); with ``live``, the MCAP's channels are also
     served to the Foxglove app as they are written; with ``mcap``, the MCAP streamed while
-    the comparison ran is finished instead (its server, not ``live``, serves it).
+    the comparison ran is finished instead (its server, not ``live``, serves it);
+    ``workers``: processes rendering the video (None: every core).
 
     Returns:
       Output kind -> path written.
@@ -290,7 +298,7 @@ def write_outputs(
     with output_set(), made_folder(out, "--out") as folder:
         return _write_outputs(comparison, folder, log_rate=log_rate, video=video,
                               ghost=ghost, plots=plots, progress=progress, live=live,
-                              mcap=mcap)
+                              mcap=mcap, workers=workers)
 
 
 def _mcap_error_names(models: Sequence[str]) -> list[tuple[str, str, str]]:
@@ -371,8 +379,8 @@ class StreamedMcap:
 
 def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video: bool,
                    ghost: str, plots: bool, progress: Callable[[float], None] | None,
-                   live: LiveServer | None, mcap: StreamedMcap | None = None
-                   ) -> dict[str, Path]:
+                   live: LiveServer | None, mcap: StreamedMcap | None = None,
+                   workers: int | None = None) -> dict[str, Path]:
     tracks = comparison.tracks
     save_arrays(out / RUN_ARRAYS, comparison)
     errors = mcap_errors(comparison.errors, list(tracks))
@@ -387,7 +395,7 @@ def _write_outputs(comparison: Comparison, out: Path, *, log_rate: float, video:
         progress=progress, phases=scenario.phase_starts(),
         pauses=tour_pauses() if scenario.kind == "tour" else [], plotted=ordered,
         plots=plots, signals=energy_signals(comparison.contact_run), live=live,
-        mcap=None if mcap is None else mcap.log)
+        mcap=None if mcap is None else mcap.log, workers=workers)
     write_json(out / SUMMARY, comparison.summary())
     return {"arrays": out / RUN_ARRAYS, **written, "summary": out / SUMMARY}
 
@@ -415,6 +423,7 @@ def write_run_folder(
     live: LiveServer | None = None,
     reference: Track | None = None,
     mcap: RunLog | None = None,
+    workers: int | None = None,
 ) -> dict[str, Path]:
     """The files every run leaves in its folder ``out``, in this order: with ``video``,
     ``<name>.mp4`` and ``<name>.gif`` of the contact model (its frames also logged to the
@@ -448,6 +457,7 @@ def write_run_folder(
       mcap: The MCAP opened before the run and written while it ran
         (:class:`StreamedMcap`): its last rows and the frames are written to it and it
         is finished, in place of a new file (``live`` and ``reference`` then unused).
+      workers: Processes rendering the video (None: every core).
 
     Returns:
       Output kind -> path written.
@@ -460,7 +470,8 @@ def write_run_folder(
                                  "roller angles")
         images = render_comparison({t.name: t for t in tracks}, roller_angle, params, contact,
                                    ghost=ghost, video=out / f"{name}.mp4",
-                                   gif=out / f"{name}.gif", progress=progress, phases=phases)
+                                   gif=out / f"{name}.gif", progress=progress, phases=phases,
+                                   workers=workers)
         written["video"] = out / f"{name}.mp4"
         written["gif"] = out / f"{name}.gif"
     if mcap is not None:

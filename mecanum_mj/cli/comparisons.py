@@ -173,7 +173,7 @@ def _run_all(args: argparse.Namespace, scenarios: Sequence[Scenario],
                                       single and args.video) as rendered:
                         write_outputs(result, folder, log_rate=args.log_rate,
                                       video=args.video, ghost=ghost, progress=rendered,
-                                      live=live, mcap=streamed)
+                                      live=live, mcap=streamed, workers=args.workers)
             write_comparison_exports(args, result, several=len(scenarios) > 1, runs=rrd_runs)
             results.append(result)
         finish_exports(args, rrd_runs)

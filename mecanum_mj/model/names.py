@@ -32,6 +32,9 @@ GHOST = "ghost"
 """Mocap body of the visual-only ghost (the reduced model's pose); origin at G."""
 GHOST_CLASS = "ghost"
 GHOST_MATERIAL = "ghost"
+"""Translucent material of the ghost's faces."""
+GHOST_EDGE_MATERIAL = "ghost_edge"
+"""Opaque material of the ghost's outline."""
 GHOST_CHASSIS_GEOM = "ghost_chassis"
 
 ROLLER_MESH = "roller"
@@ -78,11 +81,6 @@ def roller_collision(wheel: str, k: int) -> str:
     return f"{roller_body(wheel, k)}_collision"
 
 
-def floor_pair(wheel: str, k: int) -> str:
-    """Explicit contact pair of the floor with roller ``k``'s collision geom."""
-    return f"{roller_body(wheel, k)}_floor"
-
-
 def ghost_wheel_geom(wheel: str) -> str:
     """Ghost geom standing in for one wheel."""
     return f"ghost_{wheel}_wheel"
@@ -98,6 +96,7 @@ __all__ = [
     "GHOST",
     "GHOST_CHASSIS_GEOM",
     "GHOST_CLASS",
+    "GHOST_EDGE_MATERIAL",
     "GHOST_MATERIAL",
     "G_SITE",
     "HOME_KEY",
@@ -110,7 +109,6 @@ __all__ = [
     "VISUAL_CLASS",
     "VISUAL_GROUP",
     "WHEEL_NAMES",
-    "floor_pair",
     "ghost_wheel_geom",
     "hub_geom",
     "roller_body",
