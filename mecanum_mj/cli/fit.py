@@ -18,8 +18,10 @@ from analytic.reduced.forms import FORMS
 from mecanum_mj.cli.options import positive, vehicle_params
 from mecanum_mj.cli.printing import table
 from mecanum_mj.files import claimed_folder, output_set, write_json
+from mecanum_mj.fit.readers import BagTopics
 from mecanum_mj.fit.run import fit_logs
 from mecanum_mj.lifecycle import ExitStatus
+from mecanum_mj.log.ros2 import WHEEL_JOINTS
 from mecanum_mj.provenance import provenance
 
 DEFAULT_PARAMS = ("m_b", "I_b")
@@ -30,7 +32,8 @@ def add_parser(sub: Any) -> None:
     """Add the ``fit`` command to the subcommands ``sub``."""
     p = sub.add_parser("fit", help="fit a reduced form's parameters to logged runs")
     p.add_argument("data", nargs="*", metavar="DATA",
-                   help="run folders of this project (or a folder of them) or CSV logs "
+                   help="run folders of this project (or a folder of them), ROS 2 bags "
+                        "(folders with metadata.yaml) or .mcap files, or CSV logs "
                         "t,tau1..tau4,x,y,theta[,phidot1..phidot4]")
     p.add_argument("--form", choices=tuple(FORMS), default="corrected_rollers",
                    help="reduced form fitted (default corrected_rollers)")
@@ -49,6 +52,15 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--track", default="contact",
                    help="the model of a run folder to fit to (contact, finite_rollers, a "
                         "form; default contact)")
+    b = p.add_argument_group("ROS 2 bags and MCAP files")
+    b.add_argument("--joint-topic", default=None, metavar="TOPIC",
+                   help="sensor_msgs/JointState topic: effort = wheel torques, velocity = "
+                        "wheel speeds (default /<track>/joint_states, as --ros2-bag writes)")
+    b.add_argument("--pose-topic", default=None, metavar="TOPIC",
+                   help="nav_msgs/Odometry or geometry_msgs/PoseStamped topic of the "
+                        "chassis pose (default /<track>/odom)")
+    b.add_argument("--joints", nargs=4, default=list(WHEEL_JOINTS), metavar="NAME",
+                   help=f"the wheel joints 1..4 (default {' '.join(WHEEL_JOINTS)})")
     p.add_argument("--noise-position", type=positive(), default=1e-3, metavar="M",
                    help="pose noise of x and y [m] (default 0.001)")
     p.add_argument("--noise-heading", type=positive(), default=math.radians(0.5),
@@ -127,12 +139,15 @@ def run(args: argparse.Namespace) -> int:
     with parameters_named({"noise torque": "--noise-torque"}):
         noise = NoiseModel(position=args.noise_position, heading=args.noise_heading,
                            torque=args.noise_torque)
+    default = BagTopics.of_model(args.track)
+    topics = BagTopics(joints=args.joint_topic or default.joints,
+                       pose=args.pose_topic or default.pose, names=tuple(args.joints))
     with contextlib.ExitStack() as stack:
         bar = stack.enter_context(tqdm(total=100, desc="fit", unit="%", file=sys.stderr,
                                        leave=False, disable=args.no_progress))
         outcome = fit_logs(args.data, form=args.form, selection=sel, holdout=args.holdout,
                            params=vehicle_params(args), noise=noise, track=args.track,
-                           out=args.out, resample=not args.no_resample,
+                           out=args.out, resample=not args.no_resample, topics=topics,
                            progress=lambda f: bar.update(round(100 * f) - bar.n))
     result = outcome.result
     rows = []

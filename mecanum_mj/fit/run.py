@@ -13,7 +13,7 @@ from analytic.fit import FitResult, NoiseModel, Selection, fit_runs
 from analytic.reduced.forms import ModelForm
 from mecanum_mj.comparison.metrics import FormMetrics
 from mecanum_mj.files import claimed_folder, output_set
-from mecanum_mj.fit.readers import read_logs
+from mecanum_mj.fit.readers import BagTopics, read_logs
 from mecanum_mj.fit.report import write_report
 from mecanum_mj.fit.validation import holdout_errors
 
@@ -40,8 +40,11 @@ def fit_logs(data: Sequence[str | os.PathLike[str]], *, form: str | ModelForm,
              params: VehicleParams | None = None, noise: NoiseModel | None = None,
              track: str = "contact", out: str | os.PathLike[str] | None = None,
              resample: bool = True, refuse_unidentified: bool = True,
-             progress: Callable[[float], None] | None = None) -> FitOutcome:
-    """Fit ``form`` to the logs ``data`` (run folders or CSV files) and score it on
+             progress: Callable[[float], None] | None = None,
+             topics: BagTopics | None = None) -> FitOutcome:
+    """Fit ``form`` to the logs ``data`` (run folders, ROS 2 bags or MCAP files with
+    ``topics``, by default those ``--ros2-bag`` writes for ``track``, or CSV files) and
+    score it on
     ``holdout``; with ``out``, write ``vehicle.toml``, ``summary.json`` and ``fit.png``
     there (all or none).
 
@@ -49,8 +52,8 @@ def fit_logs(data: Sequence[str | os.PathLike[str]], *, form: str | ModelForm,
       ParameterError: bad input (a log, an option, an unidentifiable request), before any
         file is written.
     """
-    runs = read_logs(data, track=track)
-    held = read_logs(holdout, track=track)
+    runs = read_logs(data, track=track, topics=topics)
+    held = read_logs(holdout, track=track, topics=topics)
     result = fit_runs(runs, form=form, params=params, selection=selection, noise=noise,
                       resample=resample, refuse_unidentified=refuse_unidentified,
                       progress=progress)
