@@ -15,7 +15,6 @@ from mecanum_mj.comparison.metrics import (
     FormMetrics,
     form_metrics,
     path_length,
-    turned_angle,
 )
 from mecanum_mj.records import Track
 
@@ -46,12 +45,16 @@ def holdout_errors(result: FitResult, runs: Sequence[RunData], *,
     A run without measured velocities is scored on its final pose alone. A run's headline
     counts the motions it makes (planar beyond
     ``MOTION_THRESHOLDS["path"]``, yaw beyond ``MOTION_THRESHOLDS["turn"]``, as the
-    comparison does for a run outside Table 2).
+    comparison does for a run outside Table 2). Yaw is judged on the heading's range, not
+    on the summed increments of
+    :func:`~mecanum_mj.comparison.metrics.turned_angle`: those count measurement noise as
+    turning (0.5 degrees per sample over 50 samples sum to about 0.5 rad), which would
+    score a straight run's yaw rate against a scale of its noise.
     """
     out = []
     for run, track in zip(runs, predicted_tracks(result, runs, dt=dt), strict=True):
         ref = data_track(run)
-        yaw = turned_angle(ref) >= MOTION_THRESHOLDS["turn"]
+        yaw = float(np.ptp(ref.q[:, 2])) >= MOTION_THRESHOLDS["turn"]
         planar = path_length(ref) >= MOTION_THRESHOLDS["path"] or not yaw
         metrics = form_metrics(result.form.name, ref, track, planar=planar, yaw=yaw)
         if run.qdot is None:
