@@ -15,8 +15,11 @@ import numpy as np
 import pytest
 
 from analytic.core.errors import ParameterError
+from analytic.core.params import VehicleParams
 from mecanum_mj.cli import main
 from mecanum_mj.lifecycle import ExitStatus
+from mecanum_mj.log.ros2 import write_ros2_bag
+from mecanum_mj.records import Track
 
 BAD = ExitStatus.BAD_INPUT
 SHORT = ["--duration", "0.1", "--timestep", "0.002"]
@@ -103,7 +106,21 @@ def files(tmp_path_factory) -> Path:
     np.savez(root / "nometa.npz", x=np.zeros(3))
     np.savez(root / "badmeta.npz", meta=np.frombuffer(b"[not json", np.uint8))
     np.savez(root / "listmeta.npz", meta=np.frombuffer(b"[1, 2]", np.uint8))
+    _write_bags(root)
     return root
+
+
+def _write_bags(root: Path) -> None:
+    """ROS 2 bags of a planar track named ``contact`` (the default topics): ``bag`` of
+    0.3 s, ``shortbag`` of 5 messages (too few samples), and ``junk.mcap``, not MCAP."""
+    for name, duration in (("bag", 0.3), ("shortbag", 0.04)):
+        t = np.linspace(0.0, duration, round(duration * 100) + 1)
+        q = np.column_stack([0.1 * t**2, np.zeros_like(t), np.zeros_like(t)])
+        track = Track(name="contact", t=t, q=q, qdot=np.gradient(q, t, axis=0),
+                      phi=np.zeros((t.size, 4)), phidot=np.zeros((t.size, 4)),
+                      tau=np.full((t.size, 4), 0.1))
+        write_ros2_bag(root / name, [track], params=VehicleParams(), rate_hz=100.0)
+    (root / "junk.mcap").write_bytes(b"\x89MCAP0\r\n" + b"\x00" * 64)
 
 
 # (argv with {dir} for the files folder, exit status, fragment of the one error line)
@@ -308,6 +325,21 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
      "--noise-torque"),
     (["fit", "{dir}/header.csv", "--params", "m_b", "m_b", "--out", "{dir}/f"], BAD,
      "names a parameter twice"),
+    (["fit", "{dir}/bag", "--joint-topic", "/robot/joint_states", "--out", "{dir}/f"], BAD,
+     "--joint-topic"),
+    (["fit", "{dir}/bag", "--track", "finite_rollers", "--out", "{dir}/f"], BAD,
+     "its sensor_msgs/msg/JointState topics: /contact/joint_states"),
+    (["fit", "{dir}/bag", "--pose-topic", "/contact/joint_states", "--out", "{dir}/f"], BAD,
+     "--pose-topic"),
+    (["fit", "{dir}/bag", "--pose-topic", "/tf", "--out", "{dir}/f"], BAD,
+     "nav_msgs/msg/Odometry or geometry_msgs/msg/PoseStamped"),
+    (["fit", "{dir}/bag", "--joints", "a", "rear_right_spin", "b", "c", "--out", "{dir}/f"],
+     BAD, "--joints"),
+    (["fit", "{dir}/bag", "--joints", "a", "a", "a", "a", "--out", "{dir}/f"], BAD,
+     "4 different wheel joints"),
+    (["fit", "{dir}/bag", "--joints", "x", "--out", "{dir}/f"], BAD, "--joints"),
+    (["fit", "{dir}/shortbag", "--out", "{dir}/f"], BAD, "at least 10 samples"),
+    (["fit", "{dir}/junk.mcap", "--out", "{dir}/f"], BAD, "not a readable ROS 2 bag"),
 ]
 
 
