@@ -5,6 +5,8 @@ File layout (every table but ``[sweep]`` optional)::
 
     [sweep]
     name = "rollers_by_mode"
+    vehicle = "fitted.toml"                      # a vehicle file (as fit writes), relative
+                                                 # to this file; [base] and the axes override
     forms = ["lin_shih", "corrected", "corrected_rollers"]
     metrics = ["*.final_position_error_rel"]     # names or fnmatch patterns
     batch = 8                                    # points per contact-model rollout
@@ -51,6 +53,7 @@ from typing import Any
 from analytic.core.errors import ParameterError, check_integer
 from mecanum_mj.comparison import DEFAULT_FORMS, MODEL_NAMES, metric_names
 from mecanum_mj.files import read_input
+from mecanum_mj.fit.vehicle_file import read_vehicle
 from mecanum_mj.sweep.grid import (
     MAX_POINTS,
     Axis,
@@ -75,7 +78,7 @@ __all__ = ["Axis", "PlotSpec", "Point", "SampleSpec", "SweepConfig", "all_metric
            "find_sweep", "load_config", "point_hash", "select_metrics", "shipped_sweeps"]
 
 TOP_KEYS = ("sweep", "base", "grid", "sample", "plot")
-SWEEP_KEYS = ("name", "description", "forms", "metrics", "batch")
+SWEEP_KEYS = ("name", "description", "forms", "metrics", "batch", "vehicle")
 SAMPLE_KEYS = ("method", "n", "seed", "ranges")
 PLOT_KEYS = ("metric", "x", "hue", "panel", "file", "title")
 DEFAULT_BATCH = 8
@@ -169,7 +172,8 @@ class SweepConfig:
       metrics: Names or fnmatch patterns of the metrics to keep.
       batch: Points per contact-model batch (one ``mujoco.rollout`` call).
       plots: Extra small-multiples figures.
-      source_hash: SHA-256 of the parsed file (comments and layout do not count).
+      source_hash: SHA-256 of the parsed file (comments and layout do not count) and of
+        the values of the vehicle file it names.
     """
 
     name: str
@@ -238,9 +242,53 @@ def _anchor(key: str, value: Value, root: Path | None) -> Value:
     return value
 
 
+VEHICLE_KEY = "sweep.vehicle"
+"""The sweep key naming a vehicle file (:func:`mecanum_mj.fit.read_vehicle`)."""
+
+
+def _vehicle_base(head: Mapping[str, Any], specs: Mapping[str, ParamSpec],
+                  root: Path | None) -> dict[str, Value]:
+    """The ``vehicle.*`` values of the vehicle file ``[sweep] vehicle`` names (relative to
+    ``root``), every field as a base value; empty without the key.
+
+    Raises:
+      ParameterError: the key is not a string, the file is not a vehicle file, or it holds
+        what a sweep point cannot carry (four different wheel frictions, a roller
+        handedness), naming the key and the field.
+    """
+    raw = head.get("vehicle")
+    if raw is None:
+        return {}
+    if not isinstance(raw, str) or not raw:
+        raise ParameterError(VEHICLE_KEY, raw, "must be the path of a vehicle file (TOML, "
+                             "as mecanum-mj fit writes), relative to the sweep file")
+    path = Path(raw) if root is None or Path(raw).is_absolute() else root / raw
+    if not path.is_file():
+        raise ParameterError(VEHICLE_KEY, raw, f"is not a file ({path} is "
+                             f"{'a folder' if path.is_dir() else 'missing'}); give a vehicle "
+                             "file relative to the sweep file")
+    vehicle = read_vehicle(path, VEHICLE_KEY)
+    out: dict[str, Value] = {}
+    for field in dataclasses.fields(vehicle):
+        value = getattr(vehicle, field.name)
+        key = f"vehicle.{field.name}"
+        if value is None:
+            continue
+        if field.name == "f":
+            if len(set(value)) != 1:
+                raise ParameterError(VEHICLE_KEY, raw, f"sets f = {list(value)}; a sweep point "
+                                     "carries one Coulomb friction for all four wheels")
+            value = value[0]
+        if key not in specs:
+            raise ParameterError(VEHICLE_KEY, raw, f"sets {field.name} = {value!r}, which a "
+                                 "sweep point cannot carry; remove it from the file")
+        out[key] = specs[key].coerce(getattr(value, "value", value), f"{VEHICLE_KEY}: {key}")
+    return out
+
+
 def _parse_base(data: Mapping[str, Any], specs: Mapping[str, ParamSpec],
-                root: Path | None) -> dict[str, Value]:
-    base: dict[str, Value] = dict(SCENARIO_DEFAULTS)
+                root: Path | None, vehicle: Mapping[str, Value]) -> dict[str, Value]:
+    base: dict[str, Value] = {**SCENARIO_DEFAULTS, **vehicle}
     for key, raw in _flatten("base", _table("base", data.get("base", {})),
                              leaf_tables=False).items():
         value = _spec(specs, "base", key, raw).coerce(raw, f"base.{key}")
@@ -346,8 +394,8 @@ def config_from_dict(data: Mapping[str, Any], *, root: Path | None = None) -> Sw
 
     Args:
       data: The parsed TOML.
-      root: Folder that relative ``scenario.path`` values are relative to (the sweep
-        file's; None: the working directory).
+      root: Folder that relative ``scenario.path`` and ``[sweep] vehicle`` values are
+        relative to (the sweep file's; None: the working directory).
 
     Raises:
       ParameterError: naming the key, its value and what is valid, for an unknown table
@@ -358,7 +406,8 @@ def config_from_dict(data: Mapping[str, Any], *, root: Path | None = None) -> Sw
     specs = param_specs()
     head = _table("sweep", data.get("sweep", {}))
     _check_keys("sweep", head, SWEEP_KEYS)
-    base = _parse_base(data, specs, root)
+    vehicle = _vehicle_base(head, specs, root)
+    base = _parse_base(data, specs, root, vehicle)
     axes = _parse_grid(data, specs, base, root)
     sample = _parse_sample(data, specs, base, axes)
     forms, metrics, known = _parse_forms_and_metrics(head)
@@ -373,7 +422,8 @@ def config_from_dict(data: Mapping[str, Any], *, root: Path | None = None) -> Sw
         metrics=tuple(metrics),
         batch=head.get("batch", DEFAULT_BATCH),
         plots=_parse_plots(data, swept, select_metrics(metrics, known)),
-        source_hash=_canonical_hash(data),
+        # The vehicle file's values count, not only its name.
+        source_hash=_canonical_hash({**data, VEHICLE_KEY: vehicle} if vehicle else data),
     )
     _check_combinations(config)
     return config

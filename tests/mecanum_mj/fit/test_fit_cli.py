@@ -14,6 +14,8 @@ from analytic.fit import synthetic_runs
 from mecanum_mj.cli import main
 from mecanum_mj.fit import read_vehicle, write_vehicle
 from mecanum_mj.fit.readers import CSV_COLUMNS
+from mecanum_mj.sweep.config import load_config
+from mecanum_mj.sweep.space import resolve_point
 
 
 def _write_csv(path: Path, run: object) -> Path:
@@ -114,3 +116,23 @@ def test_design_writes_the_programme(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert any("rotate" in s for s in design["design"]["segments"])
     assert main(["fit", "--out", str(tmp_path / "none")]) == 2
     assert "DATA" in _one_error_line(capsys)
+
+
+def test_a_sweep_runs_the_vehicle_file_it_names(tmp_path: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    fitted = VehicleParams(m_b=9.5, I_b=2.2, com_x=0.01, f=(0.3,) * 4, n_rollers=10)
+    (tmp_path / "vehicles").mkdir()
+    write_vehicle(tmp_path / "vehicles" / "fitted.toml", fitted)
+    sweep = tmp_path / "sweeps" / "s.toml"
+    sweep.parent.mkdir()
+    sweep.write_text('[sweep]\nvehicle = "../vehicles/fitted.toml"\n'
+                     "[base]\nvehicle.I_b = 2.5\n"
+                     "[grid]\nvehicle.m_roller = [0.01, 0.02]\n")
+    monkeypatch.chdir(tmp_path / "vehicles")  # resolved against the sweep file, not here
+    config = load_config(sweep)
+    vehicles = [resolve_point(p.mapping).vehicle for p in config.points()]
+    # Every point is the file's vehicle, exactly, but for what [base] and the axis set.
+    assert vehicles == [fitted.replace(I_b=2.5, m_roller=m) for m in (0.01, 0.02)]
+    before = config.source_hash
+    write_vehicle(tmp_path / "vehicles" / "fitted.toml", fitted.replace(m_b=9.6))
+    assert load_config(sweep).source_hash != before  # the file's values, not only its name
