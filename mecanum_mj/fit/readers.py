@@ -183,7 +183,7 @@ def read_bag_log(path: str | os.PathLike[str], topics: BagTopics = BagTopics()) 
             t_p: list[float] = []
             pose_rows: list[tuple[float, ...]] = []
             for connection, _, raw in reader.messages(connections=[joints, pose]):
-                msg = reader.deserialize(raw, connection.msgtype)
+                msg: Any = reader.deserialize(raw, connection.msgtype)
                 if connection is joints:
                     if index is None:
                         index = _joint_index(p, topics, list(msg.name))
@@ -192,8 +192,8 @@ def read_bag_log(path: str | os.PathLike[str], topics: BagTopics = BagTopics()) 
                                              f"{_seconds(msg.header.stamp):g} s lacks effort "
                                              "or velocity for its joints")
                     t_j.append(_seconds(msg.header.stamp))
-                    effort.append(np.asarray(msg.effort, dtype=float)[index])
-                    speed.append(np.asarray(msg.velocity, dtype=float)[index])
+                    effort.append(np.asarray(msg.effort, dtype=np.float64)[index])
+                    speed.append(np.asarray(msg.velocity, dtype=np.float64)[index])
                 else:
                     body = msg.pose.pose if connection.msgtype == ODOMETRY else msg.pose
                     twist = ((msg.twist.twist.linear.x, msg.twist.twist.linear.y,

@@ -91,6 +91,7 @@ def test_a_bag_read_by_another_library_holds_the_run(recorded: tuple[Path, Path]
         # Float64 fields through CDR are exact; the heading goes through a quaternion and
         # atan2 (rounding, 1e-15 rad).
         np.testing.assert_allclose(from_bag.tau, direct.tau, rtol=0, atol=1e-12)
+        assert from_bag.phidot is not None and direct.phidot is not None
         np.testing.assert_allclose(from_bag.phidot, direct.phidot, rtol=0, atol=1e-12)
         np.testing.assert_allclose(from_bag.q, direct.q, rtol=0, atol=1e-12)
         if pose_stamped:

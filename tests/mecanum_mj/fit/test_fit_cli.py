@@ -15,7 +15,7 @@ from mecanum_mj.cli import main
 from mecanum_mj.fit import read_vehicle, write_vehicle
 from mecanum_mj.fit.readers import CSV_COLUMNS
 from mecanum_mj.sweep.config import load_config
-from mecanum_mj.sweep.space import resolve_point
+from mecanum_mj.sweep.space import PointSetup, resolve_point
 
 
 def _write_csv(path: Path, run: object) -> Path:
@@ -130,7 +130,8 @@ def test_a_sweep_runs_the_vehicle_file_it_names(tmp_path: Path,
                      "[grid]\nvehicle.m_roller = [0.01, 0.02]\n")
     monkeypatch.chdir(tmp_path / "vehicles")  # resolved against the sweep file, not here
     config = load_config(sweep)
-    vehicles = [resolve_point(p.mapping).vehicle for p in config.points()]
+    setups = [resolve_point(p.mapping) for p in config.points()]
+    vehicles = [s.vehicle for s in setups if isinstance(s, PointSetup)]
     # Every point is the file's vehicle, exactly, but for what [base] and the axis set.
     assert vehicles == [fitted.replace(I_b=2.5, m_roller=m) for m in (0.01, 0.02)]
     before = config.source_hash
