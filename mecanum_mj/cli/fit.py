@@ -15,13 +15,17 @@ from tqdm import tqdm
 from analytic.core.errors import ParameterError, parameters_named
 from analytic.fit import PARAMETERS, NoiseModel, Prior, Selection, design_programme
 from analytic.reduced.forms import FORMS
-from mecanum_mj.cli.options import positive, vehicle_params
+from mecanum_mj.cli.options import contact_params, positive, vehicle_params
 from mecanum_mj.cli.printing import table
 from mecanum_mj.files import claimed_folder, output_set, write_json
-from mecanum_mj.fit.readers import BagTopics
+from mecanum_mj.fit.contact import CONTACT_PARAMETERS, calibrate_contact
+from mecanum_mj.fit.readers import BagTopics, read_logs
+from mecanum_mj.fit.report import SUMMARY, VEHICLE
 from mecanum_mj.fit.run import fit_logs
+from mecanum_mj.fit.vehicle_file import write_vehicle
 from mecanum_mj.lifecycle import ExitStatus
 from mecanum_mj.log.ros2 import WHEEL_JOINTS
+from mecanum_mj.model.params import PRESET_OPTIONS
 from mecanum_mj.provenance import provenance
 
 DEFAULT_PARAMS = ("m_b", "I_b")
@@ -38,9 +42,14 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--form", choices=tuple(FORMS), default="corrected_rollers",
                    help="reduced form fitted (default corrected_rollers)")
     p.add_argument("--params", nargs="+", default=list(DEFAULT_PARAMS), metavar="NAME",
-                   choices=tuple(PARAMETERS),
-                   help=f"parameters to fit ({', '.join(PARAMETERS)}; default "
-                        f"{' '.join(DEFAULT_PARAMS)})")
+                   choices=tuple(dict.fromkeys([*PARAMETERS, *CONTACT_PARAMETERS])),
+                   help=f"parameters to fit ({', '.join(PARAMETERS)}; with --model contact: "
+                        f"{', '.join(CONTACT_PARAMETERS)}; default {' '.join(DEFAULT_PARAMS)})")
+    p.add_argument("--model", choices=("reduced", "contact"), default="reduced",
+                   help="fit the reduced --form (default) or calibrate the MuJoCo contact "
+                        "model with mujoco.sysid (writes vehicle.toml, summary.json)")
+    p.add_argument("--contact-preset", choices=PRESET_OPTIONS, default="fast",
+                   help="starting contact settings of --model contact (default fast)")
     p.add_argument("--prior", nargs=3, action="append", default=[],
                    metavar=("NAME", "MEAN", "SIGMA"), help="a Gaussian prior on a fitted "
                    "parameter (repeatable)")
@@ -126,8 +135,44 @@ def _design(args: argparse.Namespace, sel: Selection) -> int:
     return ExitStatus.OK
 
 
+def _contact(args: argparse.Namespace, topics: BagTopics, noise: NoiseModel) -> int:
+    """``--model contact``: calibrate the MuJoCo vehicle, print and write the result."""
+    if args.holdout or args.prior or args.bound:
+        raise ParameterError("--model", "contact", "takes no --holdout, --prior or --bound")
+    runs = read_logs(args.data, track=args.track, topics=topics)
+    found = calibrate_contact(runs, names=tuple(args.params), vehicle=vehicle_params(args),
+                              contact=contact_params(args), noise=noise)
+    print(table([[e.name, e.unit, f"{e.start:.6g}", f"{e.value:.6g}",
+                  f"+-{e.half_width:.2g}"] for e in found.estimates],
+                ["parameter", "unit", "start", "calibrated", "GN 95 %"]))
+    print(f"rms weighted residual {found.rms:.3g}, {found.evaluations} evaluations, "
+          f"{found.seconds:.1f} s")
+    with claimed_folder(args.out) as folder, output_set():
+        write_vehicle(folder / VEHICLE, found.vehicle)
+        write_json(folder / SUMMARY, {
+            "model": "contact", "runs": [r.name for r in runs],
+            "parameters": {e.name: {"unit": e.unit, "start": e.start, "value": e.value,
+                                    "gauss_newton_95": [e.value - e.half_width,
+                                                        e.value + e.half_width]}
+                           for e in found.estimates},
+            "contact": found.contact.flat(), "rms_weighted_residual": found.rms,
+            "evaluations": found.evaluations, "seconds": found.seconds,
+            "provenance": provenance()})
+    print(f"outputs in {args.out}")
+    return ExitStatus.OK
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the fit the options describe; print the parameters and the held-out errors."""
+    if args.model == "contact":
+        if args.design or not args.data:
+            raise ParameterError("--model", "contact", "calibrates against logs: give DATA "
+                                 "and no --design")
+        default = BagTopics.of_model(args.track)
+        topics = BagTopics(joints=args.joint_topic or default.joints,
+                           pose=args.pose_topic or default.pose, names=tuple(args.joints))
+        return _contact(args, topics, NoiseModel(position=args.noise_position,
+                                                 heading=args.noise_heading))
     sel = selection(args)
     if args.design:
         if args.data:

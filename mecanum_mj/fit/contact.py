@@ -145,8 +145,6 @@ def calibrate_contact(runs: Sequence[RunData], *, names: Sequence[str],
       ParameterError: an unknown or repeated name, no runs, or a start the contact model
         refuses.
     """
-    from mujoco import sysid  # the mujoco[sysid] extra, needed here only
-
     vehicle = vehicle or VehicleParams()
     contact = contact or ContactParams.preset("fast")
     noise = noise or NoiseModel()
@@ -165,6 +163,8 @@ def calibrate_contact(runs: Sequence[RunData], *, names: Sequence[str],
     if np.any(start <= 0):
         bad = names[int(np.flatnonzero(start <= 0)[0])]
         raise ParameterError("--params", bad, "starts at 0; give it a positive start")
+    from mujoco import sysid  # the mujoco[sysid] extra, needed here only
+
     params = sysid.ParameterDict()
     for name, x0 in zip(names, start, strict=True):
         low, high = CONTACT_PARAMETERS[name].bounds

@@ -353,6 +353,11 @@ CLI_CASES: list[tuple[list[str], int, str]] = [
      "4 different wheel joints"),
     (["fit", "{dir}/bag", "--joints", "x", "--out", "{dir}/f"], BAD, "--joints"),
     (["fit", "{dir}/shortbag", "--out", "{dir}/f"], BAD, "at least 10 samples"),
+    (["fit", "{dir}/bag", "--model", "contact", "--params", "com_x", "--out", "{dir}/f"], BAD,
+     "--model contact calibrates"),
+    (["fit", "{dir}/bag", "--model", "contact", "--holdout", "{dir}/bag", "--out", "{dir}/f"],
+     BAD, "takes no --holdout"),
+    (["fit", "--model", "contact", "--out", "{dir}/f"], BAD, "give DATA"),
     (["fit", "{dir}/junk.mcap", "--out", "{dir}/f"], BAD, "not a readable ROS 2 bag"),
 ]
 

@@ -3,10 +3,15 @@ contact-model log with ``mujoco.sysid``."""
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import pytest
 
 from analytic.core.params import VehicleParams
 from analytic.fit import RunData
+from mecanum_mj.cli import main
+from mecanum_mj.fit import read_vehicle, write_vehicle
 from mecanum_mj.fit.contact import calibrate_contact
 from mecanum_mj.model.params import ContactParams
 from mecanum_mj.scenarios import mode_scenario
@@ -38,3 +43,23 @@ def test_perturbed_mass_and_friction_recovered_within_two_percent() -> None:
     assert values["friction"] == pytest.approx(0.8, rel=0.02)
     assert found.vehicle.m_b == values["m_b"]
     assert found.contact.flat()["friction"] == values["friction"]
+
+
+def test_fit_model_contact_calibrates_a_run_folder(tmp_path: Path,
+                                                   capsys: pytest.CaptureFixture[str]) -> None:
+    runs = tmp_path / "runs"
+    assert main(["modes", "--contact-preset", "fast", "--mode", "north", "rotate_ccw",
+                 "--torque", str(TORQUE), "--duration", "0.5", "--forms", "corrected",
+                 "--out", str(runs)]) == 0
+    seed = VehicleParams()
+    start = write_vehicle(tmp_path / "start.toml", seed.replace(m_b=0.9 * seed.m_b))
+    out = tmp_path / "fit"
+    assert main(["fit", str(runs), "--model", "contact", "--params", "m_b", "--vehicle",
+                 str(start), "--contact-preset", "fast", "--out", str(out),
+                 "--no-progress"]) == 0
+    assert "calibrated" in capsys.readouterr().out
+    summary = json.loads((out / "summary.json").read_text())
+    # The logs are the contact model's own (seed vehicle, fast preset): from 10 % off, the
+    # mass is found to the 2 % of the goal.
+    assert summary["parameters"]["m_b"]["value"] == pytest.approx(seed.m_b, rel=0.02)
+    assert read_vehicle(out / "vehicle.toml").m_b == summary["parameters"]["m_b"]["value"]
