@@ -16,6 +16,7 @@ every sample, (x - x_m)/s_xy, (y - y_m)/s_xy, (theta - theta_m)/s_theta.
 from __future__ import annotations
 
 import dataclasses
+import importlib
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -163,7 +164,13 @@ def calibrate_contact(runs: Sequence[RunData], *, names: Sequence[str],
     if np.any(start <= 0):
         bad = names[int(np.flatnonzero(start <= 0)[0])]
         raise ParameterError("--params", bad, "starts at 0; give it a positive start")
-    from mujoco import sysid  # the mujoco[sysid] extra, needed here only
+    # The mujoco[sysid] extra, needed here only. Imported by name: mujoco.sysid ships
+    # py.typed, and a static import makes mypy read the untyped mujoco package as typed
+    # source (every binding of the compiled modules then "missing").
+    sysid: Any = importlib.import_module("mujoco.sysid")
+    if not hasattr(sysid, "optimize"):  # its __init__ hides a missing dependency
+        raise ParameterError("--model", "contact", "needs the dependencies of mujoco.sysid: "
+                             "pip install 'mujoco[sysid]'")
 
     params = sysid.ParameterDict()
     for name, x0 in zip(names, start, strict=True):
