@@ -1,6 +1,7 @@
 """``mecanum-mj fit DATA... --form FORM --out DIR``: identify a reduced form's parameters
 from logged runs, with what the runs identify, Gauss-Newton and leave-one-run-out
-intervals, and held-out errors (docs/fit.md)."""
+intervals, and held-out errors; with ``--model contact``, calibrate the MuJoCo vehicle
+with ``mujoco.sysid`` (docs/fit.md)."""
 
 from __future__ import annotations
 
