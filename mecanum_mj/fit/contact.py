@@ -1,6 +1,6 @@
 """``mecanum-mj fit --model contact``: calibrate the MuJoCo vehicle (chassis mass and yaw
-inertia of :class:`~analytic.core.params.VehicleParams`, roller friction, contact damping
-and roller hinge damping of :class:`~mecanum_mj.model.params.ContactParams`) against logged
+inertia of :class:`~analytic.core.params.VehicleParams`, roller friction and contact
+damping of :class:`~mecanum_mj.model.params.ContactParams`) against logged
 runs with ``mujoco.sysid``, MuJoCo's system-identification toolbox (``mujoco[sysid]``): its
 :class:`~mujoco.sysid.ParameterDict` holds the parameters and bounds, its
 :func:`~mujoco.sysid.optimize` runs the least squares, its
@@ -57,7 +57,6 @@ CONTACT_PARAMETERS = {p.name: p for p in (
     ContactParameter("I_b", "vehicle", "I_b", "kg m^2"),
     ContactParameter("friction", "contact", "friction", ""),
     ContactParameter("damping", "contact", "damping", "1/s"),
-    ContactParameter("roller_damping", "contact", "roller_damping", "N m s/rad"),
 )}
 """What ``fit --model contact`` calibrates, by name."""
 
