@@ -1,6 +1,7 @@
 """``mecanum-mj fit DATA... --form FORM --out DIR``: identify a reduced form's parameters
 from logged runs, with what the runs identify, Gauss-Newton and leave-one-run-out
-intervals, and held-out errors (docs/fit.md)."""
+intervals, and held-out errors; with ``--model contact``, calibrate the MuJoCo vehicle
+with ``mujoco.sysid`` (docs/fit.md)."""
 
 from __future__ import annotations
 
@@ -15,11 +16,17 @@ from tqdm import tqdm
 from analytic.core.errors import ParameterError, parameters_named
 from analytic.fit import PARAMETERS, NoiseModel, Prior, Selection, design_programme
 from analytic.reduced.forms import FORMS
-from mecanum_mj.cli.options import positive, vehicle_params
+from mecanum_mj.cli.options import contact_params, positive, vehicle_params
 from mecanum_mj.cli.printing import table
 from mecanum_mj.files import claimed_folder, output_set, write_json
+from mecanum_mj.fit.contact import CONTACT_PARAMETERS, calibrate_contact
+from mecanum_mj.fit.readers import BagTopics, read_logs
+from mecanum_mj.fit.report import SUMMARY, VEHICLE
 from mecanum_mj.fit.run import fit_logs
+from mecanum_mj.fit.vehicle_file import write_vehicle
 from mecanum_mj.lifecycle import ExitStatus
+from mecanum_mj.log.ros2 import WHEEL_JOINTS
+from mecanum_mj.model.params import PRESET_OPTIONS
 from mecanum_mj.provenance import provenance
 
 DEFAULT_PARAMS = ("m_b", "I_b")
@@ -30,14 +37,20 @@ def add_parser(sub: Any) -> None:
     """Add the ``fit`` command to the subcommands ``sub``."""
     p = sub.add_parser("fit", help="fit a reduced form's parameters to logged runs")
     p.add_argument("data", nargs="*", metavar="DATA",
-                   help="run folders of this project (or a folder of them) or CSV logs "
+                   help="run folders of this project (or a folder of them), ROS 2 bags "
+                        "(folders with metadata.yaml) or .mcap files, or CSV logs "
                         "t,tau1..tau4,x,y,theta[,phidot1..phidot4]")
     p.add_argument("--form", choices=tuple(FORMS), default="corrected_rollers",
                    help="reduced form fitted (default corrected_rollers)")
     p.add_argument("--params", nargs="+", default=list(DEFAULT_PARAMS), metavar="NAME",
-                   choices=tuple(PARAMETERS),
-                   help=f"parameters to fit ({', '.join(PARAMETERS)}; default "
-                        f"{' '.join(DEFAULT_PARAMS)})")
+                   choices=tuple(dict.fromkeys([*PARAMETERS, *CONTACT_PARAMETERS])),
+                   help=f"parameters to fit ({', '.join(PARAMETERS)}; with --model contact: "
+                        f"{', '.join(CONTACT_PARAMETERS)}; default {' '.join(DEFAULT_PARAMS)})")
+    p.add_argument("--model", choices=("reduced", "contact"), default="reduced",
+                   help="fit the reduced --form (default) or calibrate the MuJoCo contact "
+                        "model with mujoco.sysid (writes vehicle.toml, summary.json)")
+    p.add_argument("--contact-preset", choices=PRESET_OPTIONS, default="fast",
+                   help="starting contact settings of --model contact (default fast)")
     p.add_argument("--prior", nargs=3, action="append", default=[],
                    metavar=("NAME", "MEAN", "SIGMA"), help="a Gaussian prior on a fitted "
                    "parameter (repeatable)")
@@ -49,6 +62,15 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--track", default="contact",
                    help="the model of a run folder to fit to (contact, finite_rollers, a "
                         "form; default contact)")
+    b = p.add_argument_group("ROS 2 bags and MCAP files")
+    b.add_argument("--joint-topic", default=None, metavar="TOPIC",
+                   help="sensor_msgs/JointState topic: effort = wheel torques, velocity = "
+                        "wheel speeds (default /<track>/joint_states, as --ros2-bag writes)")
+    b.add_argument("--pose-topic", default=None, metavar="TOPIC",
+                   help="nav_msgs/Odometry or geometry_msgs/PoseStamped topic of the "
+                        "chassis pose (default /<track>/odom)")
+    b.add_argument("--joints", nargs=4, default=list(WHEEL_JOINTS), metavar="NAME",
+                   help=f"the wheel joints 1..4 (default {' '.join(WHEEL_JOINTS)})")
     p.add_argument("--noise-position", type=positive(), default=1e-3, metavar="M",
                    help="pose noise of x and y [m] (default 0.001)")
     p.add_argument("--noise-heading", type=positive(), default=math.radians(0.5),
@@ -114,8 +136,44 @@ def _design(args: argparse.Namespace, sel: Selection) -> int:
     return ExitStatus.OK
 
 
+def _contact(args: argparse.Namespace, topics: BagTopics, noise: NoiseModel) -> int:
+    """``--model contact``: calibrate the MuJoCo vehicle, print and write the result."""
+    if args.holdout or args.prior or args.bound:
+        raise ParameterError("--model", "contact", "takes no --holdout, --prior or --bound")
+    runs = read_logs(args.data, track=args.track, topics=topics)
+    found = calibrate_contact(runs, names=tuple(args.params), vehicle=vehicle_params(args),
+                              contact=contact_params(args), noise=noise)
+    print(table([[e.name, e.unit, f"{e.start:.6g}", f"{e.value:.6g}",
+                  f"+-{e.half_width:.2g}"] for e in found.estimates],
+                ["parameter", "unit", "start", "calibrated", "GN 95 %"]))
+    print(f"rms weighted residual {found.rms:.3g}, {found.evaluations} evaluations, "
+          f"{found.seconds:.1f} s")
+    with claimed_folder(args.out) as folder, output_set():
+        write_vehicle(folder / VEHICLE, found.vehicle)
+        write_json(folder / SUMMARY, {
+            "model": "contact", "runs": [r.name for r in runs],
+            "parameters": {e.name: {"unit": e.unit, "start": e.start, "value": e.value,
+                                    "gauss_newton_95": [e.value - e.half_width,
+                                                        e.value + e.half_width]}
+                           for e in found.estimates},
+            "contact": found.contact.flat(), "rms_weighted_residual": found.rms,
+            "evaluations": found.evaluations, "seconds": found.seconds,
+            "provenance": provenance()})
+    print(f"outputs in {args.out}")
+    return ExitStatus.OK
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the fit the options describe; print the parameters and the held-out errors."""
+    if args.model == "contact":
+        if args.design or not args.data:
+            raise ParameterError("--model", "contact", "calibrates against logs: give DATA "
+                                 "and no --design")
+        default = BagTopics.of_model(args.track)
+        topics = BagTopics(joints=args.joint_topic or default.joints,
+                           pose=args.pose_topic or default.pose, names=tuple(args.joints))
+        return _contact(args, topics, NoiseModel(position=args.noise_position,
+                                                 heading=args.noise_heading))
     sel = selection(args)
     if args.design:
         if args.data:
@@ -127,12 +185,15 @@ def run(args: argparse.Namespace) -> int:
     with parameters_named({"noise torque": "--noise-torque"}):
         noise = NoiseModel(position=args.noise_position, heading=args.noise_heading,
                            torque=args.noise_torque)
+    default = BagTopics.of_model(args.track)
+    topics = BagTopics(joints=args.joint_topic or default.joints,
+                       pose=args.pose_topic or default.pose, names=tuple(args.joints))
     with contextlib.ExitStack() as stack:
         bar = stack.enter_context(tqdm(total=100, desc="fit", unit="%", file=sys.stderr,
                                        leave=False, disable=args.no_progress))
         outcome = fit_logs(args.data, form=args.form, selection=sel, holdout=args.holdout,
                            params=vehicle_params(args), noise=noise, track=args.track,
-                           out=args.out, resample=not args.no_resample,
+                           out=args.out, resample=not args.no_resample, topics=topics,
                            progress=lambda f: bar.update(round(100 * f) - bar.n))
     result = outcome.result
     rows = []
