@@ -7,12 +7,17 @@ lighter in yaw, with a 2 cm centre-of-mass offset; timed on one core (numpy's th
 to 1 by the caller's environment, e.g. OMP_NUM_THREADS=1), the fit alone and with its
 leave-one-run-out refits.
 
-``--reference``: the ``corrected_rollers`` form fitted to the rigid finite-roller model's
-Table 2 runs (2 s from rest, logged at 100 Hz, no noise), held out on two splits: fit on
-0.5 N m and test on 0.2 N m; fit on N, E and CCW (both torques) and test on the other
-modes. ``--contact DIR...``: the same form fitted to contact-model run folders (of
-``mecanum-mj modes --out``), split by torque level (folders given as
-``--contact FIT_DIR --contact-test TEST_DIR``)."""
+``--reference``: a reduced form (``--form``, default ``corrected_rollers``) fitted to the
+rigid finite-roller model's Table 2 runs (2 s from rest, logged at 100 Hz, no noise), held
+out on two splits: fit on 0.5 N m and test on 0.2 N m; fit on N, E and CCW (both torques)
+and test on the other modes. ``--contact DIR...``: the same form fitted to contact-model run
+folders (of ``mecanum-mj modes --out``), split by torque level (folders given as
+``--contact FIT_DIR --contact-test TEST_DIR``).
+
+    OMP_NUM_THREADS=1 .venv/bin/python tools/bench_fit.py
+    .venv/bin/python tools/bench_fit.py --reference --form roller_memory
+    .venv/bin/python tools/bench_fit.py --contact runs/fitc_0.5 --contact-test runs/fitc_0.2 \\
+        --form roller_memory"""
 
 from __future__ import annotations
 
@@ -20,6 +25,7 @@ import argparse
 import os
 import time
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -27,6 +33,7 @@ from analytic.core.params import VehicleParams
 from analytic.finite_rollers import simulate_finite_rollers
 from analytic.fit import MANOEUVRES, NoiseModel, RunData, Selection, fit_runs, synthetic_runs
 from analytic.modes import MODE_NAMES, MODES
+from analytic.reduced.forms import FORMS
 from mecanum_mj.fit import holdout_errors, read_logs
 
 TARGET_S = 30.0
@@ -72,19 +79,20 @@ def finite_roller_runs(torque: float, modes: Sequence[str] = MODE_NAMES) -> list
                     phidot=traj.phidot[k], qdot=traj.qdot[k]) for k, m in enumerate(modes)]
 
 
-def split_fit(name: str, fit: Sequence[RunData], test: Sequence[RunData],
-              params: Sequence[str] = REFERENCE_PARAMS) -> None:
-    """Fit ``corrected_rollers`` on ``fit``, print the parameters and the worst headline
-    on ``fit`` and on ``test``."""
+def split_fit(name: str, fit: Sequence[RunData], test: Sequence[RunData], *,
+              form: str = "corrected_rollers", params: Sequence[str] = REFERENCE_PARAMS,
+              resample: bool = True) -> None:
+    """Fit ``form`` on ``fit``, print the parameters and the worst headline on ``fit`` and
+    on ``test`` (with the leave-one-run-out intervals unless ``resample`` is False)."""
     start = time.perf_counter()
-    result = fit_runs(fit, form="corrected_rollers", selection=Selection(names=tuple(params)),
-                      resample=len(fit) >= 3)
+    result = fit_runs(fit, form=form, selection=Selection(names=tuple(params)),
+                      resample=resample and len(fit) >= 3)
     wall = time.perf_counter() - start
     nominal = VehicleParams()
     trained = max(m.headline for m in holdout_errors(result, fit))
     held = holdout_errors(result, test)
     worst = max(held, key=lambda m: m.headline)
-    print(f"{name}: {len(fit)} runs fitted in {wall:.1f} s; worst headline fitted "
+    print(f"{name} ({form}): {len(fit)} runs fitted in {wall:.1f} s; worst headline fitted "
           f"{100 * trained:.3f} %, held out {100 * worst.headline:.3f} %")
     for e in result.estimates:
         real = e.start if e.name != "I_b" else nominal.I_b
@@ -99,24 +107,29 @@ def main() -> None:
     parser.add_argument("--resample", action="store_true",
                         help="also time the leave-one-run-out refits")
     parser.add_argument("--reference", action="store_true",
-                        help="fit corrected_rollers to the finite-roller model, two splits")
+                        help="fit --form to the finite-roller model, two splits")
+    parser.add_argument("--form", choices=tuple(FORMS), default="corrected_rollers",
+                        help="form of --reference and --contact (default corrected_rollers)")
+    parser.add_argument("--no-resample", action="store_true",
+                        help="--reference and --contact without the leave-one-run-out refits")
     parser.add_argument("--contact", nargs="+", default=None, metavar="DIR",
                         help="contact-model run folders to fit")
     parser.add_argument("--contact-test", nargs="+", default=[], metavar="DIR",
                         help="contact-model run folders held out")
     args = parser.parse_args()
+    options: dict[str, Any] = {"form": args.form, "resample": not args.no_resample}
     if args.reference:
         high, low = finite_roller_runs(0.5), finite_roller_runs(0.2)
-        split_fit("finite_rollers, fit 0.5 N m / test 0.2 N m", high, low)
+        split_fit("finite_rollers, fit 0.5 N m / test 0.2 N m", high, low, **options)
         seen = ("north", "east", "rotate_ccw")
         both = high + low
         split_fit("finite_rollers, fit N, E, CCW / test the rest",
                   [r for r in both if r.name.split("@")[0] in seen],
-                  [r for r in both if r.name.split("@")[0] not in seen])
+                  [r for r in both if r.name.split("@")[0] not in seen], **options)
         return
     if args.contact:
         split_fit("contact, fit " + " ".join(args.contact), read_logs(args.contact),
-                  read_logs(args.contact_test))
+                  read_logs(args.contact_test), **options)
         return
     row = bench(resample=args.resample)
     threads = os.environ.get("OMP_NUM_THREADS", "unset")

@@ -37,11 +37,21 @@ def _truth(name: str) -> float:
     return float(TRUTH.f[0]) if name == "f" else float(getattr(TRUTH, name))
 
 
-def test_truth_recovered_within_one_percent_where_the_data_determine_it() -> None:
-    names = ["north", "east", "north_east", "rotate_ccw", "north+rotate_ccw",
-             "east+rotate_ccw", "north_east+rotate_ccw", "south"]
-    runs = synthetic_runs(names, params=TRUTH, form="corrected_rollers", seed=1)
-    result = fit_runs(runs, form="corrected_rollers", params=NOMINAL,
+TRUTH_RUNS = {
+    "corrected_rollers": (("north", "east", "north_east", "rotate_ccw", "north+rotate_ccw",
+                           "east+rotate_ccw", "north_east+rotate_ccw", "south"), 2.0),
+    # The memory form costs several times more per step in a small batch: five 1 s runs,
+    # which still determine mass and yaw inertia to better than 1 % (0.64 % and 0.94 %).
+    "roller_memory": (("north", "east", "rotate_ccw", "north+rotate_ccw", "north_east"), 1.0),
+}
+"""Per form, the truth-recovery logs: manoeuvres and duration [s]."""
+
+
+@pytest.mark.parametrize("form", sorted(TRUTH_RUNS))
+def test_truth_recovered_within_one_percent_where_the_data_determine_it(form: str) -> None:
+    names, duration = TRUTH_RUNS[form]
+    runs = synthetic_runs(names, params=TRUTH, form=form, duration=duration, seed=1)
+    result = fit_runs(runs, form=form, params=NOMINAL,
                       selection=Selection(names=("m_b", "I_b", "com_x", "f")), noise=NOISE,
                       resample=False)
     assert result.identifiability.full_rank
@@ -54,7 +64,7 @@ def test_truth_recovered_within_one_percent_where_the_data_determine_it() -> Non
         if est.gauss_newton.half_width < 0.01 * abs(truth):
             determined += 1
             assert abs(est.value - truth) < 0.01 * abs(truth), est
-    # Mass and yaw inertia at least are determined to 1 % by these 8 runs of 2 s.
+    # Mass and yaw inertia at least are determined to 1 % by these runs.
     assert determined >= 2
     # The fit starts 10 % away on a nearly linear problem: a few Gauss-Newton steps.
     assert result.evaluations <= 15
