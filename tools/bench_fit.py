@@ -16,7 +16,7 @@ folders (of ``mecanum-mj modes --out``), split by torque level (folders given as
 
     OMP_NUM_THREADS=1 .venv/bin/python tools/bench_fit.py
     .venv/bin/python tools/bench_fit.py --reference --form roller_memory
-    .venv/bin/python tools/bench_fit.py --contact runs/fitc_0.5 --contact-test runs/fitc_0.2 \\
+    .venv/bin/python tools/bench_fit.py --contact /tmp/fitc_0.5 --contact-test /tmp/fitc_0.2 \\
         --form roller_memory"""
 
 from __future__ import annotations
