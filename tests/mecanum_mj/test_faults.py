@@ -6,9 +6,9 @@ After each: the exit status of the policy (:mod:`mecanum_mj.lifecycle`), no trac
 stray or partial file, every MCAP valid by ``pymcap-cli doctor`` and a CRC-checked read, no
 finished sweep row lost or repeated.
 
-Signals at a chosen moment come from a driver (:data:`DRIVER`) that wraps one function so
-that the process signals itself when the function is called: the moment is exact, so no
-test depends on timing. Runs are short (0.2 s simulated at a 2 ms timestep).
+Signals at a chosen moment come from a driver (:data:`fault_driver.SIGNAL_DRIVER`) that
+wraps one function so that the process signals itself when the function is called: the
+moment is exact, so no test depends on timing. Runs are short (0.2 s simulated at a 2 ms timestep).
 """
 
 from __future__ import annotations
@@ -21,10 +21,10 @@ import shutil
 import signal
 import subprocess
 import sys
-import textwrap
 from pathlib import Path
 
 import pytest
+from fault_driver import SIGNAL_DRIVER
 
 from mecanum_mj.files import LOCK_FILE, TEMPORARY_NAME
 from mecanum_mj.lifecycle import ExitStatus
@@ -33,34 +33,6 @@ REPO = Path(__file__).resolve().parents[2]
 SHORT = ("--duration", "0.2", "--timestep", "0.002")
 """A short run: 100 contact steps."""
 
-DRIVER = textwrap.dedent("""
-    import importlib, os, signal, sys
-    target, signame, when, argv = sys.argv[1], sys.argv[2], sys.argv[3], sys.argv[4:]
-    module, _, attr = target.partition(":")
-    owner = importlib.import_module(module)
-    *path, name = attr.split(".")
-    for part in path:
-        owner = getattr(owner, part)
-    original = getattr(owner, name)
-    calls = []
-
-    def hooked(*args, **kwargs):
-        calls.append(1)
-        nth = int(when.split("@")[1]) if "@" in when else 1
-        if when.startswith("before") and len(calls) == nth:
-            os.kill(os.getpid(), getattr(signal, signame))
-        result = original(*args, **kwargs)
-        if when.startswith("after") and len(calls) == nth:
-            os.kill(os.getpid(), getattr(signal, signame))
-        return result
-
-    setattr(owner, name, hooked)
-    if argv[0] == "sweep-api":
-        from mecanum_mj.cli.sweep import main
-        sys.exit(main(argv[1:]))
-    from mecanum_mj.cli import main
-    sys.exit(main(argv))
-""")
 
 
 def _env() -> dict[str, str]:
@@ -78,7 +50,7 @@ def _signalled(target: str, signame: str, when: str, *argv: str
                ) -> subprocess.CompletedProcess[str]:
     """Run ``mecanum-mj argv`` signalling itself with ``signame`` when ``target``
     (``module:Class.method``) is called (``before``/``after`` the call, ``@n``: the n-th)."""
-    return subprocess.run([sys.executable, "-c", DRIVER, target, signame, when, *argv],
+    return subprocess.run([sys.executable, "-c", SIGNAL_DRIVER, target, signame, when, *argv],
                           cwd=REPO, env=_env(), capture_output=True, text=True, timeout=180,
                           start_new_session=True)
 
@@ -351,7 +323,7 @@ def _rows(out: Path) -> list[str]:
 def test_two_sweeps_on_one_folder_the_second_is_refused(tmp_path, capsys):
     sweep, out = _sweep_file(tmp_path), tmp_path / "out"
     first = subprocess.Popen(
-        [sys.executable, "-c", DRIVER, "mecanum_mj.sweep.store:ResultStore.write", "SIGSTOP",
+        [sys.executable, "-c", SIGNAL_DRIVER, "mecanum_mj.sweep.store:ResultStore.write", "SIGSTOP",
          "after@1", "sweep-api", str(sweep), "--out", str(out), "--workers", "1",
          "--no-progress"], cwd=REPO, env=_env(), stdout=subprocess.PIPE,
         stderr=subprocess.PIPE, text=True, start_new_session=True)
@@ -400,7 +372,7 @@ def _wait_gone(pids: list[int]) -> None:
 def test_pool_workers_die_with_their_sweep_and_no_row_is_lost(tmp_path, capsys, signame):
     sweep, out = _sweep_file(tmp_path), tmp_path / "out"
     first = subprocess.Popen(
-        [sys.executable, "-c", DRIVER, "mecanum_mj.sweep.store:ResultStore.write", "SIGSTOP",
+        [sys.executable, "-c", SIGNAL_DRIVER, "mecanum_mj.sweep.store:ResultStore.write", "SIGSTOP",
          "after@1", "sweep-api", str(sweep), "--out", str(out), "--workers", "2",
          "--no-progress"], cwd=REPO, env=_env(), stdout=subprocess.PIPE,
         stderr=subprocess.PIPE, text=True, start_new_session=True)
@@ -436,7 +408,7 @@ def test_a_sweep_killed_after_its_first_row_reuses_it_and_stores_every_point_onc
     sweep, out = _sweep_file(tmp_path), tmp_path / "out"
     # SIGKILL right after the first row is durable, two pool workers running.
     killed = subprocess.run(
-        [sys.executable, "-c", DRIVER, "mecanum_mj.sweep.store:ResultStore.write", "SIGKILL",
+        [sys.executable, "-c", SIGNAL_DRIVER, "mecanum_mj.sweep.store:ResultStore.write", "SIGKILL",
          "after@1", "sweep-api", str(sweep), "--out", str(out), "--workers", "2",
          "--no-progress"], cwd=REPO, env=_env(), capture_output=True, text=True,
         timeout=180, start_new_session=True)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 import pytest
 import yaml
+from fault_driver import SIGNAL_DRIVER
 from mcap.reader import make_reader
 from mcap_ros2.reader import read_ros2_messages
 from rosbags.rosbag2 import Writer
@@ -331,27 +332,6 @@ def test_track_writes_one_bag_per_design_form(tmp_path: Path,
     assert len(messages[odometry_topic("corrected")]) == 21
 
 
-SIGNAL_DRIVER = """
-import importlib, os, signal, sys
-target, signame, nth, argv = sys.argv[1], sys.argv[2], int(sys.argv[3]), sys.argv[4:]
-module, _, attr = target.partition(":")
-owner = importlib.import_module(module)
-*path, name = attr.split(".")
-for part in path:
-    owner = getattr(owner, part)
-original = getattr(owner, name)
-calls = []
-def hooked(*args, **kwargs):
-    calls.append(1)
-    if len(calls) == nth:
-        os.kill(os.getpid(), getattr(signal, signame))
-    return original(*args, **kwargs)
-setattr(owner, name, hooked)
-from mecanum_mj.cli import main
-sys.exit(main(argv))
-"""
-"""Runs the command line in a fresh process that signals itself at the n-th call of a
-function: an exact moment, no timing."""
 
 
 @pytest.mark.parametrize(("target", "nth", "signame", "option", "name"), [
@@ -361,7 +341,7 @@ function: an exact moment, no timing."""
 def test_a_signal_while_exporting_leaves_no_partial_output(
         tmp_path: Path, target: str, nth: int, signame: str, option: str, name: str) -> None:
     proc = subprocess.run(
-        [sys.executable, "-c", SIGNAL_DRIVER, target, signame, str(nth), *SHORT,
+        [sys.executable, "-c", SIGNAL_DRIVER, target, signame, f"before@{nth}", *SHORT,
          "--out", str(tmp_path / "out"), option, str(tmp_path / name)],
         capture_output=True, text=True, timeout=300, start_new_session=True)
     assert proc.returncode == 128 + getattr(signal, signame), proc.stderr
