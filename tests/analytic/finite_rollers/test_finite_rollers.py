@@ -418,6 +418,18 @@ def test_batch_equals_loop() -> None:
         np.testing.assert_array_equal(batch.handovers[b], one.handovers)
 
 
+def _assert_same_run(batch: FiniteRollerRun, b: int, one: FiniteRollerRun) -> None:
+    """Vehicle b of ``batch`` equals the single run ``one`` bit for bit."""
+    for name in ("q", "nu", "phi", "phidot", "tau"):
+        np.testing.assert_array_equal(getattr(batch.trajectory, name)[b],
+                                      getattr(one.trajectory, name), err_msg=name)
+    for name in ("work", "kinetic", "friction", "impact"):
+        np.testing.assert_array_equal(getattr(batch.energy, name)[b],
+                                      getattr(one.energy, name), err_msg=name)
+    np.testing.assert_array_equal(batch.roller_spin[b], one.roller_spin)
+    np.testing.assert_array_equal(batch.handovers[b], one.handovers)
+
+
 @pytest.mark.parametrize("friction", [(0.0, 0.0, 0.0, 0.0), (1.0, 2.0, 1.5, 0.5)],
                          ids=["frictionless", "axle-friction"])
 def test_compiled_batch_equals_single_runs_and_closes_its_books(
@@ -437,14 +449,7 @@ def test_compiled_batch_equals_single_runs_and_closes_its_books(
     for b in range(tau.shape[0]):
         one = _run(tau[b], 0.4, params=params, phases=phases[b], qdot0=qdot0[b],
                    decimation=20, roller_spin=spin, squeeze=True)
-        for name in ("q", "nu", "phi", "phidot", "tau"):
-            np.testing.assert_array_equal(getattr(batch.trajectory, name)[b],
-                                          getattr(one.trajectory, name), err_msg=name)
-        for name in ("work", "kinetic", "friction", "impact"):
-            np.testing.assert_array_equal(getattr(batch.energy, name)[b],
-                                          getattr(one.energy, name), err_msg=name)
-        np.testing.assert_array_equal(batch.roller_spin[b], one.roller_spin)
-        np.testing.assert_array_equal(batch.handovers[b], one.handovers)
+        _assert_same_run(batch, b, one)
     e = batch.energy
     assert np.all(e.impact[:, -1] > 0)  # every vehicle hands over
     if any(friction):
@@ -473,13 +478,7 @@ def test_a_batch_of_different_vehicles_equals_each_vehicle_alone() -> None:
     for b, vehicle in enumerate(vehicles):
         one = _run(tau[b], 0.4, params=vehicle, phases=phases[b], decimation=20,
                    roller_spin=RollerSpinStart.HUB, squeeze=True)
-        for name in ("q", "nu", "phi", "phidot"):
-            np.testing.assert_array_equal(getattr(batch.trajectory, name)[b],
-                                          getattr(one.trajectory, name), err_msg=name)
-        for name in ("work", "kinetic", "friction", "impact"):
-            np.testing.assert_array_equal(getattr(batch.energy, name)[b],
-                                          getattr(one.energy, name), err_msg=name)
-        np.testing.assert_array_equal(batch.roller_spin[b], one.roller_spin)
+        _assert_same_run(batch, b, one)
     # The vehicles do differ: no two end in the same state.
     ends = batch.trajectory.nu[:, -1]
     assert len({tuple(row) for row in ends}) == len(vehicles)
