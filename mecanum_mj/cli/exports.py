@@ -18,7 +18,7 @@ import numpy as np
 from analytic.core.errors import ParameterError
 from analytic.core.params import VehicleParams
 from mecanum_mj.comparison import Comparison
-from mecanum_mj.files import missing_folders
+from mecanum_mj.files import made_folder, missing_folders
 from mecanum_mj.log.ros2 import check_bag_folder, write_ros2_bag
 from mecanum_mj.model import names
 from mecanum_mj.model.params import ContactParams
@@ -113,11 +113,14 @@ def write_comparison_exports(args: argparse.Namespace, result: Comparison, *,
 
 
 def finish_exports(args: argparse.Namespace, runs: list[Any]) -> None:
-    """Write the Rerun runs of every scenario to ``--rrd``, one recording."""
+    """Write the Rerun runs of every scenario to ``--rrd``, one recording (its missing
+    folders made)."""
     if getattr(args, "rrd", None) is not None and runs:
         from mecanum_mj.log.rrd import write_rrd
 
-        write_rrd(args.rrd, runs, rate_hz=args.log_rate)
+        # Missing folders are made, as --ros2-bag's, and removed again if the write fails.
+        with made_folder(Path(args.rrd).parent, "--rrd"):
+            write_rrd(args.rrd, runs, rate_hz=args.log_rate)
 
 
 def track_camera(params: VehicleParams, contact: ContactParams) -> Any:

@@ -250,9 +250,9 @@ def test_a_command_writes_the_recording(tmp_path: Path, monkeypatch: pytest.Monk
                                         capsys: pytest.CaptureFixture[str]) -> None:
     monkeypatch.chdir(tmp_path)
     assert cli.main(["coast", "--duration", "0.1", "--forms", "corrected", "--out", "out",
-                     "--rrd", "run.rrd"]) == 0
+                     "--rrd", "new/folders/run.rrd"]) == 0  # missing folders are made
     capsys.readouterr()
-    logged = _read(tmp_path / "run.rrd")
+    logged = _read(tmp_path / "new" / "folders" / "run.rrd")
     assert f"/{frame_path('contact', 'chassis')}" in logged
     assert f"/{frame_path('corrected', 'wheel_rear_right')}" in logged
     assert f"/{camera_path()}" in logged
