@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import contextlib
 import dataclasses
 import json
 import math
@@ -32,6 +33,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import AsyncIterator
 from pathlib import Path
 from typing import Any
 
@@ -92,6 +94,16 @@ async def _connect(url: str, deadline: float) -> Any:
             await asyncio.sleep(0.02)
 
 
+@contextlib.asynccontextmanager
+async def _closing(ws: Any) -> AsyncIterator[Any]:
+    """Close the connection at the end of the block (websockets before 14 cannot be used
+    as a context manager once connected)."""
+    try:
+        yield ws
+    finally:
+        await ws.close()
+
+
 def websockets_closed() -> type[Exception]:
     """The error of a connection the server closed."""
     from websockets.exceptions import ConnectionClosed
@@ -128,7 +140,7 @@ async def _late_client(url: str, stop: float) -> tuple[float, set[str]]:
     joined = time.time()
     got: set[str] = set()
     topics: dict[int, str] = {}
-    async with ws:
+    async with _closing(ws):
         while time.time() < stop and got != set(LATCHED):
             try:
                 frame = await asyncio.wait_for(ws.recv(), 0.5)
@@ -155,7 +167,7 @@ async def _watch(url: str, t_start: float, duration: float, timeout: float,
                            "received": {}, "late": None, "advertised": []}
     topics: dict[int, str] = {}
     late_task = None
-    async with ws:
+    async with _closing(ws):
         while child.poll() is None and time.time() < t_start + timeout:
             try:
                 frame = await asyncio.wait_for(ws.recv(), 0.5)
